@@ -1,0 +1,1 @@
+"""agents package (see ARCHITECTURE.md)."""

@@ -1,0 +1,94 @@
+"""Pictures of a scenario: a terrain contour map (as the ISAA paper's Fig. 8) with weather cells, obstacles,
+start, goal and any paths, and a 3D view. matplotlib is imported here only, never by the algorithms."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from uav_env.scenario import Scenario
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+
+def plot_map(
+    scenario: Scenario,
+    ax: Axes | None = None,
+    paths: Mapping[str, np.ndarray] | Sequence[np.ndarray] = (),
+    t: float = 0.0,
+    levels: int = 20,
+) -> Axes:
+    """Contour map of the terrain (km axes) with weather cells at time t (core filled, influence dashed),
+    spheres and no-fly zones (their horizontal outlines), start (green), goal (red) and paths."""
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 6.5))
+    ter = scenario.terrain
+    km = 1e-3
+    cs = ax.contourf(ter.x * km, ter.y * km, ter.heights.T, levels=levels, cmap="terrain")
+    ax.contour(ter.x * km, ter.y * km, ter.heights.T, levels=levels, colors="k", linewidths=0.25, alpha=0.5)
+    ax.figure.colorbar(cs, ax=ax, label="terrain height (m)", shrink=0.8)
+    for cell in scenario.weather:
+        cx, cy = cell.center_at(t)
+        ax.add_patch(Circle((cx * km, cy * km), cell.core_radius * km, color="purple", alpha=0.55, lw=0))
+        ax.add_patch(Circle((cx * km, cy * km), cell.influence_radius * km, fill=False, ec="purple", ls="--"))
+    for s in scenario.spheres:
+        ax.add_patch(Circle((s.center[0] * km, s.center[1] * km), s.radius * km, color="0.3", alpha=0.7, lw=0))
+    for z in scenario.no_fly:
+        ax.add_patch(Circle((z.center[0] * km, z.center[1] * km), z.radius * km, fill=False, ec="red", hatch="//"))
+    items = paths.items() if isinstance(paths, Mapping) else ((f"path {k}", p) for k, p in enumerate(paths))
+    for label, path in items:
+        p = np.asarray(path, dtype=float)
+        ax.plot(p[:, 0] * km, p[:, 1] * km, lw=1.8, label=label)
+    ax.plot(*(scenario.start[:2] * km), "o", color="lime", mec="k", ms=9, label="start")
+    ax.plot(*(scenario.goal[:2] * km), "*", color="red", mec="k", ms=14, label="goal")
+    ax.set_xlim(0, ter.extent[0] * km)
+    ax.set_ylim(0, ter.extent[1] * km)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x east (km)")
+    ax.set_ylabel("y north (km)")
+    ax.set_title(f"{scenario.name}: terrain, weather and paths")
+    ax.legend(loc="upper left", fontsize=8)
+    return ax
+
+
+def plot_3d(
+    scenario: Scenario, ax: Axes | None = None, paths: Mapping[str, np.ndarray] | Sequence[np.ndarray] = ()
+) -> Axes:
+    """3D surface of the terrain (decimated to ~120 x 120) with start, goal and paths."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        fig = plt.figure(figsize=(8, 6))
+        ax = fig.add_subplot(projection="3d")
+    ter = scenario.terrain
+    step = max(1, max(ter.shape) // 120)
+    x, y = np.meshgrid(ter.x[::step], ter.y[::step], indexing="ij")
+    ax.plot_surface(x / 1e3, y / 1e3, ter.heights[::step, ::step], cmap="terrain", alpha=0.6, lw=0)  # type: ignore[attr-defined]
+    items = paths.items() if isinstance(paths, Mapping) else ((f"path {k}", p) for k, p in enumerate(paths))
+    for label, path in items:
+        p = np.asarray(path, dtype=float)
+        ax.plot(p[:, 0] / 1e3, p[:, 1] / 1e3, p[:, 2], lw=2, label=label)
+    for p, c in ((scenario.start, "lime"), (scenario.goal, "red")):
+        ax.scatter([p[0] / 1e3], [p[1] / 1e3], [p[2]], color=c, s=40, edgecolors="k")  # type: ignore[misc]
+    ax.set_xlabel("x (km)")
+    ax.set_ylabel("y (km)")
+    ax.set_zlabel("z (m)")  # type: ignore[attr-defined]
+    return ax
+
+
+def scenario_figure(scenario: Scenario, paths: Mapping[str, np.ndarray] | Sequence[np.ndarray] = ()) -> Figure:
+    """A two-panel figure: contour map and 3D view."""
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(14, 6.2))
+    plot_map(scenario, fig.add_subplot(1, 2, 1), paths)
+    plot_3d(scenario, fig.add_subplot(1, 2, 2, projection="3d"), paths)
+    fig.tight_layout()
+    return fig
