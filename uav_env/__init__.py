@@ -1,4 +1,39 @@
-"""uav_env: the world model of uav-terrain-gym (terrain, weather, obstacles, UAV limits, scenarios,
-planning grid, cost of a move and path metrics)."""
+"""uav_env: the world model of uav-terrain-gym.
+
+Terrain (real DEMs and peak terrain), weather threat cells, obstacles, UAV limits, validated scenarios (presets and
+a seeded generator), the shared planning grid, the cost of a move and the path metrics.
+"""
+
+from uav_env.generator import GeneratorConfig, generate_scenario
+from uav_env.grid import PlanningGrid
+from uav_env.limits import UAVLimits
+from uav_env.metrics import EnergyModel, PathMetrics, move_cost, path_cost, path_metrics
+from uav_env.obstacles import NoFlyZone, Sphere
+from uav_env.presets import available_scenarios, load_scenario
+from uav_env.scenario import Scenario, Violation
+from uav_env.terrain import Terrain
+from uav_env.weather import WeatherCell, threat_at
 
 __version__ = "0.1.0"
+
+__all__ = [
+    "EnergyModel",
+    "GeneratorConfig",
+    "NoFlyZone",
+    "PathMetrics",
+    "PlanningGrid",
+    "Scenario",
+    "Sphere",
+    "Terrain",
+    "UAVLimits",
+    "Violation",
+    "WeatherCell",
+    "__version__",
+    "available_scenarios",
+    "generate_scenario",
+    "load_scenario",
+    "move_cost",
+    "path_cost",
+    "path_metrics",
+    "threat_at",
+]

@@ -31,9 +31,12 @@ def plot_map(
         _, ax = plt.subplots(figsize=(7, 6.5))
     ter = scenario.terrain
     km = 1e-3
-    cs = ax.contourf(ter.x * km, ter.y * km, ter.heights.T, levels=levels, cmap="terrain")
-    ax.contour(ter.x * km, ter.y * km, ter.heights.T, levels=levels, colors="k", linewidths=0.25, alpha=0.5)
-    ax.figure.colorbar(cs, ax=ax, label="terrain height (m)", shrink=0.8)
+    if np.ptp(ter.heights) > 1e-6:
+        cs = ax.contourf(ter.x * km, ter.y * km, ter.heights.T, levels=levels, cmap="terrain")
+        ax.contour(ter.x * km, ter.y * km, ter.heights.T, levels=levels, colors="k", linewidths=0.25, alpha=0.5)
+        ax.figure.colorbar(cs, ax=ax, label="terrain height (m)", shrink=0.8)
+    else:  # flat ground: no contours to draw
+        ax.set_facecolor("#dfe8d0")
     for cell in scenario.weather:
         cx, cy = cell.center_at(t)
         ax.add_patch(Circle((cx * km, cy * km), cell.core_radius * km, color="purple", alpha=0.55, lw=0))
@@ -75,8 +78,18 @@ def plot_3d(
     for label, path in items:
         p = np.asarray(path, dtype=float)
         ax.plot(p[:, 0] / 1e3, p[:, 1] / 1e3, p[:, 2], lw=2, label=label)
+    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 24), np.linspace(0, np.pi, 12))
+    for sph in scenario.spheres:
+        cx, cy, cz = sph.center
+        r = sph.radius
+        ax.plot_surface(  # type: ignore[attr-defined]
+            (cx + r * np.cos(u) * np.sin(v)) / 1e3, (cy + r * np.sin(u) * np.sin(v)) / 1e3, cz + r * np.cos(v),
+            color="0.35", alpha=0.5, lw=0,
+        )  # fmt: skip
     for p, c in ((scenario.start, "lime"), (scenario.goal, "red")):
         ax.scatter([p[0] / 1e3], [p[1] / 1e3], [p[2]], color=c, s=40, edgecolors="k")  # type: ignore[misc]
+    w, h = ter.extent
+    ax.set_box_aspect((1.0, h / w, 0.35))  # type: ignore[arg-type]
     ax.set_xlabel("x (km)")
     ax.set_ylabel("y (km)")
     ax.set_zlabel("z (m)")  # type: ignore[attr-defined]
