@@ -36,7 +36,7 @@ class PlanningGrid:
         origin: (x0, y0, z0) metres of voxel (0, 0, 0).
         cell: (dx, dy, dz) metres.
         free: (nx, ny, nz) bool, True where flyable.
-        threat: (nx, ny, nz) float32 weather threat W at the voxel centres.
+        threat: (nx, ny, nz) float64 weather threat W at the voxel centres.
         ground: (nx, ny) highest terrain (metres) in each column's footprint.
         t: the time (seconds) the weather was evaluated at.
     """
@@ -82,7 +82,7 @@ class PlanningGrid:
         xb, yb, zb = x[:, None, None], y[None, :, None], z[None, None, :]
         codes = scenario.violation_codes(xb, yb, zb, t=t, ground=ground[:, :, None])
         free = codes == Violation.FREE
-        threat = np.broadcast_to(threat_at(scenario.weather, xb, yb, zb, t), free.shape).astype(np.float32)
+        threat = np.broadcast_to(threat_at(scenario.weather, xb, yb, zb, t), free.shape).astype(np.float64)
         for a in (free, threat, ground):
             a.setflags(write=False)
         return cls(scenario, (0.0, 0.0, float(z0)), (float(dx), float(dy), float(dz)), free, threat, ground, t)

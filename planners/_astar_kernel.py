@@ -1,0 +1,155 @@
+"""Compiled A* / ISAA search over a PlanningGrid (numba).
+
+States: a voxel ``v = (i * ny + j) * nz + k`` for voxel A*, or ``v * 8 + h`` for ISAA, with h one of the eight
+horizontal headings (``HEADINGS``, counter-clockwise from east in 45 deg steps). The edge cost is the world
+model's ``move_cost`` between voxel centres (k1 L + k2 max(0, dz) + k3 L (W_p + W_q) / 2, with W the grid's
+threat at the centres), so the returned cost equals ``uav_env.metrics.path_cost`` of the waypoints.
+
+The work arrays (g, parent, closed) are allocated once per grid by the caller and reset here, after each query,
+only where the query touched them.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+import numba as nb
+import numpy as np
+
+HEADINGS = np.array([[1, 0], [1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1]], dtype=np.int64)
+
+FOUND, EXHAUSTED, BUDGET = 0, 1, 2
+
+
+@nb.njit(cache=True)
+def _edge_cost(i, j, k, ni, nj, nk, dx, dy, dz, threat, k1, k2, k3):  # pragma: no cover - compiled
+    ex = (ni - i) * dx
+    ey = (nj - j) * dy
+    ez = (nk - k) * dz
+    length = math.sqrt(ex * ex + ey * ey + ez * ez)
+    c = k1 * length
+    if nk > k:
+        c += k2 * ez
+    if k3 > 0.0:
+        c += k3 * length * 0.5 * (threat[i, j, k] + threat[ni, nj, nk])
+    return c
+
+
+@nb.njit(cache=True)
+def _heuristic(i, j, k, goal, dx, dy, dz, h_weight, hgrid, use_hgrid):  # pragma: no cover - compiled
+    if use_hgrid:
+        return hgrid[i, j]
+    ex = (goal[0] - i) * dx
+    ey = (goal[1] - j) * dy
+    ez = (goal[2] - k) * dz
+    return h_weight * math.sqrt(ex * ex + ey * ey + ez * ez)
+
+
+@nb.njit(cache=True)
+def search(
+    free,
+    threat,
+    cell,
+    weights,
+    start,
+    start_heading,
+    goal,
+    isaa,
+    close_on_voxel,
+    turn_steps,
+    moves,
+    h_weight,
+    hgrid,
+    use_hgrid,
+    max_expanded,
+    g,
+    parent,
+    closed,
+):  # pragma: no cover - compiled
+    """Run one query; returns (status, path states from start to goal, expanded count, cost)."""
+    nx, ny, nz = free.shape
+    dx, dy, dz = cell[0], cell[1], cell[2]
+    k1, k2, k3 = weights[0], weights[1], weights[2]
+    nh = 8 if isaa else 1
+    v0 = (start[0] * ny + start[1]) * nz + start[2]
+    s0 = v0 * nh + (start_heading if isaa else 0)
+    touched = [s0]
+    g[s0] = 0.0
+    h0 = _heuristic(start[0], start[1], start[2], goal, dx, dy, dz, h_weight, hgrid, use_hgrid)
+    heap = [(h0, 0.0, s0)]
+    status = EXHAUSTED
+    goal_state = -1
+    expanded = 0
+    while len(heap) > 0:
+        _f, gs, s = heapq.heappop(heap)
+        if gs > g[s]:
+            continue
+        v = s // nh
+        c = v if close_on_voxel else s
+        if closed[c]:
+            continue
+        closed[c] = True
+        k = v % nz
+        j = (v // nz) % ny
+        i = v // (nz * ny)
+        if i == goal[0] and j == goal[1] and k == goal[2]:
+            status = FOUND
+            goal_state = s
+            break
+        expanded += 1
+        if expanded > max_expanded:
+            status = BUDGET
+            break
+        h = s % nh
+        n_moves = (2 * turn_steps + 1) * 3 if isaa else moves.shape[0]
+        for m in range(n_moves):
+            if isaa:
+                nh_ = (h + (m // 3) - turn_steps) % 8
+                di = HEADINGS[nh_, 0]
+                dj = HEADINGS[nh_, 1]
+                dk = (m % 3) - 1
+            else:
+                nh_ = 0
+                di = moves[m, 0]
+                dj = moves[m, 1]
+                dk = moves[m, 2]
+            ni = i + di
+            nj = j + dj
+            nk = k + dk
+            if ni < 0 or nj < 0 or nk < 0 or ni >= nx or nj >= ny or nk >= nz:
+                continue
+            if not free[ni, nj, nk]:
+                continue
+            nv = (ni * ny + nj) * nz + nk
+            ns = nv * nh + nh_
+            if closed[nv if close_on_voxel else ns]:
+                continue
+            ng = gs + _edge_cost(i, j, k, ni, nj, nk, dx, dy, dz, threat, k1, k2, k3)
+            if ng < g[ns]:
+                if g[ns] == np.inf:
+                    touched.append(ns)
+                g[ns] = ng
+                parent[ns] = s
+                hv = _heuristic(ni, nj, nk, goal, dx, dy, dz, h_weight, hgrid, use_hgrid)
+                heapq.heappush(heap, (ng + hv, ng, ns))
+    cost = np.inf
+    path = np.empty(0, dtype=np.int64)
+    if status == FOUND:
+        cost = g[goal_state]
+        n = 1
+        s = goal_state
+        while s != s0:
+            s = parent[s]
+            n += 1
+        path = np.empty(n, dtype=np.int64)
+        s = goal_state
+        for q in range(n - 1, -1, -1):
+            path[q] = s
+            if q > 0:
+                s = parent[s]
+    for s in touched:
+        g[s] = np.inf
+        parent[s] = -1
+        closed[s // nh if close_on_voxel else s] = False
+    return status, path, expanded, cost

@@ -1,0 +1,178 @@
+"""Classic 3D A* (and Dijkstra) and ISAA, the improved sparse A* of the ISAA paper, on the shared PlanningGrid.
+
+- ``astar`` / ``dijkstra``: voxel search over the 26 neighbours less the two pure vertical moves (no UAV with a
+  climb limit below 90 deg flies them), h = k1 * Euclidean distance (admissible: every move costs >= k1 * L) or 0.
+- ``isaa``: search over (voxel, heading) states with the UAV's pruning: the heading changes by at most
+  ``max_turn_deg`` (h - 1, h, h + 1 at 45 deg), the altitude by one layer up, none or one down (one layer per
+  step respects the climb and dive limits by the grid's layer rule), so at most 9 successors. Useless nodes are
+  closed before the search through the grid's ``free`` mask. ``close_on="state"`` (default) is exact;
+  ``close_on="voxel"`` closes a voxel at its first expansion whatever the heading (the fast paper-style variant,
+  not optimal once the turn limit binds).
+
+The edge cost is ``uav_env.metrics.move_cost`` between voxel centres, so ``PlanResult.cost`` equals
+``path_cost(scenario, waypoints)``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+
+from planners import _astar_kernel as kernel
+from planners.base import PlanResult, register
+from planners.heuristics import best_cost_grid
+from uav_env.grid import PlanningGrid
+from uav_env.metrics import path_metrics
+from uav_env.scenario import Scenario
+
+VOXEL_MOVES = np.array(
+    [(di, dj, dk) for di in (-1, 0, 1) for dj in (-1, 0, 1) for dk in (-1, 0, 1) if (di, dj) != (0, 0)],
+    dtype=np.int64,
+)  # 24 moves: the 26-neighbourhood without straight up and straight down
+
+HEURISTICS = ("bestcost", "euclidean", "zero")
+_STATUS = {kernel.EXHAUSTED: "no path: the goal is unreachable on the planning grid", kernel.BUDGET: "budget"}
+
+
+@dataclass(frozen=True)
+class AStarParams:
+    """Parameters of ``astar`` and ``dijkstra``: ``heuristic`` "bestcost" (the best-cost grid,
+    ``planners.heuristics``), "euclidean" (k1 * distance) or "zero" (dijkstra ignores it);
+    ``max_expanded`` node budget; ``cell_m`` horizontal grid cell (default: the UAV's leg)."""
+
+    heuristic: str = "bestcost"
+    max_expanded: int = 20_000_000
+    cell_m: float | None = None
+
+    def __post_init__(self) -> None:
+        _check_choice("heuristic", self.heuristic, HEURISTICS)
+        _check_budget(self.max_expanded)
+
+
+@dataclass(frozen=True)
+class ISAAParams:
+    """Parameters of ``isaa``: ``heuristic`` "bestcost", "euclidean" or "zero"; ``close_on`` "state" (exact) or "voxel"
+    (fast, paper-style); ``start_heading_deg`` (default: the bearing to the goal, counter-clockwise from east);
+    ``max_expanded`` state budget; ``cell_m`` horizontal grid cell."""
+
+    heuristic: str = "bestcost"
+    close_on: str = "state"
+    start_heading_deg: float | None = None
+    max_expanded: int = 50_000_000
+    cell_m: float | None = None
+
+    def __post_init__(self) -> None:
+        _check_choice("heuristic", self.heuristic, HEURISTICS)
+        _check_choice("close_on", self.close_on, ("state", "voxel"))
+        _check_budget(self.max_expanded)
+        if self.start_heading_deg is not None and not math.isfinite(self.start_heading_deg):
+            raise ValueError(f"start_heading_deg={self.start_heading_deg} must be a finite angle in degrees")
+
+
+def _check_choice(name: str, value: str, allowed: tuple[str, ...]) -> None:
+    if value not in allowed:
+        raise ValueError(f"{name}={value!r} is not one of {list(allowed)}")
+
+
+def _check_budget(n: int) -> None:
+    if not isinstance(n, int) or n < 1:
+        raise ValueError(f"max_expanded={n!r} must be a positive integer")
+
+
+class GridSearch:
+    """A PlanningGrid with its search work arrays, allocated once and reused by every query on it."""
+
+    def __init__(self, grid: PlanningGrid) -> None:
+        self.grid = grid
+        self._arrays: dict[bool, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+
+    def arrays(self, isaa: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(g, parent, closed) for voxel states or (voxel, heading) states; closed is sized per state (it also
+        serves voxel closing, which uses its first n_voxels entries)."""
+        if isaa not in self._arrays:
+            n = self.grid.free.size * (8 if isaa else 1)
+            self._arrays[isaa] = (np.full(n, np.inf), np.full(n, -1, dtype=np.int64), np.zeros(n, dtype=np.bool_))
+        return self._arrays[isaa]
+
+
+_SEARCHES: weakref.WeakKeyDictionary[Scenario, dict[float | None, GridSearch]] = weakref.WeakKeyDictionary()
+
+
+def grid_search(scenario: Scenario, cell_m: float | None = None) -> GridSearch:
+    """The cached GridSearch of a scenario at a cell size (built on first use, freed with the scenario)."""
+    per = _SEARCHES.setdefault(scenario, {})
+    if cell_m not in per:
+        per[cell_m] = GridSearch(PlanningGrid.from_scenario(scenario, cell_m=cell_m))
+    return per[cell_m]
+
+
+def heading_index(angle_rad: float) -> int:
+    """The nearest of the eight lattice headings (0 = east, counter-clockwise, 45 deg steps)."""
+    return round(angle_rad / (math.pi / 4)) % 8
+
+
+def _search(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool, dijkstra: bool) -> PlanResult:
+    t0 = time.perf_counter()
+    gs = grid_search(scenario, params.cell_m)
+    grid = gs.grid
+    start, goal = grid.nearest_free(scenario.start), grid.nearest_free(scenario.goal)
+    if start is None or goal is None:
+        which = "start" if start is None else "goal"
+        return PlanResult(False, f"no free voxel near the {which}", stats={"expanded": 0, "time_s": 0.0})
+    heading = 0
+    if isaa:
+        assert isinstance(params, ISAAParams)
+        if params.start_heading_deg is not None:
+            heading = heading_index(math.radians(params.start_heading_deg))
+        else:
+            d = scenario.goal - scenario.start
+            heading = heading_index(math.atan2(d[1], d[0]))
+    turn_steps = math.floor(scenario.limits.max_turn_deg / 45.0 + 1e-9) if isaa else 0
+    close_voxel = isaa and getattr(params, "close_on", "state") == "voxel"
+    h_weight = 0.0 if (dijkstra or params.heuristic == "zero") else scenario.weights[0]
+    use_hgrid = not dijkstra and params.heuristic == "bestcost"
+    t_h = time.perf_counter()
+    hgrid = best_cost_grid(grid, goal, scenario.weights) if use_hgrid else np.zeros((1, 1))
+    t_h = time.perf_counter() - t_h
+    g, parent, closed = gs.arrays(isaa)
+    status, states, expanded, cost = kernel.search(
+        grid.free, grid.threat, np.asarray(grid.cell), np.asarray(scenario.weights), np.asarray(start),
+        heading, np.asarray(goal), isaa, close_voxel, turn_steps, VOXEL_MOVES, h_weight,
+        hgrid, use_hgrid, params.max_expanded, g, parent, closed,
+    )  # fmt: skip
+    elapsed = time.perf_counter() - t0
+    stats = {"expanded": int(expanded), "time_s": elapsed, "heuristic_s": t_h, "grid_shape": grid.shape}
+    if status != kernel.FOUND:
+        reason = _STATUS[status]
+        if status == kernel.BUDGET:
+            reason = f"budget: expanded {expanded} states, max_expanded={params.max_expanded}"
+        return PlanResult(False, reason, stats=stats)
+    voxels = states // 8 if isaa else states
+    nyz = grid.shape[1] * grid.shape[2]
+    idx = np.stack([voxels // nyz, (voxels // grid.shape[2]) % grid.shape[1], voxels % grid.shape[2]], axis=1)
+    waypoints = grid.to_point(idx)
+    metrics = path_metrics(scenario, waypoints)
+    stats["time_s"] = time.perf_counter() - t0
+    return PlanResult(True, "", waypoints, waypoints.copy(), float(cost), metrics, stats)
+
+
+@register("astar", AStarParams)
+def plan_astar(scenario: Scenario, params: AStarParams, rng: np.random.Generator) -> PlanResult:
+    """Classic 3D A* over voxels."""
+    return _search(scenario, params, isaa=False, dijkstra=False)
+
+
+@register("dijkstra", AStarParams)
+def plan_dijkstra(scenario: Scenario, params: AStarParams, rng: np.random.Generator) -> PlanResult:
+    """Dijkstra over voxels (A* with h = 0)."""
+    return _search(scenario, params, isaa=False, dijkstra=True)
+
+
+@register("isaa", ISAAParams)
+def plan_isaa(scenario: Scenario, params: ISAAParams, rng: np.random.Generator) -> PlanResult:
+    """ISAA over (voxel, heading) states."""
+    return _search(scenario, params, isaa=True, dijkstra=False)
