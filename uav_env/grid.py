@@ -5,9 +5,11 @@ Voxel (i, j, k) is the point (x0 + i * dx, y0 + j * dy, z0 + k * dz). The horizo
 respects both the climb and the dive limit: dz = min(dx, dy) * tan(min(max_climb, max_dive)).
 A voxel is free exactly when :meth:`Scenario.violation_codes` says so at its centre (one source of truth), with
 one conservative change: the ground under a column is the highest terrain inside the column's footprint
-(+-dx/2, +-dy/2), not the height at its centre, so that every grid move between free voxels (horizontal,
-diagonal, or one layer up or down) clears the terrain + clearance along its whole length. Weather cores,
-no-fly zones and spheres are tested at the voxel centres; smoothing and ``path_metrics`` re-check densely.
+(+-dx/2, +-dy/2), not the height at its centre, so that every level grid move between free voxels (straight or
+diagonal) clears the terrain + clearance along its whole length. A move that changes layer can still dip up to
+dz/2 into the clearance band over its upper voxel's column (known limitation, see the tests marked xfail);
+weather cores, no-fly zones and spheres are tested at the voxel centres. Smoothing and ``path_metrics``
+re-check every path densely.
 """
 
 from __future__ import annotations
@@ -142,12 +144,18 @@ class PlanningGrid:
 
 
 def footprint_max_height(terrain: Terrain, x: np.ndarray, y: np.ndarray, dx: float, dy: float) -> np.ndarray:
-    """(nx, ny) highest bilinear terrain height inside each cell [x - dx/2, x + dx/2] x [y - dy/2, y + dy/2],
-    sampled at least twice per terrain cell (a sliding maximum over a fine grid)."""
-    tdx, tdy = terrain.cell_size
-    sx, sy = max(1, math.ceil(2 * dx / tdx)), max(1, math.ceil(2 * dy / tdy))
-    fx = x[0] - dx / 2 + np.arange(len(x) * sx + 1) * (dx / sx)
-    fy = y[0] - dy / 2 + np.arange(len(y) * sy + 1) * (dy / sy)
+    """(nx, ny) highest bilinear terrain height inside each cell [x - dx/2, x + dx/2] x [y - dy/2, y + dy/2].
+
+    Exact: over a rectangle the bilinear surface peaks at a corner of the pieces that the terrain's sample lines
+    cut it into, so the maximum is taken over the grid of footprint edges and the sample lines between them."""
+
+    def axis(c: np.ndarray, d: float, samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        edges = np.append(c - d / 2, c[-1] + d / 2)
+        fine = np.union1d(edges, samples[(samples > edges[0]) & (samples < edges[-1])])
+        return fine, np.searchsorted(fine, edges)
+
+    fx, ex = axis(np.asarray(x, dtype=float), dx, terrain.x)
+    fy, ey = axis(np.asarray(y, dtype=float), dy, terrain.y)
     fine = terrain.height_at(fx[:, None], fy[None, :])
-    block = ndimage.maximum_filter(fine, size=(sx + 1, sy + 1), origin=(-(sx // 2), -(sy // 2)), mode="nearest")
-    return block[: len(x) * sx : sx, : len(y) * sy : sy]
+    mx = np.maximum(np.maximum.reduceat(fine, ex[:-1], axis=0), fine[ex[1:]])
+    return np.maximum(np.maximum.reduceat(mx, ey[:-1], axis=1), mx[:, ey[1:]])

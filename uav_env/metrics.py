@@ -176,7 +176,7 @@ def path_metrics(
         max_dive_deg=float(max(0.0, -gamma.min())),
         min_clearance_m=float(clearance.min()),
         threat_exposure=exposure,
-        n_manoeuvres_lon=int(np.count_nonzero(np.abs(np.diff(gamma)) > manoeuvre_threshold_deg)),
+        n_manoeuvres_lon=int(np.count_nonzero(np.abs(np.diff(gamma[legs > tol])) > manoeuvre_threshold_deg)),
         n_manoeuvres_lat=int(np.count_nonzero(turns > manoeuvre_threshold_deg)),
         max_curvature=float(kappa.max(initial=0.0)),
         energy_j=(energy_model or EnergyModel()).path_energy(p),

@@ -149,7 +149,8 @@ class Scenario:
 
         # Marked in priority order; a point keeps the first (smallest) code that applies.
         mark(~self.terrain.contains(x, y), Violation.OUTSIDE)
-        mark(z < np.asarray(ground) + self.limits.min_clearance_m, Violation.TERRAIN)
+        # 1e-9 m of slack: a layer placed exactly at terrain + clearance must not fail on interpolation noise
+        mark(z < np.asarray(ground) + self.limits.min_clearance_m - 1e-9, Violation.TERRAIN)
         mark(z > self.limits.ceiling_m, Violation.CEILING)
         if self.weather:
             mark(in_any_core(self.weather, x, y, z, t), Violation.WEATHER_CORE)
