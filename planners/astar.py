@@ -123,16 +123,13 @@ def _search(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool, di
     if start is None or goal is None:
         which = "start" if start is None else "goal"
         return PlanResult(False, f"no free voxel near the {which}", stats={"expanded": 0, "time_s": 0.0})
-    heading = 0
-    if isaa:
-        assert isinstance(params, ISAAParams)
-        if params.start_heading_deg is not None:
-            heading = heading_index(math.radians(params.start_heading_deg))
-        else:
-            d = scenario.goal - scenario.start
-            heading = heading_index(math.atan2(d[1], d[0]))
-    turn_steps = math.floor(scenario.limits.max_turn_deg / 45.0 + 1e-9) if isaa else 0
-    close_voxel = isaa and getattr(params, "close_on", "state") == "voxel"
+    heading, turn_steps, close_voxel = 0, 0, False
+    if isinstance(params, ISAAParams):
+        d = scenario.goal - scenario.start
+        bearing = math.atan2(d[1], d[0]) if params.start_heading_deg is None else math.radians(params.start_heading_deg)
+        heading = heading_index(bearing)
+        turn_steps = math.floor(scenario.limits.max_turn_deg / 45.0 + 1e-9)
+        close_voxel = params.close_on == "voxel"
     h_weight = 0.0 if (dijkstra or params.heuristic == "zero") else scenario.weights[0]
     use_hgrid = not dijkstra and params.heuristic == "bestcost"
     t_h = time.perf_counter()
@@ -152,9 +149,7 @@ def _search(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool, di
             reason = f"budget: expanded {expanded} states, max_expanded={params.max_expanded}"
         return PlanResult(False, reason, stats=stats)
     voxels = states // 8 if isaa else states
-    nyz = grid.shape[1] * grid.shape[2]
-    idx = np.stack([voxels // nyz, (voxels // grid.shape[2]) % grid.shape[1], voxels % grid.shape[2]], axis=1)
-    waypoints = grid.to_point(idx)
+    waypoints = grid.to_point(np.column_stack(np.unravel_index(voxels, grid.shape)))
     metrics = path_metrics(scenario, waypoints)
     stats["time_s"] = time.perf_counter() - t0
     return PlanResult(True, "", waypoints, waypoints.copy(), float(cost), metrics, stats)

@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 from scipy import ndimage
+from worlds import flat, scen
 
 from uav_env.grid import PlanningGrid, footprint_max_height
 from uav_env.limits import UAVLimits
@@ -16,17 +17,6 @@ from uav_env.obstacles import NoFlyZone, Sphere
 from uav_env.scenario import Scenario
 from uav_env.terrain import Terrain
 from uav_env.weather import WeatherCell
-
-
-def flat(h0: float = 0.0) -> Terrain:
-    """1000 m x 1000 m of flat terrain at h0 metres, 10 m samples."""
-    return Terrain.from_array(np.zeros((101, 101)) + h0, 10.0)
-
-
-def scen(terrain: Terrain | None = None, **kw: object) -> Scenario:
-    kw.setdefault("start", (100.0, 100.0, 200.0))
-    kw.setdefault("goal", (900.0, 900.0, 200.0))
-    return Scenario(flat() if terrain is None else terrain, **kw)  # type: ignore[arg-type]
 
 
 def centres(grid: PlanningGrid) -> np.ndarray:

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from worlds import flat, scen
 
 from uav_env.limits import UAVLimits
 from uav_env.metrics import (
@@ -26,24 +27,11 @@ from uav_env.metrics import (
     turn_angles,
 )
 from uav_env.obstacles import NoFlyZone, Sphere
-from uav_env.scenario import Scenario
 from uav_env.terrain import Terrain
 from uav_env.weather import WeatherCell
 
 SQ3 = math.sqrt(3.0)
 SQ2 = math.sqrt(2.0)
-
-
-def flat(h0: float = 0.0) -> Terrain:
-    """1000 m x 1000 m of flat terrain at h0 metres, 10 m samples (the dense-check spacing is 2.5 m)."""
-    return Terrain.from_array(np.zeros((101, 101)) + h0, 10.0)
-
-
-def scen(terrain: Terrain | None = None, **kw: object) -> Scenario:
-    """A scenario over ``terrain`` (flat 0 m by default), start (100, 100, 200), goal (900, 900, 200)."""
-    kw.setdefault("start", (100.0, 100.0, 200.0))
-    kw.setdefault("goal", (900.0, 900.0, 200.0))
-    return Scenario(flat() if terrain is None else terrain, **kw)  # type: ignore[arg-type]
 
 
 # a cell centred at (500, 500): core r = 100 m, influence R = 300 m, so W(d) = (300 - d) / 200 for 100 < d < 300
