@@ -1,7 +1,7 @@
 """Compiled A* / ISAA search over a PlanningGrid (numba).
 
 States: a voxel ``v = (i * ny + j) * nz + k`` for voxel A*, or ``v * 8 + h`` for ISAA, with h one of the eight
-horizontal headings (``HEADINGS``, counter-clockwise from east in 45 deg steps). The edge cost is the world
+horizontal headings (``uav_env.grid.HEADINGS``, counter-clockwise from east in 45 deg steps). The edge cost is the world
 model's ``move_cost`` between voxel centres (k1 L + k2 max(0, dz) + k3 L (W_p + W_q) / 2, with W the grid's
 threat at the centres), so the returned cost equals ``uav_env.metrics.path_cost`` of the waypoints.
 
@@ -17,7 +17,7 @@ import math
 import numba as nb
 import numpy as np
 
-HEADINGS = np.array([[1, 0], [1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1]], dtype=np.int64)
+from uav_env.grid import HEADINGS
 
 FOUND, EXHAUSTED, BUDGET = 0, 1, 2
 
@@ -49,6 +49,7 @@ def _heuristic(i, j, k, goal, dx, dy, dz, h_weight, hgrid, use_hgrid):  # pragma
 @nb.njit(cache=True)
 def search(
     free,
+    layer_ok,
     threat,
     cell,
     weights,
@@ -120,6 +121,10 @@ def search(
             if ni < 0 or nj < 0 or nk < 0 or ni >= nx or nj >= ny or nk >= nz:
                 continue
             if not free[ni, nj, nk]:
+                continue
+            if dk > 0 and not layer_ok[ni, nj, nk]:
+                continue
+            if dk < 0 and not layer_ok[i, j, k]:
                 continue
             nv = (ni * ny + nj) * nz + nk
             ns = nv * nh + nh_

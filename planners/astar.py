@@ -137,7 +137,7 @@ def _search(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool, di
     t_h = time.perf_counter() - t_h
     g, parent, closed = gs.arrays(isaa)
     status, states, expanded, cost = kernel.search(
-        grid.free, grid.threat, np.asarray(grid.cell), np.asarray(scenario.weights), np.asarray(start),
+        grid.free, grid.layer_ok, grid.threat, np.asarray(grid.cell), np.asarray(scenario.weights), np.asarray(start),
         heading, np.asarray(goal), isaa, close_voxel, turn_steps, VOXEL_MOVES, h_weight,
         hgrid, use_hgrid, params.max_expanded, g, parent, closed,
     )  # fmt: skip

@@ -8,9 +8,9 @@ from scipy import sparse
 from scipy.sparse.csgraph import dijkstra
 
 from planners import available, plan
-from planners._astar_kernel import HEADINGS
 from planners.astar import VOXEL_MOVES, grid_search, heading_index
 from uav_env import Scenario, Terrain, UAVLimits, WeatherCell, load_scenario, move_cost, path_cost
+from uav_env.grid import HEADINGS
 from uav_env.metrics import turn_angles
 
 
@@ -26,7 +26,6 @@ def small_scenario(seed: int = 0, weights=(0.6, 0.2, 0.2), start_xy=(150.0, 150.
 def _graph(scn, isaa, heading0=0):
     """Independent graph over free voxels (or voxel x heading), priced by uav_env.metrics.move_cost."""
     grid = grid_search(scn).grid
-    nx, ny, nz = grid.shape
     free = np.argwhere(grid.free)
     nh = 8 if isaa else 1
     rows, cols, vals = [], [], []
@@ -38,10 +37,8 @@ def _graph(scn, isaa, heading0=0):
             moves, heads = VOXEL_MOVES.tolist(), [0] * len(VOXEL_MOVES)
         for (di, dj, dk), h2 in zip(moves, heads, strict=True):
             q = free + np.array([di, dj, dk])
-            inside = np.all((q >= 0) & (q < (nx, ny, nz)), axis=1)
-            p, q = free[inside], q[inside]
-            ok = grid.free[q[:, 0], q[:, 1], q[:, 2]]
-            p, q = p[ok], q[ok]
+            ok = grid.move_ok(free, q)
+            p, q = free[ok], q[ok]
             vp = np.ravel_multi_index(p.T, grid.shape)
             vq = np.ravel_multi_index(q.T, grid.shape)
             rows.append(vp * nh + h)

@@ -296,7 +296,7 @@ def _moves(grid: PlanningGrid, vertical: bool) -> list[tuple[np.ndarray, np.ndar
             a = np.array([i, j, k])
             for d in steps:
                 b = a + d
-                if np.all(b >= 0) and np.all(b < grid.shape) and grid.free[tuple(b)]:
+                if grid.move_ok(a, b):
                     out.append((grid.to_point(a), grid.to_point(b)))
     return out
 
@@ -310,14 +310,6 @@ def test_level_moves_between_free_voxels_clear_the_terrain() -> None:
     assert bad == []
 
 
-_HALF_LAYER = (
-    "grid.py from_scenario: a move between free voxels one layer apart flies the half over the upper voxel's column "
-    "at z_k - dz/2 .. z_k, but that voxel is free as soon as its footprint ground <= z_k - clearance; the upper "
-    "end of a layer-changing move needs ground + clearance <= z_k - dz/2"
-)
-
-
-@pytest.mark.xfail(strict=True, reason=_HALF_LAYER)
 def test_climbing_and_diving_moves_between_free_voxels_clear_the_terrain() -> None:
     sc = _rough()
     g = PlanningGrid.from_scenario(sc)
@@ -327,13 +319,12 @@ def test_climbing_and_diving_moves_between_free_voxels_clear_the_terrain() -> No
     assert bad == []
 
 
-@pytest.mark.xfail(strict=True, reason=_HALF_LAYER)
 def test_diving_past_a_ridge_hand_case() -> None:
     # Flat 0 m with a 10 m wide ridge along y at x = 440 (sample 44) of height 3 dz - 1 = 108.2 m: column x = 400
     # (footprint [350, 450]) has ground 108.2, column x = 500 (footprint [450, 550]) has ground h(450) = 0.
-    # Today (4, 5, 3) (z = 20 + 3 dz = 129.2, clearance 21) and (5, 5, 2) are both free, and the dive between
-    # them passes x = 440 at 4/10 of the way, at z = 129.2 - 0.4 dz = 114.6: 6.4 m above the ridge, below the
-    # 20 m clearance.
+    # (4, 5, 3) (z = 20 + 3 dz = 129.2, clearance 21) and (5, 5, 2) are both free, but the dive between them
+    # passes x = 440 at 4/10 of the way, at z = 129.2 - 0.4 dz = 114.6: 6.4 m above the ridge, below the 20 m
+    # clearance. The upper voxel lacks the half layer to spare, so the move is not a grid move.
     dz = 100 * math.tan(math.radians(20))
     h = np.zeros((101, 101))
     h[44, :] = 3 * dz - 1
@@ -342,9 +333,12 @@ def test_diving_past_a_ridge_hand_case() -> None:
     g = PlanningGrid.from_scenario(sc)
     assert g.ground[4, 5] == pytest.approx(3 * dz - 1) and g.ground[5, 5] == 0.0
     dives = [k for k in range(1, g.shape[2]) if g.free[4, 5, k] and g.free[5, 5, k - 1]]
-    assert dives  # some dive over the ridge side exists
+    assert 3 in dives  # both ends free
+    assert not g.move_ok(np.array([4, 5, 3]), np.array([5, 5, 2]))
+    assert not sc.segment_clear(g.to_point((4, 5, 3)), g.to_point((5, 5, 2)))
     for k in dives:
-        assert sc.segment_clear(g.to_point((4, 5, k)), g.to_point((5, 5, k - 1))), k
+        if g.move_ok(np.array([4, 5, k]), np.array([5, 5, k - 1])):
+            assert sc.segment_clear(g.to_point((4, 5, k)), g.to_point((5, 5, k - 1))), k
 
 
 # ---------------------------------------------------------------------------------------------- connectivity
@@ -410,7 +404,7 @@ def test_components_neighbourhood_on_a_hand_grid() -> None:
     free[0, 3, 0] = free[0, 3, 1] = True  # straight above each other: two components
     free[0, 0, 3] = free[1, 0, 3] = True  # level side by side: one move
     grid = PlanningGrid(
-        sc, (0.0, 0.0, 50.0), (100.0, 100.0, 36.0), free, np.zeros(free.shape, np.float32), np.zeros((4, 4))
+        sc, (0.0, 0.0, 50.0), (100.0, 100.0, 36.0), free, np.zeros(free.shape, np.float32), np.zeros((4, 4)), free
     )
     labels = grid.components()
     assert labels[1, 1, 1] == labels[2, 2, 2] > 0

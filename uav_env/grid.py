@@ -6,10 +6,14 @@ respects both the climb and the dive limit: dz = min(dx, dy) * tan(min(max_climb
 A voxel is free exactly when :meth:`Scenario.violation_codes` says so at its centre (one source of truth), with
 one conservative change: the ground under a column is the highest terrain inside the column's footprint
 (+-dx/2, +-dy/2), not the height at its centre, so that every level grid move between free voxels (straight or
-diagonal) clears the terrain + clearance along its whole length. A move that changes layer can still dip up to
-dz/2 into the clearance band over its upper voxel's column (known limitation, see the tests marked xfail);
-weather cores, no-fly zones and spheres are tested at the voxel centres. Smoothing and ``path_metrics``
-re-check every path densely.
+diagonal) clears the terrain + clearance along its whole length. A move that changes layer flies the half over
+its upper voxel's column as low as z - dz/2, so the upper end of such a move must also be ``layer_ok``: free with
+ground + clearance <= z - dz/2 (:meth:`PlanningGrid.move_ok` is the rule every grid planner and the env's
+discrete actions use). Weather cores, no-fly zones and spheres are tested at the voxel centres. Smoothing and
+``path_metrics`` re-check every path densely.
+
+The eight lattice headings (``HEADINGS``) are the sparse-A* moves: heading h moves ``HEADINGS[h]`` cells in
+(x, y), counter-clockwise from east in 45 deg steps (a diagonal moves one cell in x and in y).
 """
 
 from __future__ import annotations
@@ -28,6 +32,9 @@ from uav_env.weather import threat_at
 FLYABLE_NEIGHBOURS = np.ones((3, 3, 3), dtype=bool)
 FLYABLE_NEIGHBOURS[1, 1, 0] = FLYABLE_NEIGHBOURS[1, 1, 2] = False
 
+# The eight horizontal lattice headings, counter-clockwise from east: (di, dj) cells per move.
+HEADINGS = np.array([[1, 0], [1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1]], dtype=np.int64)
+
 
 @dataclass(frozen=True, eq=False)
 class PlanningGrid:
@@ -40,6 +47,8 @@ class PlanningGrid:
         free: (nx, ny, nz) bool, True where flyable.
         threat: (nx, ny, nz) float64 weather threat W at the voxel centres.
         ground: (nx, ny) highest terrain (metres) in each column's footprint.
+        layer_ok: (nx, ny, nz) bool, free with half a layer to spare (ground + clearance <= z - dz/2): a voxel that
+            may be the upper end of a layer-changing move.
         t: the time (seconds) the weather was evaluated at.
     """
 
@@ -49,6 +58,7 @@ class PlanningGrid:
     free: np.ndarray
     threat: np.ndarray
     ground: np.ndarray
+    layer_ok: np.ndarray
     t: float = 0.0
 
     @classmethod
@@ -85,9 +95,11 @@ class PlanningGrid:
         codes = scenario.violation_codes(xb, yb, zb, t=t, ground=ground[:, :, None])
         free = codes == Violation.FREE
         threat = np.broadcast_to(threat_at(scenario.weather, xb, yb, zb, t), free.shape).astype(np.float64)
-        for a in (free, threat, ground):
+        layer_ok = free & (ground[:, :, None] + lim.min_clearance_m <= zb - dz / 2 + 1e-9)
+        for a in (free, threat, ground, layer_ok):
             a.setflags(write=False)
-        return cls(scenario, (0.0, 0.0, float(z0)), (float(dx), float(dy), float(dz)), free, threat, ground, t)
+        cell = (float(dx), float(dy), float(dz))
+        return cls(scenario, (0.0, 0.0, float(z0)), cell, free, threat, ground, layer_ok, t)
 
     @property
     def shape(self) -> tuple[int, int, int]:
@@ -105,6 +117,22 @@ class PlanningGrid:
         idx = np.rint((p - np.asarray(self.origin)) / np.asarray(self.cell)).astype(np.int64)
         return np.clip(idx, 0, np.asarray(self.shape) - 1)
 
+    def move_ok(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Whether the grid moves a -> b ((N, 3) or (3,) voxel indices) are flyable: b inside and free, one cell
+        horizontally at most, one layer at most, not straight up or down, and a layer change only with its upper
+        end ``layer_ok``. Returns (N,) bool (a bool for single indices)."""
+        single = np.ndim(a) == 1 and np.ndim(b) == 1
+        ia, ib = np.broadcast_arrays(np.atleast_2d(a).astype(np.int64), np.atleast_2d(b).astype(np.int64))
+        d = ib - ia
+        inside = np.all((ib >= 0) & (ib < np.asarray(self.shape)), axis=1)
+        ok = inside & np.all(np.abs(d) <= 1, axis=1) & np.any(d[:, :2] != 0, axis=1)
+        bc = np.where(inside[:, None], ib, 0)
+        ok &= self.free[bc[:, 0], bc[:, 1], bc[:, 2]]
+        upper = np.where((d[:, 2] > 0)[:, None], bc, ia)
+        upper = np.clip(upper, 0, np.asarray(self.shape) - 1)
+        ok &= (d[:, 2] == 0) | self.layer_ok[upper[:, 0], upper[:, 1], upper[:, 2]]
+        return bool(ok[0]) if single else ok
+
     def nearest_free(self, point: np.ndarray, max_radius: int = 2) -> tuple[int, int, int] | None:
         """The free voxel nearest to ``point`` within ``max_radius`` voxels of its own, or None."""
         p = as_points(point)[0]
@@ -120,13 +148,14 @@ class PlanningGrid:
 
     def components(self) -> np.ndarray:
         """(nx, ny, nz) int32 labels of the free voxels' connected components under flyable moves
-        (26 neighbours less straight up and down); 0 = blocked."""
+        (26 neighbours less straight up and down, ignoring the ``layer_ok`` rule); 0 = blocked."""
         labels, _ = ndimage.label(self.free, structure=FLYABLE_NEIGHBOURS)
         return labels
 
     def connected(self, a: np.ndarray, b: np.ndarray) -> bool:
         """True when the free voxels nearest to points a and b lie in one component (a cheap test: it ignores
-        the turn limit and the exact climb angle, so it is necessary, not sufficient, for a flyable path)."""
+        the turn limit and the ``layer_ok`` rule of layer changes, so it is necessary, not sufficient, for a
+        flyable path)."""
         ia, ib = self.nearest_free(a), self.nearest_free(b)
         if ia is None or ib is None:
             return False
