@@ -158,3 +158,71 @@ def search(
         parent[s] = -1
         closed[s // nh if close_on_voxel else s] = False
     return status, path, expanded, cost
+
+
+@nb.njit(cache=True)
+def backward_dijkstra(
+    free, layer_ok, threat, cell, weights, goal, isaa, turn_steps, moves, max_cost, out
+):  # pragma: no cover - compiled
+    """Cost to reach the goal voxel from every state, over the same moves and costs as ``search`` (reversed).
+
+    ``out`` is (n_voxels * nh,) float64, filled in place (inf where the goal is unreachable or the cost exceeds
+    ``max_cost``); nh = 8 for ISAA's (voxel, heading) states, whose heading is that of the move that reached the
+    voxel, else 1. Returns the number of states settled."""
+    nx, ny, nz = free.shape
+    dx, dy, dz = cell[0], cell[1], cell[2]
+    k1, k2, k3 = weights[0], weights[1], weights[2]
+    nh = 8 if isaa else 1
+    out[:] = np.inf
+    vg = (goal[0] * ny + goal[1]) * nz + goal[2]
+    heap = [(0.0, vg * nh)]
+    for h in range(nh):
+        out[vg * nh + h] = 0.0
+        if h > 0:
+            heap.append((0.0, vg * nh + h))
+    heapq.heapify(heap)
+    n_moves = 3 if isaa else moves.shape[0]
+    settled = 0
+    while len(heap) > 0:
+        gs, s = heapq.heappop(heap)
+        if gs > out[s]:
+            continue
+        if gs > max_cost:
+            break
+        settled += 1
+        v = s // nh
+        h2 = s % nh
+        k = v % nz
+        j = (v // nz) % ny
+        i = v // (nz * ny)
+        for m in range(n_moves):
+            if isaa:  # the move into (i, j, k) went along heading h2, one layer down, level or up
+                di = HEADINGS[h2, 0]
+                dj = HEADINGS[h2, 1]
+                dk = m - 1
+            else:
+                di = moves[m, 0]
+                dj = moves[m, 1]
+                dk = moves[m, 2]
+            pi = i - di
+            pj = j - dj
+            pk = k - dk
+            if pi < 0 or pj < 0 or pk < 0 or pi >= nx or pj >= ny or pk >= nz:
+                continue
+            if not free[pi, pj, pk]:
+                continue
+            if dk > 0 and not layer_ok[i, j, k]:
+                continue
+            if dk < 0 and not layer_ok[pi, pj, pk]:
+                continue
+            ng = gs + _edge_cost(pi, pj, pk, i, j, k, dx, dy, dz, threat, k1, k2, k3)
+            pv = (pi * ny + pj) * nz + pk
+            for dh in range(-turn_steps if isaa else 0, (turn_steps if isaa else 0) + 1):
+                ps = pv * nh + ((h2 - dh) % 8 if isaa else 0)
+                if ng < out[ps]:
+                    out[ps] = ng
+                    heapq.heappush(heap, (ng, ps))
+    for s in range(out.shape[0]):  # tentative values beyond max_cost are not final
+        if out[s] > max_cost:
+            out[s] = np.inf
+    return settled

@@ -25,6 +25,7 @@ import numpy as np
 from planners import _astar_kernel as kernel
 from planners.base import PlanResult, register
 from planners.heuristics import best_cost_grid
+from planners.smoothing import METHODS, smooth
 from uav_env.grid import PlanningGrid
 from uav_env.metrics import path_metrics
 from uav_env.scenario import Scenario
@@ -42,33 +43,41 @@ _STATUS = {kernel.EXHAUSTED: "no path: the goal is unreachable on the planning g
 class AStarParams:
     """Parameters of ``astar`` and ``dijkstra``: ``heuristic`` "bestcost" (the best-cost grid,
     ``planners.heuristics``), "euclidean" (k1 * distance) or "zero" (dijkstra ignores it);
-    ``max_expanded`` node budget; ``cell_m`` horizontal grid cell (default: the UAV's leg)."""
+    ``max_expanded`` node budget; ``cell_m`` horizontal grid cell (default: the UAV's leg); ``smoothing``
+    "cardinal" (with ``tension``), "natural" or "none" (``planners.smoothing``)."""
 
     heuristic: str = "bestcost"
     max_expanded: int = 20_000_000
     cell_m: float | None = None
+    smoothing: str = "cardinal"
+    tension: float = 0.0
 
     def __post_init__(self) -> None:
         _check_choice("heuristic", self.heuristic, HEURISTICS)
         _check_budget(self.max_expanded)
+        _check_smoothing(self.smoothing, self.tension)
 
 
 @dataclass(frozen=True)
 class ISAAParams:
     """Parameters of ``isaa``: ``heuristic`` "bestcost", "euclidean" or "zero"; ``close_on`` "state" (exact) or "voxel"
     (fast, paper-style); ``start_heading_deg`` (default: the bearing to the goal, counter-clockwise from east);
-    ``max_expanded`` state budget; ``cell_m`` horizontal grid cell."""
+    ``max_expanded`` state budget; ``cell_m`` horizontal grid cell; ``smoothing`` "cardinal" (ISAA's, with
+    ``tension``), "natural" or "none"."""
 
     heuristic: str = "bestcost"
     close_on: str = "state"
     start_heading_deg: float | None = None
     max_expanded: int = 50_000_000
     cell_m: float | None = None
+    smoothing: str = "cardinal"
+    tension: float = 0.0
 
     def __post_init__(self) -> None:
         _check_choice("heuristic", self.heuristic, HEURISTICS)
         _check_choice("close_on", self.close_on, ("state", "voxel"))
         _check_budget(self.max_expanded)
+        _check_smoothing(self.smoothing, self.tension)
         if self.start_heading_deg is not None and not math.isfinite(self.start_heading_deg):
             raise ValueError(f"start_heading_deg={self.start_heading_deg} must be a finite angle in degrees")
 
@@ -76,6 +85,12 @@ class ISAAParams:
 def _check_choice(name: str, value: str, allowed: tuple[str, ...]) -> None:
     if value not in allowed:
         raise ValueError(f"{name}={value!r} is not one of {list(allowed)}")
+
+
+def _check_smoothing(method: str, tension: float) -> None:
+    _check_choice("smoothing", method, (*METHODS, "none"))
+    if not (0.0 <= tension <= 1.0):
+        raise ValueError(f"tension={tension} must lie in [0, 1]")
 
 
 def _check_budget(n: int) -> None:
@@ -150,9 +165,16 @@ def _search(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool, di
         return PlanResult(False, reason, stats=stats)
     voxels = states // 8 if isaa else states
     waypoints = grid.to_point(np.column_stack(np.unravel_index(voxels, grid.shape)))
-    metrics = path_metrics(scenario, waypoints)
+    path = waypoints.copy()
+    if params.smoothing != "none":
+        t_s = time.perf_counter()
+        smoothed = smooth(scenario, waypoints, params.smoothing, params.tension, t=grid.t)
+        path = smoothed.path
+        stats["smoothing"] = smoothed.as_stats()
+        stats["smoothing_s"] = time.perf_counter() - t_s
+    metrics = path_metrics(scenario, path, t=grid.t)
     stats["time_s"] = time.perf_counter() - t0
-    return PlanResult(True, "", waypoints, waypoints.copy(), float(cost), metrics, stats)
+    return PlanResult(True, "", waypoints, path, float(cost), metrics, stats)
 
 
 @register("astar", AStarParams)

@@ -9,7 +9,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from planners import available, plan
 from planners.astar import VOXEL_MOVES, grid_search, heading_index
-from uav_env import Scenario, Terrain, UAVLimits, WeatherCell, load_scenario, move_cost, path_cost
+from uav_env import Scenario, Terrain, UAVLimits, WeatherCell, load_scenario, move_cost, path_cost, path_metrics
 from uav_env.grid import HEADINGS
 from uav_env.metrics import turn_angles
 
@@ -107,9 +107,11 @@ def test_jacksboro_isaa_and_astar_succeed_with_feasible_paths():
     for name in ("isaa", "astar"):
         r = plan(name, scn)
         assert r.success, r.reason
+        assert r.stats["smoothing"]["ok"], r.stats["smoothing"]
+        assert r.metrics.feasible, r.metrics.violations  # the smoothed path
         assert r.metrics.min_clearance_m >= scn.limits.min_clearance_m - 1e-6
+        assert path_metrics(scn, r.waypoints).feasible  # and the search's own nodes
     isaa = plan("isaa", scn)
-    assert isaa.metrics.feasible, isaa.metrics.violations
     assert isaa.stats["expanded"] < 1_000_000  # the best-cost heuristic keeps the exact search small
 
 
@@ -134,8 +136,12 @@ def test_registry_and_parameter_errors():
     scn = small_scenario(0)
     with pytest.raises(ValueError, match=r"unknown planner 'rrt'; valid names: \["):
         plan("rrt", scn)
-    with pytest.raises(ValueError, match=r"unknown parameter\(s\) \['tension'\] for planner 'isaa'; valid parameters"):
-        plan("isaa", scn, tension=0.5)
+    with pytest.raises(ValueError, match=r"unknown parameter\(s\) \['alpha'\] for planner 'isaa'; valid parameters"):
+        plan("isaa", scn, alpha=0.5)
+    with pytest.raises(ValueError, match=r"smoothing='bezier' is not one of \['cardinal', 'natural', 'none'\]"):
+        plan("astar", scn, smoothing="bezier")
+    with pytest.raises(ValueError, match=r"tension=1.5 must lie in \[0, 1\]"):
+        plan("isaa", scn, tension=1.5)
     with pytest.raises(ValueError, match=r"close_on='cell' is not one of \['state', 'voxel'\]"):
         plan("isaa", scn, close_on="cell")
     with pytest.raises(ValueError, match="max_expanded=0 must be a positive integer"):
