@@ -1,0 +1,137 @@
+"""Compiled kernels of the ant colony (numba): the clear segments between two layers, and one step of all ants.
+
+Layer nodes are sorted by column (lateral index k, lateral offset v = k * step from the start-goal axis) and then
+by altitude. ``clear_edges`` turns sampled ground profiles into the edges (source node, target node) whose straight
+segment stays ``clearance`` above the ground at every sample and within the climb and dive limits; ``ant_step``
+moves every ant one layer by eq. 1 (in log space), honouring the turn limit against each ant's previous heading.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+
+@nb.njit(cache=True)
+def clear_edges(
+    a_col, a_k, a_z, ground, t, b_kmin, b_colptr, b_z, ds, step, k_off, clearance, tan_climb, tan_dive
+):  # pragma: no cover - compiled
+    """Edges from the source nodes (lateral index ``a_k``, altitude ``a_z``, profile column ``a_col``) to the
+    target layer (columns ``b_kmin + c`` holding nodes ``b_colptr[c]:b_colptr[c+1]`` at altitudes ``b_z``).
+
+    ``ground[a_col, o, s]`` is the terrain height at sample ``t[s]`` (0..1) of the horizontal segment from
+    column a_k to column a_k + o - k_off. A segment z(t) = za + t (zb - za) is clear when z(t) >= ground + clearance
+    at every sample: the lowest clear zb is max_s (ground_s + clearance - za (1 - t_s)) / t_s.
+    Returns (indptr (n_a + 1,), indices (n_e,)) in CSR order."""
+    n_a = a_k.shape[0]
+    n_o = 2 * k_off + 1
+    nt = t.shape[0]
+    n_bcols = b_colptr.shape[0] - 1
+    lo = np.full((n_a, n_o), np.inf)
+    hi = np.full((n_a, n_o), -np.inf)
+    counts = np.zeros(n_a + 1, dtype=np.int64)
+    for i in range(n_a):
+        za = a_z[i]
+        c = a_col[i]
+        for o in range(n_o):
+            cb = a_k[i] + o - k_off - b_kmin
+            if cb < 0 or cb >= n_bcols or b_colptr[cb] == b_colptr[cb + 1]:
+                continue
+            if za < ground[c, o, 0] + clearance:
+                continue
+            need = -np.inf
+            for s in range(1, nt):
+                ts = t[s]
+                v = (ground[c, o, s] + clearance - za * (1.0 - ts)) / ts
+                if v > need:
+                    need = v
+            dv = (o - k_off) * step
+            lh = math.sqrt(ds * ds + dv * dv)
+            zlo = max(need, za - lh * tan_dive)
+            zhi = za + lh * tan_climb
+            lo[i, o] = zlo
+            hi[i, o] = zhi
+            for j in range(b_colptr[cb], b_colptr[cb + 1]):
+                if zlo <= b_z[j] <= zhi:
+                    counts[i + 1] += 1
+    indptr = np.cumsum(counts)
+    indices = np.empty(indptr[-1], dtype=np.int64)
+    for i in range(n_a):
+        q = indptr[i]
+        for o in range(n_o):
+            if lo[i, o] > hi[i, o]:
+                continue
+            cb = a_k[i] + o - k_off - b_kmin
+            for j in range(b_colptr[cb], b_colptr[cb + 1]):
+                if lo[i, o] <= b_z[j] <= hi[i, o]:
+                    indices[q] = j
+                    q += 1
+    return indptr, indices
+
+
+@nb.njit(cache=True)
+def ant_step(
+    cur,
+    prev_phi,
+    indptr,
+    indices,
+    logeta,
+    phi,
+    length,
+    alpha_logtau,
+    beta,
+    u,
+    max_turn,
+    last,
+    phi_goal,
+    out_node,
+    out_phi,
+    out_len,
+    scratch,
+):  # pragma: no cover - compiled
+    """Move each ant ``a`` from node ``cur[a]`` (-1: dead) to a node of the next layer, drawn with probability
+    tau^alpha * eta^beta (eq. 1) over its allowed edges: not banned (logeta > -inf), a heading change
+    |phi - prev_phi| <= max_turn (no limit when prev_phi is NaN, i.e. at the start) and, when ``last``, a turn
+    onto the final leg ``phi_goal[target]`` within the limit too. ``u[a]`` in [0, 1) is the ant's uniform draw.
+    Writes out_node (-1 when no edge is allowed), out_phi (heading of the chosen edge, rad) and out_len (its
+    length, m); returns the number of edges evaluated."""
+    evaluated = 0
+    for a in range(cur.shape[0]):
+        i = cur[a]
+        out_node[a] = -1
+        if i < 0:
+            continue
+        s, e = indptr[i], indptr[i + 1]
+        evaluated += e - s
+        p0 = prev_phi[a]
+        best = -np.inf
+        for q in range(s, e):
+            lw = -np.inf
+            if logeta[q] > -np.inf and (math.isnan(p0) or abs(phi[q] - p0) <= max_turn):
+                j = indices[q]
+                if not last or abs(phi_goal[j] - phi[q]) <= max_turn:
+                    lw = alpha_logtau[j] + beta * logeta[q]
+            scratch[q - s] = lw
+            if lw > best:
+                best = lw
+        if best == -np.inf:
+            continue
+        total = 0.0
+        for q in range(e - s):
+            total += math.exp(scratch[q] - best) if scratch[q] > -np.inf else 0.0
+            scratch[q] = total
+        target = u[a] * total
+        pick = e - s - 1
+        for q in range(e - s):
+            if scratch[q] > target:
+                pick = q
+                break
+        while scratch[pick] == (scratch[pick - 1] if pick > 0 else 0.0):  # never land on a zero-weight edge
+            pick -= 1
+        q = s + pick
+        out_node[a] = indices[q]
+        out_phi[a] = phi[q]
+        out_len[a] = length[q]
+    return evaluated
