@@ -173,28 +173,34 @@ def _log_eta(graph: LayerGraph, goal: np.ndarray, p: ACOParams) -> list[np.ndarr
     return out
 
 
-def _rho(p: ACOParams, graph: LayerGraph, best: np.ndarray | None, nodes: np.ndarray, alive: np.ndarray) -> list:
-    """Volatilisation per layer 1..f: a scalar (constant / iteration) or per node (normal).
+def node_rho(p: ACOParams, graph: LayerGraph, best: np.ndarray | None) -> list[np.ndarray]:
+    """rho of eq. 13 for every node of layers 1..f, with x = distance to the best path's node in the layer over
+    the layer's width (before any best path exists, x = mu everywhere: the peak of eq. 13)."""
+    out = []
+    for g in range(p.n_layers):
+        layer = graph.layers[g + 1]
+        if best is None:
+            x = np.full(len(layer.points), p.mu)
+        else:
+            x = best_path_distance(layer.points, layer.points[best[g]], layer.width)
+        out.append(normal_volatilisation(x, p.psi, p.sigma, p.mu))
+    return out
+
+
+def _rho(p: ACOParams, per_node: list[np.ndarray], nodes: np.ndarray, alive: np.ndarray) -> list:
+    """Volatilisation per layer 1..f: a scalar (constant, iteration) or per node (normal).
 
     "iteration" (IHVCACO, "rho by eq. 13 treated as constant per iteration"): one rho per iteration, the mean of
     eq. 13 over the nodes the iteration's successful ants visited, so it grows as the colony closes in on the best
-    path. Before any best path exists x = mu for every node (the peak of eq. 13)."""
-    f = p.n_layers
+    path."""
     if p.rho_mode == "constant":
-        return [p.rho] * f
-    xs = []
-    for g in range(f):
-        layer = graph.layers[g + 1]
-        if best is None:
-            xs.append(np.full(len(layer.points), p.mu))
-        else:
-            xs.append(best_path_distance(layer.points, layer.points[best[g]], layer.width))
-    per_node = [normal_volatilisation(x, p.psi, p.sigma, p.mu) for x in xs]
+        return [p.rho] * p.n_layers
     if p.rho_mode == "normal":
         return per_node
-    visited = [per_node[g][nodes[g, alive]] for g in range(f)]
-    flat = np.concatenate(visited) if alive.any() else np.array([normal_volatilisation(p.mu, p.psi, p.sigma, p.mu)])
-    return [float(flat.mean())] * f
+    if not alive.any():
+        return [float(normal_volatilisation(p.mu, p.psi, p.sigma, p.mu))] * p.n_layers
+    visited = np.concatenate([per_node[g][nodes[g, alive]] for g in range(p.n_layers)])
+    return [float(visited.mean())] * p.n_layers
 
 
 def _polyline(scenario: Scenario, graph: LayerGraph, nodes: np.ndarray) -> np.ndarray:
@@ -251,6 +257,8 @@ def run_colony(scenario: Scenario, graph: LayerGraph, p: ACOParams, rng: np.rand
     out_node, out_phi, out_len = np.empty(m, dtype=np.int64), np.empty(m), np.empty(m)
     history, arrived = np.full(p.n_iterations, np.inf), np.zeros(p.n_iterations, dtype=np.int64)
     best, best_len, best_it, evaluated, banned, stale = None, math.inf, 0, 0, 0, 0
+    per_node: list[np.ndarray] = []
+    rho_best_it = -1
     for r in range(1, p.n_iterations + 1):
         alpha, beta = schedule_values(p, r)
         cur = np.zeros(m, dtype=np.int64)
@@ -284,7 +292,9 @@ def run_colony(scenario: Scenario, graph: LayerGraph, p: ACOParams, rng: np.rand
         stale += 1
         history[r - 1] = best_len
         alive = np.isfinite(length)
-        rho = _rho(p, graph, best, nodes, alive)
+        if p.rho_mode != "constant" and rho_best_it != best_it:
+            per_node, rho_best_it = node_rho(p, graph, best), best_it
+        rho = _rho(p, per_node, nodes, alive)
         for g in range(f):
             tau[g] = global_update(tau[g], deposits(len(tau[g]), nodes[g], length, p.c), rho[g])
         if p.patience is not None and stale >= p.patience:
