@@ -1,11 +1,12 @@
 """Compiled A* / ISAA search over a PlanningGrid (numba).
 
-States: a voxel ``v = (i * ny + j) * nz + k`` for voxel A*, or ``v * 8 + h`` for ISAA, with h one of the eight
+States: a voxel ``v = (i * ny + j) * nz + k`` for voxel A* and voxel-closing ISAA, or ``v * 8 + h`` for exact
+ISAA, with h one of the eight
 horizontal headings (``uav_env.grid.HEADINGS``, counter-clockwise from east in 45 deg steps). The edge cost is the world
 model's ``move_cost`` between voxel centres (k1 L + k2 max(0, dz) + k3 L (W_p + W_q) / 2, with W the grid's
 threat at the centres), so the returned cost equals ``uav_env.metrics.path_cost`` of the waypoints.
 
-The work arrays (g, parent, closed) are allocated once per grid by the caller and reset here, after each query,
+The work arrays (g, parent, closed, head) are allocated once per grid by the caller and reset here, after each query,
 only where the query touched them.
 """
 
@@ -67,14 +68,21 @@ def search(
     g,
     parent,
     closed,
+    head,
 ):  # pragma: no cover - compiled
-    """Run one query; returns (status, path states from start to goal, expanded count, cost)."""
+    """Run one query; returns (status, path keys from start to goal, expanded count, cost).
+
+    A key is a voxel for A*, ``voxel * 8 + heading`` for exact ISAA, and a voxel for voxel-closing ISAA, which
+    keeps one g, parent and arrival heading (``head``) per voxel, as the paper's sparse A* does: a voxel is
+    expanded once, with the heading of its best arrival."""
     nx, ny, nz = free.shape
     dx, dy, dz = cell[0], cell[1], cell[2]
     k1, k2, k3 = weights[0], weights[1], weights[2]
-    nh = 8 if isaa else 1
+    nh = 8 if (isaa and not close_on_voxel) else 1
     v0 = (start[0] * ny + start[1]) * nz + start[2]
-    s0 = v0 * nh + (start_heading if isaa else 0)
+    s0 = v0 * nh + (start_heading if nh == 8 else 0)
+    if isaa and close_on_voxel:
+        head[v0] = start_heading
     touched = [s0]
     g[s0] = 0.0
     h0 = _heuristic(start[0], start[1], start[2], goal, dx, dy, dz, h_weight, hgrid, use_hgrid)
@@ -82,15 +90,13 @@ def search(
     status = EXHAUSTED
     goal_state = -1
     expanded = 0
+    n_moves = (2 * turn_steps + 1) * 3 if isaa else moves.shape[0]
     while len(heap) > 0:
         _f, gs, s = heapq.heappop(heap)
-        if gs > g[s]:
+        if gs > g[s] or closed[s]:
             continue
+        closed[s] = True
         v = s // nh
-        c = v if close_on_voxel else s
-        if closed[c]:
-            continue
-        closed[c] = True
         k = v % nz
         j = (v // nz) % ny
         i = v // (nz * ny)
@@ -102,8 +108,7 @@ def search(
         if expanded > max_expanded:
             status = BUDGET
             break
-        h = s % nh
-        n_moves = (2 * turn_steps + 1) * 3 if isaa else moves.shape[0]
+        h = (s % 8 if nh == 8 else head[v]) if isaa else 0
         for m in range(n_moves):
             if isaa:
                 nh_ = (h + (m // 3) - turn_steps) % 8
@@ -127,8 +132,8 @@ def search(
             if dk < 0 and not layer_ok[i, j, k]:
                 continue
             nv = (ni * ny + nj) * nz + nk
-            ns = nv * nh + nh_
-            if closed[nv if close_on_voxel else ns]:
+            ns = nv * nh + (nh_ if nh == 8 else 0)
+            if closed[ns]:
                 continue
             ng = gs + _edge_cost(i, j, k, ni, nj, nk, dx, dy, dz, threat, k1, k2, k3)
             if ng < g[ns]:
@@ -136,6 +141,8 @@ def search(
                     touched.append(ns)
                 g[ns] = ng
                 parent[ns] = s
+                if isaa and close_on_voxel:
+                    head[nv] = nh_
                 hv = _heuristic(ni, nj, nk, goal, dx, dy, dz, h_weight, hgrid, use_hgrid)
                 heapq.heappush(heap, (ng + hv, ng, ns))
     cost = np.inf
@@ -156,7 +163,7 @@ def search(
     for s in touched:
         g[s] = np.inf
         parent[s] = -1
-        closed[s // nh if close_on_voxel else s] = False
+        closed[s] = False
     return status, path, expanded, cost
 
 
@@ -226,3 +233,32 @@ def backward_dijkstra(
         if out[s] > max_cost:
             out[s] = np.inf
     return settled
+
+
+@nb.njit(cache=True)
+def best_cost_field(open_col, w_min, dx, dy, k1, k3, gi, gj):  # pragma: no cover - compiled
+    """2D Dijkstra from column (gi, gj) over the eight horizontal moves, each priced k1 L + k3 L (w_p + w_q) / 2
+    with w the column's lowest free threat; (nx, ny) float64, inf where cut off (see ``planners.heuristics``)."""
+    nx, ny = open_col.shape
+    dist = np.full((nx, ny), np.inf)
+    done = np.zeros((nx, ny), dtype=np.bool_)
+    dist[gi, gj] = 0.0
+    heap = [(0.0, gi * ny + gj)]
+    while len(heap) > 0:
+        d, c = heapq.heappop(heap)
+        i = c // ny
+        j = c % ny
+        if done[i, j]:
+            continue
+        done[i, j] = True
+        for h in range(8):
+            ni = i + HEADINGS[h, 0]
+            nj = j + HEADINGS[h, 1]
+            if ni < 0 or nj < 0 or ni >= nx or nj >= ny or done[ni, nj] or not open_col[ni, nj]:
+                continue
+            length = math.hypot(HEADINGS[h, 0] * dx, HEADINGS[h, 1] * dy)
+            nd = d + k1 * length + k3 * length * 0.5 * (w_min[i, j] + w_min[ni, nj])
+            if nd < dist[ni, nj]:
+                dist[ni, nj] = nd
+                heapq.heappush(heap, (nd, ni * ny + nj))
+    return dist

@@ -103,15 +103,18 @@ class GridSearch:
 
     def __init__(self, grid: PlanningGrid) -> None:
         self.grid = grid
-        self._arrays: dict[bool, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._arrays: dict[bool, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
 
-    def arrays(self, isaa: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(g, parent, closed) for voxel states or (voxel, heading) states; closed is sized per state (it also
-        serves voxel closing, which uses its first n_voxels entries)."""
-        if isaa not in self._arrays:
-            n = self.grid.free.size * (8 if isaa else 1)
-            self._arrays[isaa] = (np.full(n, np.inf), np.full(n, -1, dtype=np.int64), np.zeros(n, dtype=np.bool_))
-        return self._arrays[isaa]
+    def arrays(self, per_heading: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(g, parent, closed, head) per voxel, or per (voxel, heading) state for exact ISAA; head (the arrival
+        heading of voxel-closing ISAA) is per voxel."""
+        if per_heading not in self._arrays:
+            n = self.grid.free.size * (8 if per_heading else 1)
+            head = np.zeros(self.grid.free.size if not per_heading else 1, dtype=np.int8)
+            self._arrays[per_heading] = (
+                np.full(n, np.inf), np.full(n, -1, dtype=np.int64), np.zeros(n, dtype=np.bool_), head,
+            )  # fmt: skip
+        return self._arrays[per_heading]
 
 
 _SEARCHES: weakref.WeakKeyDictionary[Scenario, dict[float | None, GridSearch]] = weakref.WeakKeyDictionary()
@@ -150,28 +153,33 @@ def _search(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool, di
     t_h = time.perf_counter()
     hgrid = best_cost_grid(grid, goal, scenario.weights) if use_hgrid else np.zeros((1, 1))
     t_h = time.perf_counter() - t_h
-    g, parent, closed = gs.arrays(isaa)
+    per_heading = isaa and not close_voxel
+    g, parent, closed, head = gs.arrays(per_heading)
+    t_s = time.perf_counter()
     status, states, expanded, cost = kernel.search(
         grid.free, grid.layer_ok, grid.threat, np.asarray(grid.cell), np.asarray(scenario.weights), np.asarray(start),
         heading, np.asarray(goal), isaa, close_voxel, turn_steps, VOXEL_MOVES, h_weight,
-        hgrid, use_hgrid, params.max_expanded, g, parent, closed,
+        hgrid, use_hgrid, params.max_expanded, g, parent, closed, head,
     )  # fmt: skip
     elapsed = time.perf_counter() - t0
-    stats = {"expanded": int(expanded), "time_s": elapsed, "heuristic_s": t_h, "grid_shape": grid.shape}
+    stats = {
+        "expanded": int(expanded), "time_s": elapsed, "heuristic_s": t_h, "search_s": elapsed - (t_s - t0),
+        "grid_shape": grid.shape,
+    }  # fmt: skip
     if status != kernel.FOUND:
         reason = _STATUS[status]
         if status == kernel.BUDGET:
             reason = f"budget: expanded {expanded} states, max_expanded={params.max_expanded}"
         return PlanResult(False, reason, stats=stats)
-    voxels = states // 8 if isaa else states
+    voxels = states // 8 if per_heading else states
     waypoints = grid.to_point(np.column_stack(np.unravel_index(voxels, grid.shape)))
     path = waypoints.copy()
     if params.smoothing != "none":
-        t_s = time.perf_counter()
+        t_sm = time.perf_counter()
         smoothed = smooth(scenario, waypoints, params.smoothing, params.tension, t=grid.t)
         path = smoothed.path
         stats["smoothing"] = smoothed.as_stats()
-        stats["smoothing_s"] = time.perf_counter() - t_s
+        stats["smoothing_s"] = time.perf_counter() - t_sm
     metrics = path_metrics(scenario, path, t=grid.t)
     stats["time_s"] = time.perf_counter() - t0
     return PlanResult(True, "", waypoints, path, float(cost), metrics, stats)

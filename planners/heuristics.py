@@ -9,20 +9,43 @@ admissible and consistent, and it sees weather and ridges that the Euclidean dis
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 from scipy import sparse
 from scipy.sparse.csgraph import dijkstra
 
+from planners import _astar_kernel as kernel
 from uav_env.grid import PlanningGrid
 
 
 def best_cost_grid(grid: PlanningGrid, goal: tuple[int, int, int], weights: tuple[float, float, float]) -> np.ndarray:
-    """(nx, ny) float64 lower bound of the cost from each column to the goal voxel's column (inf if cut off)."""
+    """(nx, ny) float64 lower bound of the cost from each column to the goal voxel's column (inf if cut off);
+    compiled 2D Dijkstra (:func:`best_cost_grid_csgraph` is the same bound by ``scipy.sparse.csgraph``)."""
+    open_col, w_min = _columns(grid)
+    k1, _, k3 = weights
+    return kernel.best_cost_field(open_col, w_min, grid.cell[0], grid.cell[1], k1, k3, goal[0], goal[1])
+
+
+_COLUMNS: weakref.WeakKeyDictionary[PlanningGrid, tuple[np.ndarray, np.ndarray]] = weakref.WeakKeyDictionary()
+
+
+def _columns(grid: PlanningGrid) -> tuple[np.ndarray, np.ndarray]:
+    """(columns with a free voxel, their lowest threat among free voxels (0 where closed)), cached per grid."""
+    if grid not in _COLUMNS:
+        open_col = grid.free.any(axis=2)
+        w_min = np.where(grid.free, grid.threat, np.inf).min(axis=2)
+        _COLUMNS[grid] = (open_col, np.where(open_col, w_min, 0.0))
+    return _COLUMNS[grid]
+
+
+def best_cost_grid_csgraph(
+    grid: PlanningGrid, goal: tuple[int, int, int], weights: tuple[float, float, float]
+) -> np.ndarray:
+    """The best-cost grid by ``scipy.sparse.csgraph.dijkstra`` over an explicit graph (the reference)."""
     nx, ny, _ = grid.shape
     k1, _, k3 = weights
-    open_col = grid.free.any(axis=2)
-    w_min = np.where(grid.free, grid.threat, np.inf).min(axis=2)
-    w_min = np.where(open_col, w_min, 0.0)
+    open_col, w_min = _columns(grid)
     ids = np.arange(nx * ny).reshape(nx, ny)
     rows, cols, vals = [], [], []
     dx, dy = grid.cell[0], grid.cell[1]
