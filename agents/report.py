@@ -1,0 +1,166 @@
+"""Aggregate per-episode records into the comparison table: success rate with a 95 % bootstrap CI, the IQM of the
+normalised score (random = 0, ISAA = 1 on the same scenario) with a stratified bootstrap CI (rliable's way,
+through ``scipy.stats.bootstrap`` with one sample per scenario, so each scenario is resampled on its own; with a
+single episode per scenario the episodes are resampled as one pool), and
+means of the path metrics and times. Written as Markdown and CSV (atomically)."""
+
+from __future__ import annotations
+
+import csv
+import inspect
+import math
+from collections import defaultdict
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+from agents.records import EpisodeRecord
+from uav_env.io import atomic_path
+
+_RNG_KW = "rng" if "rng" in inspect.signature(stats.bootstrap).parameters else "random_state"
+
+
+@dataclass(frozen=True)
+class PolicySummary:
+    """One row of the report (NaN where a quantity is undefined, e.g. no successful episode)."""
+
+    policy: str
+    episodes: int
+    success_rate: float
+    success_lo: float
+    success_hi: float
+    score_iqm: float
+    score_lo: float
+    score_hi: float
+    cost_ratio_isaa: float
+    length_km: float
+    max_climb_deg: float
+    threat_exposure: float
+    min_clearance_m: float
+    decision_ms: float
+    planning_s: float
+
+
+def iqm(x: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Interquartile mean: the mean of the middle 50 % (``scipy.stats.trim_mean`` with 25 % cut each side)."""
+    return stats.trim_mean(x, 0.25, axis=axis)
+
+
+def normalised_scores(records: Sequence[EpisodeRecord], low: str = "random", high: str = "isaa") -> dict[int, float]:
+    """Score of each record (by index): (return - R_low) / (R_high - R_low) with R the mean return of the policies
+    ``low`` and ``high`` on the same scenario; NaN where either is missing or they tie."""
+    ref: dict[tuple[str, str], list[float]] = defaultdict(list)
+    for r in records:
+        if r.policy in (low, high):
+            ref[(r.policy, r.scenario)].append(r.episode_return)
+    out = {}
+    for k, r in enumerate(records):
+        lo, hi = ref.get((low, r.scenario)), ref.get((high, r.scenario))
+        if not lo or not hi or math.isclose(np.mean(hi), np.mean(lo)):
+            out[k] = math.nan
+        else:
+            out[k] = (r.episode_return - np.mean(lo)) / (np.mean(hi) - np.mean(lo))
+    return out
+
+
+def _ci(samples: Sequence[np.ndarray], statistic, rng: np.random.Generator, n_boot: int) -> tuple[float, float, float]:
+    """(point, low, high) of ``statistic`` over the concatenated samples, 95 % percentile bootstrap that
+    resamples each sample on its own (stratified). With fewer than two episodes in some scenario a stratum has
+    nothing to resample, so the scenarios themselves become the resampling unit (one pooled sample)."""
+    samples = [np.asarray(s, dtype=float) for s in samples if len(s)]
+    if not samples:
+        return math.nan, math.nan, math.nan
+    if min(len(s) for s in samples) < 2:
+        samples = [np.concatenate(samples)]
+    point = float(statistic(np.concatenate(samples)))
+    if sum(len(s) for s in samples) < 2 or np.ptp(np.concatenate(samples)) == 0:
+        return point, point, point
+
+    def stat(*parts: np.ndarray, axis: int = -1) -> np.ndarray:
+        return statistic(np.concatenate(parts, axis=axis), axis=axis)
+
+    res = stats.bootstrap(
+        tuple(samples), stat, n_resamples=n_boot, method="percentile", vectorized=True, **{_RNG_KW: rng}
+    )
+    return point, float(res.confidence_interval.low), float(res.confidence_interval.high)
+
+
+def _mean(values: Sequence[float]) -> float:
+    v = np.asarray([x for x in values if x is not None and math.isfinite(x)], dtype=float)
+    return float(v.mean()) if v.size else math.nan
+
+
+def aggregate(records: Sequence[EpisodeRecord], n_boot: int = 2000, seed: int = 0) -> list[PolicySummary]:
+    """One summary per policy, in order of first appearance; path metrics are means over successful episodes."""
+    if not records:
+        raise ValueError("records is empty: nothing to aggregate")
+    rng = np.random.default_rng(seed)
+    scores = normalised_scores(records)
+    by_policy: dict[str, list[int]] = defaultdict(list)
+    for k, r in enumerate(records):
+        by_policy[r.policy].append(k)
+    out = []
+    for policy, idx in by_policy.items():
+        recs = [records[k] for k in idx]
+        strata: dict[str, list[float]] = defaultdict(list)
+        success: dict[str, list[float]] = defaultdict(list)
+        for k in idx:
+            success[records[k].scenario].append(float(records[k].success))
+            if math.isfinite(scores[k]):
+                strata[records[k].scenario].append(scores[k])
+        sr = _ci([np.asarray(v) for v in success.values()], np.mean, rng, n_boot)
+        sc = _ci([np.asarray(v) for v in strata.values()], iqm, rng, n_boot)
+        ok = [r for r in recs if r.success]
+        out.append(
+            PolicySummary(
+                policy=policy,
+                episodes=len(recs),
+                success_rate=sr[0],
+                success_lo=sr[1],
+                success_hi=sr[2],
+                score_iqm=sc[0],
+                score_lo=sc[1],
+                score_hi=sc[2],
+                cost_ratio_isaa=_mean([r.cost_ratio_isaa for r in ok]),
+                length_km=_mean([r.length_m / 1000 for r in ok]),
+                max_climb_deg=_mean([r.max_climb_deg for r in ok]),
+                threat_exposure=_mean([r.threat_exposure for r in ok]),
+                min_clearance_m=_mean([r.min_clearance_m for r in ok]),
+                decision_ms=_mean([1000 * r.decision_s for r in recs]),
+                planning_s=_mean([r.planning_s for r in recs]),
+            )
+        )
+    return out
+
+
+def to_markdown(summaries: Sequence[PolicySummary]) -> str:
+    """The comparison table in Markdown."""
+    head = (
+        "| policy | episodes | success (95 % CI) | score IQM (95 % CI) | cost / ISAA | length km | max climb deg "
+        "| threat exposure | min clearance m | decision ms | planning s |"
+    )
+    lines = [head, "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for s in summaries:
+        lines.append(
+            f"| {s.policy} | {s.episodes} | {s.success_rate:.2f} [{s.success_lo:.2f}, {s.success_hi:.2f}] "
+            f"| {s.score_iqm:.2f} [{s.score_lo:.2f}, {s.score_hi:.2f}] | {s.cost_ratio_isaa:.3f} | {s.length_km:.2f} "
+            f"| {s.max_climb_deg:.1f} | {s.threat_exposure:.0f} | {s.min_clearance_m:.0f} | {s.decision_ms:.3f} "
+            f"| {s.planning_s:.3f} |"
+        )
+    return "\n".join(lines)
+
+
+def write_tables(summaries: Sequence[PolicySummary], out_dir: Path) -> tuple[Path, Path]:
+    """Write ``report.md`` and ``report.csv`` into ``out_dir`` atomically; returns their paths."""
+    md, cs = Path(out_dir) / "report.md", Path(out_dir) / "report.csv"
+    with atomic_path(md) as tmp:
+        tmp.write_text(to_markdown(summaries) + "\n")
+    with atomic_path(cs) as tmp, open(tmp, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=[x.name for x in fields(PolicySummary)])
+        writer.writeheader()
+        for s in summaries:
+            writer.writerow(asdict(s))
+    return md, cs

@@ -1,0 +1,61 @@
+"""The report's statistics on hand-made records."""
+
+import math
+
+import numpy as np
+import pytest
+
+from agents.records import EpisodeRecord
+from agents.report import aggregate, iqm, normalised_scores, to_markdown, write_tables
+
+
+def rec(policy, scenario, ret, success=True, cost=100.0, ratio=1.0):
+    return EpisodeRecord(policy, scenario, success, "" if success else "terrain", ret, cost, ratio, 1000.0, 5.0,
+                         10.0, 60.0, 10, 1e-4, 0.0)  # fmt: skip
+
+
+def test_iqm_is_the_mean_of_the_middle_half():
+    assert iqm(np.array([0.0, 1, 2, 3, 4, 5, 6, 100])) == pytest.approx(np.mean([2, 3, 4, 5]))
+
+
+def test_normalised_score_maps_random_to_0_and_isaa_to_1_per_scenario():
+    records = [rec("random", "a", -50.0), rec("isaa", "a", -10.0), rec("ppo", "a", -30.0), rec("random", "b", -100.0),
+               rec("isaa", "b", -20.0), rec("ppo", "b", -20.0), rec("ppo", "c", -5.0)]  # fmt: skip
+    s = normalised_scores(records)
+    assert [s[0], s[1], s[2]] == [0.0, 1.0, 0.5]
+    assert s[5] == 1.0 and math.isnan(s[6])  # no references on scenario c
+
+
+def test_aggregate_success_rate_ci_and_stratified_iqm():
+    records = []
+    for k in range(10):
+        sc = f"s{k}"
+        records += [rec("random", sc, -100.0, success=False), rec("isaa", sc, -10.0)]
+        records.append(rec("ppo", sc, -10.0 - 90.0 * (k % 2), success=k % 2 == 0, ratio=1.2))
+    summary = {s.policy: s for s in aggregate(records, n_boot=500, seed=1)}
+    assert summary["isaa"].success_rate == 1.0 and summary["isaa"].success_lo == 1.0  # degenerate: no spread
+    assert summary["random"].success_rate == 0.0 and summary["random"].score_iqm == 0.0
+    ppo = summary["ppo"]
+    assert ppo.success_rate == 0.5 and 0.1 < ppo.success_lo < 0.5 < ppo.success_hi < 0.9
+    assert ppo.score_iqm == pytest.approx(0.5)  # scores are 1, 0, 1, 0, ...: the middle half averages 0.5
+    assert ppo.score_lo <= ppo.score_iqm <= ppo.score_hi
+    assert ppo.cost_ratio_isaa == pytest.approx(1.2) and ppo.episodes == 10
+    # same seed, same intervals
+    again = {s.policy: s for s in aggregate(records, n_boot=500, seed=1)}
+    assert again["ppo"] == ppo
+
+
+def test_tables_and_record_round_trip(tmp_path):
+    records = [rec("random", "a", -50.0, success=False, ratio=math.nan), rec("isaa", "a", -10.0)]
+    md, cs = write_tables(aggregate(records, n_boot=200), tmp_path)
+    assert md.read_text().startswith("| policy | episodes | success (95 % CI)")
+    assert "| isaa | 1 | 1.00 [1.00, 1.00] | 1.00 [1.00, 1.00] |" in md.read_text()
+    assert cs.read_text().splitlines()[0].startswith("policy,episodes,success_rate")
+    r = records[0]
+    back = EpisodeRecord.from_json(r.to_json())
+    assert back.policy == r.policy and math.isnan(back.cost_ratio_isaa)
+    with pytest.raises(ValueError, match=r"record is missing field\(s\) \['collision'"):
+        EpisodeRecord.from_json('{"policy": "x", "scenario": "a"}')
+    with pytest.raises(ValueError, match="records is empty"):
+        aggregate([])
+    assert "nan" in to_markdown(aggregate(records, n_boot=10))  # undefined cells say so
