@@ -1,0 +1,101 @@
+"""The env's compiled kernels equal the world model: point and leg feasibility (Scenario.violation_codes and
+first_violation), threat (threat_at) and move cost (move_cost), on many random points of a busy scenario."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from uav_env import NoFlyZone, Sphere, WeatherCell, load_scenario
+from uav_env import _env_kernels as K
+from uav_env.dynamics import WorldTable, world_of
+from uav_env.metrics import move_cost
+from uav_env.scenario import Scenario
+
+
+@pytest.fixture(scope="module")
+def busy() -> Scenario:
+    """eaco-simple with weather (one with a top, one drifting), two spheres and two no-fly zones."""
+    base = load_scenario("eaco-simple")
+    weather = (
+        WeatherCell((5000.0, 5000.0), 600.0, 1800.0),
+        WeatherCell((2500.0, 7000.0), 400.0, 1500.0, top=900.0, velocity=(3.0, -2.0)),
+    )
+    spheres = (Sphere((7000.0, 3000.0, 900.0), 500.0), Sphere((3000.0, 3000.0, 700.0), 300.0))
+    no_fly = (NoFlyZone((8000.0, 8000.0), 500.0, floor=200.0, top=1500.0), NoFlyZone((6500.0, 1500.0), 300.0))
+    return base.replace(weather=weather, spheres=spheres, no_fly=no_fly, name="busy")
+
+
+def _table(s: Scenario, discrete: bool = False) -> WorldTable:
+    # Two worlds in one table, so that offsets into the shared arrays are exercised too.
+    return WorldTable([world_of(load_scenario("fluid-paper"), discrete), world_of(s, discrete)])
+
+
+def _points(s: Scenario, rng: np.random.Generator, n: int) -> np.ndarray:
+    w, h = s.terrain.extent
+    x = rng.uniform(-0.05 * w, 1.05 * w, n)
+    y = rng.uniform(-0.05 * h, 1.05 * h, n)
+    ground = s.terrain.height_at(x, y)
+    z = ground + rng.uniform(-100.0, 600.0, n)  # many points near the terrain + clearance surface
+    return np.column_stack([x, y, z])
+
+
+@pytest.mark.parametrize("t", [0.0, 137.5])
+def test_point_codes_equal_scenario(busy: Scenario, t: float) -> None:
+    rng = np.random.default_rng(1)
+    pts = _points(busy, rng, 200_000)
+    fpar, ipar, heights, objs, _ = _table(busy).args()
+    got = K.point_codes(fpar, ipar, heights, objs, 1, pts, t)
+    want = busy.violations(pts, t)
+    np.testing.assert_array_equal(got, want)
+    assert set(np.unique(want)) == set(range(7)), "the sample must hit every kind of violation"
+
+
+def test_leg_codes_equal_first_violation(busy: Scenario) -> None:
+    rng = np.random.default_rng(2)
+    p = _points(busy, rng, 3000)
+    step = rng.normal(0.0, 1.0, (3000, 3))
+    q = p + 150.0 * step / np.linalg.norm(step, axis=1, keepdims=True)
+    fpar, ipar, heights, objs, _ = _table(busy).args()
+    got = K.leg_codes(fpar, ipar, heights, objs, 1, p, q, 42.0)
+    want = np.array([busy.first_violation(np.vstack([a, b]), 42.0)[0] for a, b in zip(p, q, strict=True)])
+    np.testing.assert_array_equal(got, want)
+    assert (want == 0).any() and (want != 0).any()
+
+
+@pytest.mark.parametrize("t", [0.0, 300.0])
+def test_threat_and_cost_equal_world_model(busy: Scenario, t: float) -> None:
+    rng = np.random.default_rng(3)
+    p = _points(busy, rng, 20_000)
+    q = p + rng.normal(0.0, 80.0, p.shape)
+    fpar, ipar, _, objs, _ = _table(busy).args()
+    th, co = K.threats_and_costs(fpar, ipar, objs, 1, p, q, t)
+    np.testing.assert_allclose(th, busy.threat_at(q, t), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(co, move_cost(busy, p, q, t), rtol=1e-12, atol=1e-9)
+    assert (th > 0).any() and (th == 0).any()
+
+
+def test_masks_equal_grid_move_ok() -> None:
+    """The discrete kernel's allowed moves are PlanningGrid.move_ok of ISAA's 9 successors."""
+    from uav_env.grid import HEADINGS
+
+    s = load_scenario("eaco-complex")
+    world = world_of(s, discrete=True)
+    grid = world.grid
+    assert grid is not None
+    table = WorldTable([world])
+    fpar, ipar, heights, objs, gbits = table.args()
+    rng = np.random.default_rng(4)
+    free = np.argwhere(grid.free)
+    pick = free[rng.integers(0, len(free), 3000)]
+    ist = np.zeros((3000, 6), dtype=np.int64)
+    ist[:, :3] = pick
+    ist[:, 3] = rng.integers(0, 8, 3000)
+    out = np.zeros((3000, 9), dtype=np.bool_)
+    K.masks(fpar, ipar, heights, objs, gbits, ist, out)
+    m = np.arange(9)
+    for e in range(3000):
+        h2 = (ist[e, 3] + m // 3 - 1) % 8
+        b = np.column_stack([pick[e, :2] + HEADINGS[h2], pick[e, 2] + m % 3 - 1])
+        np.testing.assert_array_equal(out[e], grid.move_ok(np.broadcast_to(pick[e], b.shape), b))
+    assert out.any() and not out.all()

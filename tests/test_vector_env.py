@@ -1,0 +1,114 @@
+"""The native vector envs: same trajectories as the single env env by env (same seeds), Gymnasium's next-step
+autoreset, input checks, infos, masks and rendering."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import uav_env  # noqa: F401  (registers the ids)
+from uav_env.env import COLLISIONS, UAVTerrainDiscreteEnv, UAVTerrainEnv
+from uav_env.vector import UAVTerrainDiscreteVectorEnv, UAVTerrainVectorEnv
+
+PAIRS = ((UAVTerrainEnv, UAVTerrainVectorEnv), (UAVTerrainDiscreteEnv, UAVTerrainDiscreteVectorEnv))
+
+
+@pytest.mark.parametrize(("single_cls", "vector_cls"), PAIRS)
+@pytest.mark.parametrize("scenario", ["random", "eaco-complex"])
+def test_vector_equals_single_env_by_env(single_cls: type, vector_cls: type, scenario: str) -> None:
+    n, steps, seed = 4, 120, 7
+    venv = vector_cls(num_envs=n, max_episode_steps=60, scenario=scenario, final_metrics=True)
+    singles = [single_cls(scenario=scenario, max_steps=60) for _ in range(n)]
+    vobs, _ = venv.reset(seed=seed)
+    for i, env in enumerate(singles):
+        obs, _ = env.reset(seed=seed + i)
+        np.testing.assert_array_equal(vobs[i], obs)
+    venv.action_space.seed(3)
+    pending = np.zeros(n, dtype=bool)  # single env i must reset before its next step (next-step autoreset)
+    episodes_ended = 0
+    for _ in range(steps):
+        acts = venv.action_space.sample()
+        vobs, vrew, vterm, vtrunc, vinfo = venv.step(acts)
+        for i, env in enumerate(singles):
+            if pending[i]:
+                obs, _ = env.reset()
+                np.testing.assert_array_equal(vobs[i], obs)
+                assert vrew[i] == 0.0 and not vterm[i] and not vtrunc[i] and not vinfo["_step"][i]
+                pending[i] = False
+                continue
+            obs, r, term, trunc, info = env.step(acts[i])
+            np.testing.assert_array_equal(vobs[i], obs)
+            assert (vrew[i], vterm[i], vtrunc[i]) == (r, term, trunc)
+            assert COLLISIONS[vinfo["collision_code"][i]] == info["collision"]
+            assert vinfo["is_success"][i] == info["is_success"] and vinfo["threat"][i] == info["threat"]
+            assert vinfo["reward_terms"]["cost"][i] == info["reward_terms"]["cost"]
+            if term or trunc:
+                assert vinfo["_path_metrics"][i] and vinfo["path_metrics"][i] == info["path_metrics"]
+                pending[i] = True
+                episodes_ended += 1
+            else:
+                assert vinfo.get("_path_metrics", np.zeros(n, bool))[i] == False  # noqa: E712
+        if single_cls.discrete:
+            masks = venv.action_masks()
+            for i, env in enumerate(singles):
+                if not pending[i]:
+                    np.testing.assert_array_equal(masks[i], env.action_masks())
+    assert episodes_ended >= n
+
+
+def test_make_vec_entry_point_and_spaces() -> None:
+    for env_id, cls in (("UAVTerrain-v0", UAVTerrainVectorEnv), ("UAVTerrainDiscrete-v0", UAVTerrainDiscreteVectorEnv)):
+        v = gym.make_vec(env_id, num_envs=5, vectorization_mode="vector_entry_point", scenario="eaco-simple")
+        assert isinstance(v.unwrapped, cls) and v.unwrapped.max_episode_steps == 1000
+        obs, _ = v.reset(seed=0)
+        assert obs.shape == (5, 251) and obs.dtype == np.float32 and v.observation_space.contains(obs)
+        out = v.step(v.action_space.sample())
+        assert out[0].shape == (5, 251) and out[1].shape == (5,) and out[2].dtype == np.bool_
+        v.close()
+        v.close()
+
+
+def test_vector_bad_input() -> None:
+    v = UAVTerrainVectorEnv(num_envs=3, scenario="eaco-simple")
+    with pytest.raises(RuntimeError, match="reset"):
+        v.step(np.zeros((3, 2)))
+    v.reset(seed=0)
+    for bad in (np.full((3, 2), np.nan), np.full((3, 2), 1.5), np.zeros((2, 2))):
+        with pytest.raises(ValueError, match="actions"):
+            v.step(bad)
+    d = UAVTerrainDiscreteVectorEnv(num_envs=3, scenario="eaco-simple")
+    d.reset(seed=0)
+    for bad in (np.array([0, 1, 9]), np.array([0.0, 1.0, 2.0]), np.array([0, 1])):
+        with pytest.raises(ValueError, match="actions"):
+            d.step(bad)
+    with pytest.raises(ValueError, match="num_envs"):
+        UAVTerrainVectorEnv(num_envs=0)
+    with pytest.raises(ValueError, match="unknown env option"):
+        UAVTerrainVectorEnv(num_envs=2, bogus=1)
+    with pytest.raises(ValueError, match="seed has 2 entries"):
+        v.reset(seed=[1, 2])
+
+
+def test_threads_give_the_same_result() -> None:
+    a = UAVTerrainVectorEnv(num_envs=16, scenario="jacksboro")
+    b = UAVTerrainVectorEnv(num_envs=16, scenario="jacksboro", threads=True)
+    oa, _ = a.reset(seed=0)
+    ob, _ = b.reset(seed=0)
+    np.testing.assert_array_equal(oa, ob)
+    rng = np.random.default_rng(0)
+    for _ in range(40):
+        act = rng.uniform(-1, 1, (16, 2))
+        ra, rb = a.step(act), b.step(act)
+        for x, y in zip(ra[:4], rb[:4], strict=True):
+            np.testing.assert_array_equal(x, y)
+
+
+def test_vector_render_and_reset_options() -> None:
+    v = UAVTerrainVectorEnv(num_envs=2, scenario="eaco-simple", render_mode="rgb_array", render_size=(200, 180))
+    v.reset(seed=0, options={"scenario": "eaco-complex"})
+    assert all(s.name == "eaco-complex" for s in v.scenarios)
+    v.step(np.zeros((2, 2)))
+    (frame,) = v.render()
+    assert frame.shape == (180, 200, 3) and frame.dtype == np.uint8
+    v.close()

@@ -1,0 +1,425 @@
+"""Compiled (numba) kernels of the Gymnasium env: the point and leg feasibility check, the move cost, one step of
+many UAVs and their observations, all over a packed world table (:mod:`uav_env.dynamics`).
+
+These are compiled twins of the world model, not new definitions: ``point_code`` equals
+:meth:`Scenario.violation_codes`, ``leg_code`` equals :meth:`Scenario.first_violation` of one leg (same dense
+samples), ``threat`` equals :func:`uav_env.weather.threat_at` and ``leg_cost`` equals
+:func:`uav_env.metrics.move_cost`; ``tests/test_env_kernels.py`` checks each on many random points.
+
+World table (one row per world w; column indices are the constants below):
+    fpar (W, NF) float64, ipar (W, NI) int64, heights (flat float64), objs (rows of 7 float64: weather cells
+    [cx, cy, r, R, top, vx, vy], spheres [cx, cy, cz, r, 0, 0, 0], no-fly [cx, cy, r, floor, top, 0, 0]),
+    gbits (flat uint8: bit 0 free, bit 1 layer_ok of the planning grid).
+Per-env state: fst (n, 5) [x, y, z, heading psi rad, flight-path angle gamma rad]; ist (n, 6) [i, j, k voxel,
+lattice heading h, steps taken, world id].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from uav_env.grid import HEADINGS
+
+# fpar columns
+F_DX, F_DY, F_W, F_H, F_CLEAR, F_CEIL, F_STEP, F_SPEED = 0, 1, 2, 3, 4, 5, 6, 7
+F_TURN, F_CLIMB, F_DIVE, F_SPACING, F_K1, F_K2, F_K3 = 8, 9, 10, 11, 12, 13, 14
+F_GX, F_GY, F_GZ, F_GDX, F_GDY, F_GDZ, F_GZ0, F_SCALE = 15, 16, 17, 18, 19, 20, 21, 22
+NF = 23
+# ipar columns
+I_HOFF, I_NX, I_NY, I_COFF, I_CN, I_SOFF, I_SN, I_NOFF, I_NN = 0, 1, 2, 3, 4, 5, 6, 7, 8
+I_GOFF, I_GNX, I_GNY, I_GNZ, I_GOALI, I_GOALJ, I_GOALK, I_DYNW = 9, 10, 11, 12, 13, 14, 15, 16
+NI = 17
+# cfg entries (env options shared by all envs of a batch)
+C_BONUS, C_PENALTY, C_ALT, C_DIST, C_K = 0, 1, 2, 3, 4
+N_OWN = 9  # observation slots before the two patches
+GRID = 7  # collision code of a discrete move the planning grid forbids (free/layer rule) at a free point
+
+_HEAD = HEADINGS.copy()
+# Every kernel: numpy's error model (no zero-division checks; no divisor here is zero). The observation kernel
+# also lets LLVM reassociate and contract floating point (never assuming away NaN or inf, so an unbounded weather
+# top stays correct); the feasibility check and the cost keep IEEE semantics, to equal the world model.
+_FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def ground(fpar, ipar, heights, w, x, y):  # pragma: no cover - compiled
+    """Bilinear terrain height at (x, y) metres, clamped at the edges (scipy map_coordinates order=1, nearest)."""
+    nx = ipar[w, I_NX]
+    ny = ipar[w, I_NY]
+    off = ipar[w, I_HOFF]
+    u = min(max(x / fpar[w, F_DX], 0.0), nx - 1.0)
+    v = min(max(y / fpar[w, F_DY], 0.0), ny - 1.0)
+    i0 = min(math.floor(u), nx - 2)
+    j0 = min(math.floor(v), ny - 2)
+    fu = u - i0
+    fv = v - j0
+    b = off + i0 * ny + j0
+    h00 = heights[b]
+    h01 = heights[b + 1]
+    h10 = heights[b + ny]
+    h11 = heights[b + ny + 1]
+    return (1.0 - fu) * ((1.0 - fv) * h00 + fv * h01) + fu * ((1.0 - fv) * h10 + fv * h11)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def threat(fpar, ipar, objs, w, x, y, z, t):  # pragma: no cover - compiled
+    """Weather threat max_i W_i in [0, 1] at (x, y, z) and time t (uav_env.weather)."""
+    out = 0.0
+    c0 = ipar[w, I_COFF]
+    for c in range(c0, c0 + ipar[w, I_CN]):
+        if z > objs[c, 4]:
+            continue
+        ex = x - (objs[c, 0] + objs[c, 5] * t)
+        ey = y - (objs[c, 1] + objs[c, 6] * t)
+        big_r = objs[c, 3]
+        if ex * ex + ey * ey >= big_r * big_r * (1.0 + 1e-12):
+            continue  # outside the influence radius (with slack for rounding): W = 0
+        d = math.hypot(ex, ey)
+        v = min(max((big_r - d) / (big_r - objs[c, 2]), 0.0), 1.0)
+        out = max(out, v)
+    return out
+
+
+@nb.njit(cache=True, error_model="numpy")
+def point_code(fpar, ipar, heights, objs, w, x, y, z, t):  # pragma: no cover - compiled
+    """Violation code of one point (0 free, 1 outside, 2 terrain, 3 ceiling, 4 weather core, 5 no-fly, 6 sphere)."""
+    if not (x >= 0.0 and x <= fpar[w, F_W] and y >= 0.0 and y <= fpar[w, F_H]):
+        return 1
+    if z < ground(fpar, ipar, heights, w, x, y) + fpar[w, F_CLEAR] - 1e-9:
+        return 2
+    if z > fpar[w, F_CEIL]:
+        return 3
+    c0 = ipar[w, I_COFF]
+    for c in range(c0, c0 + ipar[w, I_CN]):
+        ex = x - (objs[c, 0] + objs[c, 5] * t)
+        ey = y - (objs[c, 1] + objs[c, 6] * t)
+        r = objs[c, 2]
+        # squared test first (with slack), the exact hypot of uav_env.weather only near the rim
+        if ex * ex + ey * ey <= r * r * (1.0 + 1e-9) and math.hypot(ex, ey) <= r and z <= objs[c, 4]:
+            return 4
+    n0 = ipar[w, I_NOFF]
+    for c in range(n0, n0 + ipar[w, I_NN]):
+        ex = x - objs[c, 0]
+        ey = y - objs[c, 1]
+        r = objs[c, 2]
+        if (
+            ex * ex + ey * ey <= r * r * (1.0 + 1e-9)
+            and math.hypot(ex, ey) <= r
+            and z >= objs[c, 3]
+            and z <= objs[c, 4]
+        ):
+            return 5
+    s0 = ipar[w, I_SOFF]
+    for c in range(s0, s0 + ipar[w, I_SN]):
+        ex = x - objs[c, 0]
+        ey = y - objs[c, 1]
+        ez = z - objs[c, 2]
+        if math.sqrt(ex * ex + ey * ey + ez * ez) - objs[c, 3] <= 0.0:
+            return 6
+    return 0
+
+
+@nb.njit(cache=True, error_model="numpy")
+def leg_code(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t):  # pragma: no cover - compiled
+    """First violation along the leg p -> q at the dense samples of Scenario.densify (0 when clear)."""
+    ex = qx - px
+    ey = qy - py
+    ez = qz - pz
+    length = math.sqrt(ex * ex + ey * ey + ez * ez)
+    n = max(1, math.ceil(length / fpar[w, F_SPACING]))
+    for s in range(n):
+        f = s / n
+        c = point_code(fpar, ipar, heights, objs, w, px + f * ex, py + f * ey, pz + f * ez, t)
+        if c != 0:
+            return c
+    return point_code(fpar, ipar, heights, objs, w, qx, qy, qz, t)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def leg_cost(fpar, ipar, objs, w, px, py, pz, qx, qy, qz, t):  # pragma: no cover - compiled
+    """move_cost = k1 L + k2 max(0, dz) + k3 L (W(p) + W(q)) / 2 with the weather at time t."""
+    ex = qx - px
+    ey = qy - py
+    ez = qz - pz
+    length = math.sqrt(ex * ex + ey * ey + ez * ez)
+    c = fpar[w, F_K1] * length + fpar[w, F_K2] * max(0.0, ez)
+    k3 = fpar[w, F_K3]
+    if k3 > 0.0 and ipar[w, I_CN] > 0:
+        wp = threat(fpar, ipar, objs, w, px, py, pz, t)
+        wq = threat(fpar, ipar, objs, w, qx, qy, qz, t)
+        c += k3 * length * 0.5 * (wp + wq)
+    return c
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _clip(v, lo, hi):  # pragma: no cover - compiled
+    return min(max(v, lo), hi)
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=_FAST)
+def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, out):  # pragma: no cover - compiled
+    """Write one observation (see uav_env.observation) into the float32 row ``out``."""
+    alt = cfg[C_ALT]
+    inv_alt = 1.0 / alt
+    g0 = ground(fpar, ipar, heights, w, x, y)
+    out[0] = _clip((z - g0) * inv_alt, -10.0, 10.0)
+    out[1] = _clip(z / fpar[w, F_CEIL], -10.0, 10.0)
+    cf = math.cos(psi)
+    sf = math.sin(psi)
+    out[2] = sf
+    out[3] = cf
+    out[4] = _clip(gamma / (0.5 * math.pi), -1.0, 1.0)
+    dx = fpar[w, F_GX] - x
+    dy = fpar[w, F_GY] - y
+    dz = fpar[w, F_GZ] - z
+    horiz = math.hypot(dx, dy)
+    out[5] = _clip(math.sqrt(horiz * horiz + dz * dz) / cfg[C_DIST], 0.0, 10.0)
+    rel = (math.atan2(dy, dx) if horiz > 0.0 else psi) - psi
+    out[6] = math.sin(rel)
+    out[7] = math.cos(rel)
+    out[8] = _clip(math.atan2(dz, horiz) / (0.5 * math.pi), -1.0, 1.0)
+    k = int(cfg[C_K])
+    half = k // 2
+    kk = k * k
+    sp = fpar[w, F_STEP]
+    width = fpar[w, F_W]
+    height = fpar[w, F_H]
+    nx = ipar[w, I_NX]
+    ny = ipar[w, I_NY]
+    off = ipar[w, I_HOFF]
+    inv_dx = 1.0 / fpar[w, F_DX]
+    inv_dy = 1.0 / fpar[w, F_DY]
+    # The weather cells whose influence disc can reach the patch (below their top at the UAV's altitude).
+    reach = (half * 1.4142135623730951 + 1e-6) * sp
+    c0 = ipar[w, I_COFF]
+    near = 0
+    for c in range(c0, c0 + ipar[w, I_CN]):
+        if z <= objs[c, 4]:
+            d = math.hypot(x - (objs[c, 0] + objs[c, 5] * t), y - (objs[c, 1] + objs[c, 6] * t))
+            if d < objs[c, 3] + reach:
+                near += 1
+    for r in range(k):
+        fwd = (r - half) * sp
+        rx = x + fwd * cf
+        ry = y + fwd * sf
+        for c in range(k):
+            left = (c - half) * sp
+            px = rx - left * sf
+            py = ry + left * cf
+            q = N_OWN + r * k + c
+            if px >= 0.0 and px <= width and py >= 0.0 and py <= height:
+                u = min(px * inv_dx, nx - 1.0)
+                v = min(py * inv_dy, ny - 1.0)
+                i0 = min(int(u), nx - 2)
+                j0 = min(int(v), ny - 2)
+                fu = u - i0
+                fv = v - j0
+                b = off + i0 * ny + j0
+                gh = (1.0 - fu) * ((1.0 - fv) * heights[b] + fv * heights[b + 1]) + fu * (
+                    (1.0 - fv) * heights[b + ny] + fv * heights[b + ny + 1]
+                )
+                out[q] = min(max((gh - z) * inv_alt, -10.0), 10.0)
+            else:
+                out[q] = 10.0
+            out[q + kk] = 0.0
+    if near > 0:
+        for r in range(k):
+            fwd = (r - half) * sp
+            for c in range(k):
+                left = (c - half) * sp
+                px = x + fwd * cf - left * sf
+                py = y + fwd * sf + left * cf
+                if px >= 0.0 and px <= width and py >= 0.0 and py <= height:
+                    out[N_OWN + kk + r * k + c] = threat(fpar, ipar, objs, w, px, py, z, t)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e):  # pragma: no cover - compiled
+    w = ist[e, 5]
+    t = ist[e, 4] * fpar[w, F_STEP] / fpar[w, F_SPEED]
+    observe_one(fpar, ipar, heights, objs, cfg, w, fst[e, 0], fst[e, 1], fst[e, 2], fst[e, 3], fst[e, 4], t, obs[e])
+
+
+@nb.njit(cache=True, error_model="numpy")
+def observe(fpar, ipar, heights, objs, cfg, fst, ist, active, obs):  # pragma: no cover - compiled
+    """Observations of the active envs at their current time (steps * step_m / speed_mps)."""
+    for e in range(fst.shape[0]):
+        if active[e]:
+            _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e)
+
+
+@nb.njit(cache=True, error_model="numpy", parallel=True)
+def observe_par(fpar, ipar, heights, objs, cfg, fst, ist, active, obs):  # pragma: no cover - compiled
+    """:func:`observe` with the envs spread over threads (for large batches)."""
+    for e in nb.prange(fst.shape[0]):
+        if active[e]:
+            _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _grid_move(fpar, ipar, heights, objs, gbits, w, i, j, k, m, h, t):  # pragma: no cover - compiled
+    """(code, ni, nj, nk, nh) of the ISAA successor m of voxel (i, j, k) with heading h: code 0 when
+    PlanningGrid.move_ok allows it and (drifting weather) its target is not in a core at time t."""
+    nh = (h + m // 3 - 1) % 8
+    ni = i + _HEAD[nh, 0]
+    nj = j + _HEAD[nh, 1]
+    dk = m % 3 - 1
+    nk = k + dk
+    gnx = ipar[w, I_GNX]
+    gny = ipar[w, I_GNY]
+    gnz = ipar[w, I_GNZ]
+    if ni < 0 or nj < 0 or ni >= gnx or nj >= gny:
+        return 1, ni, nj, nk, nh
+    if nk >= gnz:
+        return 3, ni, nj, nk, nh
+    if nk < 0:
+        return 2, ni, nj, nk, nh
+    off = ipar[w, I_GOFF]
+    bq = gbits[off + (ni * gny + nj) * gnz + nk]
+    ok = (bq & 1) != 0
+    if dk > 0:
+        ok = ok and (bq & 2) != 0
+    elif dk < 0:
+        ok = ok and (gbits[off + (i * gny + j) * gnz + k] & 2) != 0
+    qx = ni * fpar[w, F_GDX]
+    qy = nj * fpar[w, F_GDY]
+    qz = fpar[w, F_GZ0] + nk * fpar[w, F_GDZ]
+    if ok and ipar[w, I_DYNW] != 0:
+        c0 = ipar[w, I_COFF]
+        for c in range(c0, c0 + ipar[w, I_CN]):
+            d = math.hypot(qx - (objs[c, 0] + objs[c, 5] * t), qy - (objs[c, 1] + objs[c, 6] * t))
+            if d <= objs[c, 2] and qz <= objs[c, 4]:
+                return 4, ni, nj, nk, nh
+    if ok:
+        return 0, ni, nj, nk, nh
+    code = point_code(fpar, ipar, heights, objs, w, qx, qy, qz, t)
+    return (code if code != 0 else GRID), ni, nj, nk, nh
+
+
+@nb.njit(cache=True, error_model="numpy")
+def masks(fpar, ipar, heights, objs, gbits, ist, out):  # pragma: no cover - compiled
+    """(n, 9) bool: the discrete actions whose move is allowed from each env's voxel and heading."""
+    for e in range(ist.shape[0]):
+        w = ist[e, 5]
+        t = ist[e, 4] * fpar[w, F_STEP] / fpar[w, F_SPEED]
+        for m in range(9):
+            code = _grid_move(fpar, ipar, heights, objs, gbits, w, ist[e, 0], ist[e, 1], ist[e, 2], m, ist[e, 3], t)[0]
+            out[e, m] = code == 0
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _step_env(
+    discrete, act_f, act_i, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi, e
+):  # pragma: no cover - compiled
+    """One leg of env e (see :func:`step`)."""
+    w = ist[e, 5]
+    dt = fpar[w, F_STEP] / fpar[w, F_SPEED]
+    t = ist[e, 4] * dt
+    px = fst[e, 0]
+    py = fst[e, 1]
+    pz = fst[e, 2]
+    success = False
+    if discrete:
+        code, ni, nj, nk, nh = _grid_move(
+            fpar, ipar, heights, objs, gbits, w, ist[e, 0], ist[e, 1], ist[e, 2], act_i[e], ist[e, 3], t
+        )
+        qx = ni * fpar[w, F_GDX]
+        qy = nj * fpar[w, F_GDY]
+        qz = fpar[w, F_GZ0] + nk * fpar[w, F_GDZ]
+        psi = nh * (math.pi / 4.0)
+        gamma = math.atan2(qz - pz, math.hypot(qx - px, qy - py))
+        ist[e, 0] = ni
+        ist[e, 1] = nj
+        ist[e, 2] = nk
+        ist[e, 3] = nh
+        success = code == 0 and ni == ipar[w, I_GOALI] and nj == ipar[w, I_GOALJ] and nk == ipar[w, I_GOALK]
+    else:
+        psi = fst[e, 3] + act_f[e, 0] * fpar[w, F_TURN]
+        psi = math.atan2(math.sin(psi), math.cos(psi))
+        a1 = act_f[e, 1]
+        gamma = a1 * fpar[w, F_CLIMB] if a1 >= 0.0 else a1 * fpar[w, F_DIVE]
+        sp = fpar[w, F_STEP]
+        qx = px + sp * math.cos(gamma) * math.cos(psi)
+        qy = py + sp * math.cos(gamma) * math.sin(psi)
+        qz = pz + sp * math.sin(gamma)
+        code = leg_code(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t)
+        if code == 0:
+            ex = qx - fpar[w, F_GX]
+            ey = qy - fpar[w, F_GY]
+            ez = qz - fpar[w, F_GZ]
+            success = math.sqrt(ex * ex + ey * ey + ez * ez) <= sp
+    cost = leg_cost(fpar, ipar, objs, w, px, py, pz, qx, qy, qz, t)
+    fst[e, 0] = qx
+    fst[e, 1] = qy
+    fst[e, 2] = qz
+    fst[e, 3] = psi
+    fst[e, 4] = gamma
+    ist[e, 4] += 1
+    c_term = -cost / fpar[w, F_SCALE]
+    g_term = cfg[C_BONUS] if success else 0.0
+    x_term = -cfg[C_PENALTY] if code != 0 else 0.0
+    outf[e, 0] = c_term + g_term + x_term
+    outf[e, 1] = c_term
+    outf[e, 2] = g_term
+    outf[e, 3] = x_term
+    t1 = t + dt
+    outf[e, 4] = threat(fpar, ipar, objs, w, qx, qy, qz, t1)
+    outi[e, 0] = code
+    outi[e, 1] = 1 if success else 0
+    observe_one(fpar, ipar, heights, objs, cfg, w, qx, qy, qz, psi, gamma, t1, obs[e])
+
+
+@nb.njit(cache=True, error_model="numpy")
+def step(
+    discrete, act_f, act_i, active, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi
+):  # pragma: no cover - compiled
+    """Advance every active env by one leg, in place.
+
+    outf (n, 5): [reward, cost term, goal term, crash term, threat at the new point]; outi (n, 2): [collision
+    code, success]. The leg is checked and costed with the weather at the departure time; the observation is
+    at the arrival time."""
+    for e in range(fst.shape[0]):
+        if active[e]:
+            _step_env(discrete, act_f, act_i, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi, e)
+
+
+@nb.njit(cache=True, error_model="numpy", parallel=True)
+def step_par(
+    discrete, act_f, act_i, active, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi
+):  # pragma: no cover - compiled
+    """:func:`step` with the envs spread over threads (for large batches; the same result per env)."""
+    for e in nb.prange(fst.shape[0]):
+        if active[e]:
+            _step_env(discrete, act_f, act_i, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi, e)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def point_codes(fpar, ipar, heights, objs, w, pts, t):  # pragma: no cover - compiled
+    """(N,) int8 codes of (N, 3) points (for tests against Scenario.violation_codes)."""
+    out = np.empty(pts.shape[0], dtype=np.int8)
+    for q in range(pts.shape[0]):
+        out[q] = point_code(fpar, ipar, heights, objs, w, pts[q, 0], pts[q, 1], pts[q, 2], t)
+    return out
+
+
+@nb.njit(cache=True, error_model="numpy")
+def leg_codes(fpar, ipar, heights, objs, w, p, q, t):  # pragma: no cover - compiled
+    """(N,) codes of the legs p[i] -> q[i] (for tests against Scenario.first_violation)."""
+    out = np.empty(p.shape[0], dtype=np.int8)
+    for e in range(p.shape[0]):
+        out[e] = leg_code(fpar, ipar, heights, objs, w, p[e, 0], p[e, 1], p[e, 2], q[e, 0], q[e, 1], q[e, 2], t)
+    return out
+
+
+@nb.njit(cache=True, error_model="numpy")
+def threats_and_costs(fpar, ipar, objs, w, p, q, t):  # pragma: no cover - compiled
+    """((N,) threat at q, (N,) move cost p -> q) (for tests against threat_at and move_cost)."""
+    th = np.empty(p.shape[0])
+    co = np.empty(p.shape[0])
+    for e in range(p.shape[0]):
+        th[e] = threat(fpar, ipar, objs, w, q[e, 0], q[e, 1], q[e, 2], t)
+        co[e] = leg_cost(fpar, ipar, objs, w, p[e, 0], p[e, 1], p[e, 2], q[e, 0], q[e, 1], q[e, 2], t)
+    return th, co
