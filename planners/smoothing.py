@@ -11,12 +11,13 @@ densely against the scenario and the UAV's limits, and refined until clear or fa
 
 ``smooth`` first drops waypoints that a straight chord can skip without a collision, without breaking the climb
 and dive limits and without raising the cost (``uav_env.metrics.path_cost`` over the densified chord), fits the
-spline through what is left, resamples it at equal arc length of about one leg (``limits.step_m``), and checks
-the polyline: dense samples with ``Scenario.violations`` (the one feasibility check), the turn limit at every
-vertex, the climb and dive limits on every leg and the minimum turn radius. Where a leg fails, the control span
-around it is refined (its chord midpoint becomes a control, which pulls the curve towards the control polyline,
-itself clear and within the limits) and the spline is refitted. A path that is
-still not clear after ``max_refinements`` rounds falls back to the waypoints, and ``Smoothed.reason`` says why.
+spline through what is left, resamples it at equal arc length of about one leg (``limits.step_m``), clamps the
+residual slope overshoot near corners that climb at the limit (:func:`limit_slopes`), and checks the polyline:
+dense samples with ``Scenario.violations`` (the one feasibility check), the turn limit at every vertex, the
+climb and dive limits on every leg and the minimum turn radius. Where a leg fails, the control span around it is
+refined (its chord midpoint becomes a control, which pulls the curve towards the control polyline, itself clear
+and within the limits) and the spline is refitted. A path that is still not clear after ``max_refinements``
+rounds falls back to the waypoints, and ``Smoothed.reason`` says why.
 """
 
 from __future__ import annotations
@@ -104,6 +105,29 @@ def resample(spline: CubicHermiteSpline | CubicSpline, u_end: float, step_m: flo
     u = np.interp(np.linspace(0.0, arc[-1], n_legs + 1), arc, fine_u)
     u[0], u[-1] = 0.0, u_end
     return spline(u), u
+
+
+def limit_slopes(path: np.ndarray, max_climb_deg: float, max_dive_deg: float, passes: int = 4) -> np.ndarray:
+    """Move the interior points of an (M, 3) path vertically, as little as a clamp does, until every leg's
+    flight-path angle lies within the limits (forward and backward clamping passes; the ends stay put).
+
+    A spline through a polyline that climbs at exactly the limit overshoots it near the polyline's corners by a
+    fixed share of the slope change, which refinement shrinks in extent but not in size; this removes that
+    residue (centimetres). The result is checked again like any other path."""
+    p = as_points(path).copy()
+    horiz = np.hypot(*np.diff(p[:, :2], axis=0).T)
+    up = horiz * math.tan(math.radians(max_climb_deg)) * (1 - 1e-12)
+    down = horiz * math.tan(math.radians(max_dive_deg)) * (1 - 1e-12)
+    z = p[:, 2]
+    for _ in range(passes):
+        dz = np.diff(z)
+        if np.all((dz <= up) & (-dz <= down)):
+            break
+        for i in range(1, len(z) - 1):  # forward: each point within reach of the previous one
+            z[i] = min(max(z[i], z[i - 1] - down[i - 1]), z[i - 1] + up[i - 1])
+        for i in range(len(z) - 2, 0, -1):  # backward: and of the next one
+            z[i] = min(max(z[i], z[i + 1] - up[i]), z[i + 1] + down[i])
+    return p
 
 
 def failing_legs(scenario: Scenario, path: np.ndarray, t: float = 0.0) -> tuple[np.ndarray, str]:
@@ -212,6 +236,7 @@ def smooth(
     for rounds in range(max_refinements + 1):
         u_ctrl = chord_parameter(pts)
         path, u = resample(_fit(pts, method, tension), u_ctrl[-1], scenario.limits.step_m)
+        path = limit_slopes(path, scenario.limits.max_climb_deg, scenario.limits.max_dive_deg)
         bad, reason = failing_legs(scenario, path, t)
         if bad.size == 0:
             return Smoothed(path, True, "", method, rounds, len(pts))

@@ -145,3 +145,19 @@ def test_smoothed_planner_paths_are_feasible_and_smoother(name, method):
     legs = np.linalg.norm(np.diff(r.path, axis=0), axis=1)
     assert legs.max() <= sc.limits.step_m + 1e-6
     assert math.isclose(r.cost, path_cost(sc, r.waypoints), rel_tol=1e-12)  # cost stays the search's
+
+
+def test_limit_slopes_clamps_only_the_overshoot():
+    from planners.smoothing import limit_slopes
+
+    # level, then a dive at exactly 20 deg, with a 5 cm dip overshooting the limit at the corner
+    x = np.arange(0.0, 1000.0, 50.0)
+    z = np.where(x < 500, 300.0, 300.0 - (x - 500) * math.tan(math.radians(20)))
+    z[10] -= 0.05
+    p = np.column_stack([x, np.zeros_like(x), z])
+    out = limit_slopes(p, 20.0, 20.0)
+    gamma = np.degrees(np.arctan2(np.diff(out[:, 2]), np.diff(out[:, 0])))
+    assert gamma.min() >= -20.0 - 1e-9 and gamma.max() <= 20.0 + 1e-9
+    assert np.abs(out[:, 2] - p[:, 2]).max() <= 0.05 + 1e-9
+    np.testing.assert_array_equal(out[[0, -1]], p[[0, -1]])
+    np.testing.assert_array_equal(limit_slopes(out, 20.0, 20.0), out)  # already legal: unchanged

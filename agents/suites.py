@@ -1,0 +1,64 @@
+"""Named, seeded suites of scenarios: the fixed sets every policy is trained against (validation) and compared on
+(test, quick), over windows of a real DEM (the embedded jacksboro by default), plus the paper presets.
+
+Scenario k of a suite is ``generate_scenario(np.random.default_rng([seed, k]), dem=dem, ...)``, so a suite is
+the same on every machine and each of its scenarios can be rebuilt alone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from uav_env.generator import generate_scenario
+from uav_env.presets import load_scenario
+from uav_env.scenario import Scenario
+from uav_env.terrain import Terrain
+
+
+@dataclass(frozen=True)
+class SuiteSpec:
+    """A suite: ``n`` scenarios drawn with seed ``seed`` (window ``size_m`` metres)."""
+
+    n: int
+    seed: int
+    size_m: tuple[float, float] = (10_000.0, 10_000.0)
+
+
+SUITES: dict[str, SuiteSpec] = {
+    "train": SuiteSpec(n=0, seed=0),  # training draws a new random scenario at every reset (n = 0: unbounded)
+    "validation": SuiteSpec(n=10, seed=1_000),
+    "test": SuiteSpec(n=50, seed=2_000),
+    "quick": SuiteSpec(n=6, seed=3_000),
+}
+PRESET_SUITE = ("jacksboro", "eaco-simple", "eaco-complex", "fluid-paper")
+
+
+@dataclass(frozen=True, eq=False)
+class SuiteEntry:
+    """One scenario of a suite, with its id (``"test/007"``)."""
+
+    id: str
+    scenario: Scenario
+
+
+def suite(name: str, dem: str | Path | Terrain = "jacksboro", n: int | None = None) -> list[SuiteEntry]:
+    """The scenarios of suite ``name`` ("validation", "test", "quick" or "presets"), at most ``n`` of them."""
+    if name == "presets":
+        names = PRESET_SUITE[: n if n is not None else None]
+        return [SuiteEntry(f"presets/{p}", load_scenario(p)) for p in names]
+    if name not in SUITES or SUITES[name].n == 0:
+        valid = [k for k, v in SUITES.items() if v.n > 0] + ["presets"]
+        raise ValueError(f"unknown suite {name!r}; valid suites: {valid}")
+    spec = SUITES[name]
+    count = spec.n if n is None else int(n)
+    if not 1 <= count <= spec.n:
+        raise ValueError(f"n={n!r} must lie in [1, {spec.n}] for suite {name!r}")
+    out = []
+    for k in range(count):
+        rng = np.random.default_rng([spec.seed, k])
+        scenario = generate_scenario(rng, dem=dem, size_m=spec.size_m)
+        out.append(SuiteEntry(f"{name}/{k:03d}", scenario.replace(name=f"{name}/{k:03d}")))
+    return out
