@@ -1,0 +1,12 @@
+# MaskablePPO (sb3-contrib) on the discrete env, with the env's action_masks().
+UAVTerrainDiscrete-v0:
+  n_envs: 8
+  policy: MlpPolicy
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 10
+  learning_rate: 3.0e-4
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.01
+  policy_kwargs: {net_arch: [128, 128]}

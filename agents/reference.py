@@ -1,0 +1,186 @@
+"""Planners as reference policies: ``PlannerPolicy("isaa" | "astar" | "eaco-csi" | "fluid" | ..., **params)`` with
+SB3's ``predict``, for single envs (``reset(env)`` once per episode, as the harness does) and for SB3 vec envs
+(``bind(vec_env)``; ``episode_start`` triggers a new plan for that env, as ``evaluate_policy`` passes it).
+
+It plans once per episode on the env's scenario from where the UAV is, then acts:
+- discrete env: the move among the nine that the plan takes next (ISAA's plans are exact action sequences;
+  other planners' paths are tracked by the allowed move that lands nearest to the path a leg ahead);
+- continuous env: pure pursuit of the planned path (the heading and flight-path angle towards the point
+  ``lookahead_legs`` legs further along the path, clipped to the UAV's limits).
+Planning time is measured apart from the per-step decision time (``last_planning_s``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from planners import PlanResult, plan
+from uav_env.dynamics import world_of
+from uav_env.grid import HEADINGS, PlanningGrid
+from uav_env.scenario import Scenario
+
+
+def uav_state(env: gym.Env) -> tuple[np.ndarray, float]:
+    """The UAV's position (3,) metres and heading (radians, counter-clockwise from east) read off the env: the
+    end of its flown path and its last leg (at the start: the bearing to the goal, on the lattice when discrete)."""
+    base = env.unwrapped
+    flown = np.asarray(base.path, dtype=float)
+    p = flown[-1]
+    if len(flown) > 1 and np.hypot(*(flown[-1, :2] - flown[-2, :2])) > 1e-9:
+        d = flown[-1] - flown[-2]
+        return p, math.atan2(d[1], d[0])
+    d = base.scenario.goal - base.scenario.start
+    psi = math.atan2(d[1], d[0])
+    if isinstance(base.action_space, gym.spaces.Discrete):  # the discrete env starts on the nearest lattice heading
+        psi = (round(psi / (math.pi / 4)) % 8) * math.pi / 4
+    return p, psi
+
+
+class _Tracker:
+    """One env's plan and how to follow it."""
+
+    def __init__(self, env: gym.Env, result: PlanResult, margin_m: float) -> None:
+        self.env = env.unwrapped
+        self.scenario: Scenario = self.env.scenario
+        self.result = result
+        self.path = np.asarray(result.path if result.success else [self.scenario.goal], dtype=float)
+        self.waypoints = np.asarray(result.waypoints if result.success else [self.scenario.goal], dtype=float)
+        seg = np.linalg.norm(np.diff(self.path, axis=0), axis=1) if len(self.path) > 1 else np.zeros(0)
+        self.arc = np.concatenate([[0.0], np.cumsum(seg)])
+        self.margin_m = margin_m
+        discrete = isinstance(self.env.action_space, gym.spaces.Discrete)
+        self.grid: PlanningGrid | None = world_of(self.scenario, True).grid if discrete else None
+
+    def position_heading(self) -> tuple[np.ndarray, float]:
+        return uav_state(self.env)
+
+    def target(self, p: np.ndarray, ahead_m: float) -> np.ndarray:
+        """The path point ``ahead_m`` metres past the path point nearest to p."""
+        if len(self.path) == 1:
+            return self.path[0]
+        a, b = self.path[:-1], self.path[1:]
+        ab = b - a
+        t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12), 0, 1)
+        d = np.linalg.norm(a + t[:, None] * ab - p, axis=1)
+        k = int(np.argmin(d))
+        s = self.arc[k] + t[k] * (self.arc[k + 1] - self.arc[k]) + ahead_m
+        return np.array([np.interp(s, self.arc, self.path[:, c]) for c in range(3)])
+
+    # -------------------------------------------------------------- actions
+    def continuous_action(self) -> np.ndarray:
+        lim = self.scenario.limits
+        p, psi = self.position_heading()
+        q = self.target(p, 2.0 * lim.step_m)
+        d = q - p
+        dpsi = (math.atan2(d[1], d[0]) - psi + math.pi) % (2 * math.pi) - math.pi
+        gamma = math.atan2(d[2], max(math.hypot(d[0], d[1]), 1e-9))
+        a0 = np.clip(dpsi / lim.max_turn, -1.0, 1.0)
+        a1 = np.clip(gamma / (lim.max_climb if gamma >= 0 else lim.max_dive), -1.0, 1.0)
+        return np.array([a0, a1], dtype=np.float32)
+
+    def discrete_action(self) -> int:
+        grid = self.grid
+        assert grid is not None
+        p, psi = self.position_heading()
+        here = grid.to_index(p)
+        h = round(psi / (math.pi / 4)) % 8
+        step = len(self.env.path) - 1
+        mask = self.env.action_masks()
+        # exact: the plan's next node is one of the nine moves
+        if step + 1 < len(self.waypoints):
+            nxt = grid.to_index(self.waypoints[step + 1])
+            for m in range(9):
+                h2 = (h + m // 3 - 1) % 8
+                if np.array_equal(here + np.array([*HEADINGS[h2], m % 3 - 1]), nxt) and mask[m]:
+                    return m
+        # otherwise: the allowed move landing nearest to the path one leg ahead
+        q = self.target(p, self.scenario.limits.step_m)
+        best, best_d = int(np.argmax(mask)) if mask.any() else 4, math.inf
+        for m in np.flatnonzero(mask):
+            h2 = (h + m // 3 - 1) % 8
+            cand = grid.to_point(here + np.array([*HEADINGS[h2], m % 3 - 1]))
+            dist = float(np.linalg.norm(cand - q))
+            if dist < best_d:
+                best, best_d = int(m), dist
+        return best
+
+
+class PlannerPolicy:
+    """A planner acting as a policy (see the module docstring).
+
+    Args:
+        planner: a registered planner name (``planners.available()``).
+        margin_m: extra clearance the continuous env's plan keeps (pure pursuit cuts corners; 0 to plan on
+            the scenario as it is). The discrete env replays lattice plans exactly and plans without margin.
+        seed: the planner's seed.
+        params: the planner's parameters.
+    """
+
+    def __init__(self, planner: str = "isaa", margin_m: float = 20.0, seed: int = 0, **params: Any) -> None:
+        if margin_m < 0:
+            raise ValueError(f"margin_m={margin_m} must be >= 0")
+        self.planner, self.margin_m, self.seed, self.params = planner, margin_m, seed, params
+        self._trackers: list[_Tracker | None] = [None]
+        self._vec_env: Any = None
+        self.last_planning_s = 0.0
+
+    def __repr__(self) -> str:
+        return f"PlannerPolicy({self.planner!r})"
+
+    def _plan_for(self, env: gym.Env) -> _Tracker:
+        base = env.unwrapped
+        scenario: Scenario = base.scenario
+        discrete = isinstance(base.action_space, gym.spaces.Discrete)
+        target = scenario
+        if not discrete and self.margin_m > 0:
+            target = scenario.replace(limits={"min_clearance_m": scenario.limits.min_clearance_m + self.margin_m})
+        t0 = time.perf_counter()
+        result = plan(self.planner, target, seed=self.seed, **self.params)
+        if not result.success and target is not scenario:  # the margin made it infeasible: plan without it
+            result = plan(self.planner, scenario, seed=self.seed, **self.params)
+        self.last_planning_s = time.perf_counter() - t0
+        return _Tracker(env, result, self.margin_m)
+
+    def reset(self, env: gym.Env) -> float:
+        """Plan for a new episode of a single env (already reset); returns the planning seconds."""
+        self._vec_env = None
+        self._trackers = [self._plan_for(env)]
+        return self.last_planning_s
+
+    def bind(self, vec_env: Any) -> PlannerPolicy:
+        """Follow the envs of an SB3 DummyVecEnv (planning at each ``episode_start``)."""
+        self._vec_env = vec_env
+        self._trackers = [None] * vec_env.num_envs
+        return self
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]:
+        """The next action(s), SB3-style: one action for a single env, a batch for a bound vec env."""
+        if self._vec_env is None:
+            tracker = self._trackers[0]
+            if tracker is None:
+                raise RuntimeError("PlannerPolicy: call reset(env) after env.reset(), or bind(vec_env), first")
+            return np.asarray(self._act(tracker)), state
+        actions = []
+        for k in range(self._vec_env.num_envs):
+            env = self._vec_env.envs[k]
+            if self._trackers[k] is None or (episode_start is not None and episode_start[k]):
+                self._trackers[k] = self._plan_for(env)
+            actions.append(self._act(self._trackers[k]))  # type: ignore[arg-type]
+        return np.asarray(actions), state
+
+    @staticmethod
+    def _act(tracker: _Tracker) -> Any:
+        if isinstance(tracker.env.action_space, gym.spaces.Discrete):
+            return tracker.discrete_action()
+        return tracker.continuous_action()

@@ -1,0 +1,122 @@
+"""Planners as reward shapers: potential-based shaping F = gamma * Phi(s') - Phi(s) (Ng, Harada and Russell 1999),
+which leaves the optimal policy unchanged. Phi is in legs (the reward's scale, ``-cost / (k1 * step_m)``):
+
+- ``"isaa-field"``: -cost_to_go / (k1 * step_m) at the UAV's voxel and lattice heading (the ISAA field of
+  ``planners.cost_to_go``; states the field cannot reach get the field's worst finite value);
+- ``"<planner>-path"`` (``isaa-path``, ``eaco-path``, ``fluid-path``): progress along that planner's path,
+  -(remaining arc length + distance to the path) / step_m.
+
+Both are computed once per reset (cached per scenario). Phi of a terminal state is 0, as the theorem asks for
+episodic tasks; truncation keeps Phi. The term goes into ``info["reward_terms"]["shaping"]``.
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+from collections.abc import Callable
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+
+from agents.reference import uav_state
+from uav_env.scenario import Scenario
+
+Potential = Callable[[np.ndarray, float], float]
+_PATH_PLANNERS = {"isaa-path": "isaa", "eaco-path": "eaco-csi", "fluid-path": "fluid"}
+_CACHE: weakref.WeakKeyDictionary[Scenario, dict[str, Potential]] = weakref.WeakKeyDictionary()
+
+
+def field_potential(scenario: Scenario) -> Potential:
+    """Phi(p, psi) from the ISAA cost-to-go field, in legs."""
+    from planners.astar import heading_index
+    from planners.cost_to_go import cost_to_go
+
+    ctg = cost_to_go(scenario, "isaa")
+    finite = ctg.values[np.isfinite(ctg.values)]
+    worst = float(finite.max()) if finite.size else 0.0
+    scale = scenario.weights[0] * scenario.limits.step_m or scenario.limits.step_m
+    values = np.where(np.isfinite(ctg.values), ctg.values, worst)
+
+    def phi(p: np.ndarray, psi: float) -> float:
+        i, j, k = ctg.grid.to_index(p)
+        return -float(values[i, j, k, heading_index(psi)]) / scale
+
+    return phi
+
+
+def path_potential(path: np.ndarray, step_m: float) -> Potential:
+    """Phi(p) = -(arc length left after p's projection on the (M, 3) path + distance to it) / step_m."""
+    path = np.asarray(path, dtype=float)
+    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    arc = np.concatenate([[0.0], np.cumsum(seg)])
+    a, ab = path[:-1], np.diff(path, axis=0)
+    ab2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12)
+
+    def phi(p: np.ndarray, psi: float) -> float:
+        t = np.clip(np.einsum("ij,ij->i", p - a, ab) / ab2, 0.0, 1.0)
+        d = np.linalg.norm(a + t[:, None] * ab - p, axis=1)
+        k = int(np.argmin(d))
+        left = arc[-1] - (arc[k] + t[k] * seg[k])
+        return -(left + float(d[k])) / step_m
+
+    return phi
+
+
+def potential_for(scenario: Scenario, kind: str) -> Potential:
+    """The (cached) potential ``kind`` of a scenario."""
+    per = _CACHE.setdefault(scenario, {})
+    if kind not in per:
+        if kind == "isaa-field":
+            per[kind] = field_potential(scenario)
+        elif kind in _PATH_PLANNERS:
+            from planners import plan
+
+            r = plan(_PATH_PLANNERS[kind], scenario)
+            path = r.path if r.success else np.vstack([scenario.start, scenario.goal])
+            per[kind] = path_potential(path, scenario.limits.step_m)
+        else:
+            raise ValueError(f"shaping={kind!r} is not one of {['isaa-field', *_PATH_PLANNERS]}")
+    return per[kind]
+
+
+class PotentialShaping(gym.Wrapper):
+    """Adds F = gamma * Phi(s') - Phi(s) to each reward (Phi(s') = 0 when s' is terminal)."""
+
+    def __init__(self, env: gym.Env, kind: str, gamma: float = 0.99) -> None:
+        super().__init__(env)
+        if not 0.0 < gamma <= 1.0:
+            raise ValueError(f"gamma={gamma} must lie in (0, 1]")
+        if kind != "isaa-field" and kind not in _PATH_PLANNERS:
+            raise ValueError(f"shaping={kind!r} is not one of {['isaa-field', *_PATH_PLANNERS]}")
+        self.kind, self.gamma = kind, gamma
+        self._phi: Potential | None = None
+        self._last = 0.0
+
+    def _potential(self) -> float:
+        assert self._phi is not None
+        p, psi = uav_state(self.env)
+        return self._phi(p, psi)
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self._phi = potential_for(self.env.unwrapped.scenario, self.kind)
+        self._last = self._potential()
+        return obs, info
+
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        phi = 0.0 if terminated else self._potential()
+        shaping = self.gamma * phi - self._last
+        self._last = phi
+        info = dict(info)
+        info["reward_terms"] = {**info.get("reward_terms", {}), "shaping": shaping}
+        return obs, float(reward) + shaping, terminated, truncated, info
+
+
+def shaping_wrapper(env: gym.Env, kind: str, gamma: float = 0.99) -> gym.Env:
+    """``PotentialShaping(env, kind, gamma)``, for configs that name the shaping by string."""
+    if not math.isfinite(gamma):
+        raise ValueError(f"gamma={gamma} must be finite")
+    return PotentialShaping(env, kind, gamma)
