@@ -5,7 +5,8 @@ parses arguments, prints and writes files.
 A record is one ``plan`` call: planner, scenario, seed, success, ``length_m`` (the returned path: the smoothed one
 for eaco-csi, the waypoints for the other ACO variants, the voxel path for A*), ``raw_length_m`` (the colony's
 best waypoint polyline; A*: its path), ``best_iteration``, ``max_turn_deg``, ``max_curvature`` (1/m), ``time_s``
-and ``history`` (best-so-far raw length per iteration, m).
+``arrived`` (mean share of the ants that reached the goal per iteration; the others met no allowed node, mostly
+by the turn limit) and ``history`` (best-so-far raw length per iteration, m).
 """
 
 from __future__ import annotations
@@ -63,6 +64,7 @@ def record(planner: str, scenario: Scenario, seed: int, **params: Any) -> dict[s
         "max_turn_deg": m.max_turn_deg if m else math.nan,
         "max_curvature": m.max_curvature if m else math.nan,
         "time_s": float(r.stats["time_s"]),
+        "arrived": float(np.mean(r.stats["arrived"])) / params.get("n_ants", 100) if "arrived" in r.stats else None,
         "smoothing": r.stats.get("smoothing"),
         "history": [float(v) for v in hist],
     }
@@ -112,6 +114,7 @@ def summarize(records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
             "max_turn_deg": mean_ci(r["max_turn_deg"] for r in ok)[0],
             "max_curvature": mean_ci(r["max_curvature"] for r in ok)[0],
             "time_s": mean_ci(r["time_s"] for r in rs)[0],
+            "arrived": mean_ci(r["arrived"] for r in rs)[0],
             "paper_length_m": paper[0], "paper_best_iteration": paper[1],
         })  # fmt: skip
     return rows

@@ -37,6 +37,10 @@ def _fmt(v: Any, digits: int = 1) -> str:
     return f"{v:.{digits}f}" if isinstance(v, float) else str(v)
 
 
+def _pct(v: float | None) -> str:
+    return "-" if v is None or math.isnan(v) else f"{100 * v:.0f} %"
+
+
 def write_json(path: Path, payload: dict[str, Any]) -> None:
     with atomic_path(path) as tmp:
         tmp.write_text(json.dumps(payload, indent=1, default=float))
@@ -57,9 +61,10 @@ def print_timing(rows: list[dict]) -> None:
 def print_summary(rows: list[dict], optimum: dict[str, float]) -> None:
     print(
         "| scenario | planner | runs | success | length m (mean, 95 % CI) | raw length m | iteration of best "
-        "(mean, 95 % CI) | max turn deg | max curvature 1/m | time s | paper length m | paper iteration |"
+        "(mean, 95 % CI) | max turn deg | max curvature 1/m | ants arrived | time s | paper length m "
+        "| paper iteration |"
     )
-    print("|---|---|---:|---:|---|---:|---|---:|---:|---:|---:|---:|")
+    print("|---|---|---:|---:|---|---:|---|---:|---:|---:|---:|---:|---:|")
     for r in rows:
         it = "-" if r["best_iteration"] is None or math.isnan(r["best_iteration"]) else (
             f"{r['best_iteration']:.1f} [{_fmt(r['best_iteration_lo'])}, {_fmt(r['best_iteration_hi'])}]"
@@ -67,8 +72,8 @@ def print_summary(rows: list[dict], optimum: dict[str, float]) -> None:
         print(
             f"| {r['scenario']} | {r['planner']} | {r['runs']} | {100 * r['success']:.0f} % | {r['length_m']:.1f} "
             f"[{_fmt(r['length_lo'])}, {_fmt(r['length_hi'])}] | {_fmt(r['raw_length_m'])} | {it} | "
-            f"{r['max_turn_deg']:.1f} | {r['max_curvature']:.5f} | {r['time_s']:.2f} | {_fmt(r['paper_length_m'], 2)} "
-            f"| {_fmt(r['paper_best_iteration'])} |"
+            f"{r['max_turn_deg']:.1f} | {r['max_curvature']:.5f} | {_pct(r['arrived'])} | {r['time_s']:.2f} | "
+            f"{_fmt(r['paper_length_m'], 2)} | {_fmt(r['paper_best_iteration'])} |"
         )
     for scen, v in optimum.items():
         print(f"layer-graph optimum of {scen} (shortest chain, turn limit ignored): {v:.1f} m")
