@@ -9,6 +9,7 @@ import pickle
 import subprocess
 import sys
 import warnings
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -20,6 +21,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 import uav_env
 from uav_env import WeatherCell, load_scenario
 from uav_env.env import EnvConfig, UAVTerrainDiscreteEnv, UAVTerrainEnv
+from uav_env.metrics import path_metrics
 from uav_env.observation import EgocentricObservation
 
 IDS = ("UAVTerrain-v0", "UAVTerrainDiscrete-v0")
@@ -27,8 +29,8 @@ CLASSES = {"UAVTerrain-v0": UAVTerrainEnv, "UAVTerrainDiscrete-v0": UAVTerrainDi
 
 
 def _equal(a: Any, b: Any) -> bool:
-    if isinstance(a, dict):
-        return isinstance(b, dict) and a.keys() == b.keys() and all(_equal(a[k], b[k]) for k in a)
+    if isinstance(a, Mapping):
+        return isinstance(b, Mapping) and a.keys() == b.keys() and all(_equal(a[k], b[k]) for k in a)
     if isinstance(a, list | tuple):
         return len(a) == len(b) and all(_equal(x, y) for x, y in zip(a, b, strict=True))
     if isinstance(a, np.ndarray):
@@ -187,6 +189,8 @@ def test_rewards_terms_and_final_info(env_id: str) -> None:
     assert term and info["collision"] in ("terrain", "outside", "ceiling", "weather_core", "grid")
     assert info["reward_terms"]["crash"] == -100.0 and not info["is_success"]
     pm = info["path_metrics"]
+    assert dict(pm) == path_metrics(env.unwrapped.scenario, env.unwrapped.path).as_dict()
+    assert pickle.loads(pickle.dumps(pm)) == dict(pm)
     assert pm["n_waypoints"] == info["step"] + 1
     assert pm["feasible"] == (info["collision"] == "grid")  # "grid": the grid's stricter rule, not a dense hit
     s = env.unwrapped.scenario

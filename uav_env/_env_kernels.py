@@ -201,27 +201,31 @@ def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, out):
             d = math.hypot(x - (objs[c, 0] + objs[c, 5] * t), y - (objs[c, 1] + objs[c, 6] * t))
             if d < objs[c, 3] + reach:
                 near += 1
+    # Terrain patch, walked in the DEM's index space: one step ahead moves (ur, vr) samples, one to the left (uc, vc).
+    ur = sp * cf * inv_dx
+    vr = sp * sf * inv_dy
+    uc = -sp * sf * inv_dx
+    vc = sp * cf * inv_dy
+    u0 = x * inv_dx - half * (ur + uc)
+    v0 = y * inv_dy - half * (vr + vc)
+    umax = nx - 1.0
+    vmax = ny - 1.0
     for r in range(k):
-        fwd = (r - half) * sp
-        rx = x + fwd * cf
-        ry = y + fwd * sf
+        ua = u0 + r * ur
+        va = v0 + r * vr
         for c in range(k):
-            left = (c - half) * sp
-            px = rx - left * sf
-            py = ry + left * cf
+            u = ua + c * uc
+            v = va + c * vc
             q = N_OWN + r * k + c
-            if px >= 0.0 and px <= width and py >= 0.0 and py <= height:
-                u = min(px * inv_dx, nx - 1.0)
-                v = min(py * inv_dy, ny - 1.0)
+            if u >= 0.0 and u <= umax and v >= 0.0 and v <= vmax:
                 i0 = min(int(u), nx - 2)
                 j0 = min(int(v), ny - 2)
                 fu = u - i0
                 fv = v - j0
                 b = off + i0 * ny + j0
-                gh = (1.0 - fu) * ((1.0 - fv) * heights[b] + fv * heights[b + 1]) + fu * (
-                    (1.0 - fv) * heights[b + ny] + fv * heights[b + ny + 1]
-                )
-                out[q] = min(max((gh - z) * inv_alt, -10.0), 10.0)
+                h0 = heights[b] + fv * (heights[b + 1] - heights[b])
+                h1 = heights[b + ny] + fv * (heights[b + ny + 1] - heights[b + ny])
+                out[q] = min(max((h0 + fu * (h1 - h0) - z) * inv_alt, -10.0), 10.0)
             else:
                 out[q] = 10.0
             out[q + kk] = 0.0

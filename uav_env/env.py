@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import copy
 import math
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, ClassVar
@@ -29,6 +29,44 @@ from uav_env.scenario import Scenario, Violation
 from uav_env.terrain import Terrain
 
 COLLISIONS = ("", *(v.name.lower() for v in Violation if v), "grid")  # by kernel code: "" = none, 7 = "grid"
+
+
+class LazyPathMetrics(Mapping[str, Any]):
+    """The read-only mapping ``path_metrics(scenario, path).as_dict()``, computed on first access (the dense
+    re-check of a path costs ~0.3 ms, which would dominate the step time of short episodes nobody inspects).
+    ``dict(m)`` gives a plain dict; it pickles as one."""
+
+    def __init__(self, scenario: Scenario, path: np.ndarray) -> None:
+        self._scenario: Scenario | None = scenario
+        self._path = path
+        self._data: dict[str, Any] | None = None
+
+    def _get(self) -> dict[str, Any]:
+        if self._data is None:
+            assert self._scenario is not None
+            self._data = path_metrics(self._scenario, self._path).as_dict()
+            self._scenario = None
+        return self._data
+
+    def __getitem__(self, key: str) -> Any:
+        return self._get()[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._get())
+
+    def __len__(self) -> int:
+        return len(self._get())
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Mapping) and self._get() == dict(other.items())
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return f"LazyPathMetrics({self._get()!r})"
+
+    def __reduce__(self) -> tuple[type, tuple[dict[str, Any]]]:
+        return dict, (self._get(),)
 
 
 @dataclass(frozen=True)
@@ -132,7 +170,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
     departure time, a no-fly zone, a sphere). Truncated: ``max_steps``. ``info``: ``is_success``, ``collision``
     ("" or what was hit), ``threat`` (at the new point, current time), ``reward_terms``, ``step``, ``time_s``
     (simulated), and at the episode's end ``path_metrics`` (``uav_env.metrics.path_metrics(...).as_dict()`` of
-    the flown path, weather at t = 0).
+    the flown path, weather at t = 0, as a :class:`LazyPathMetrics` mapping evaluated on first access).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
@@ -217,7 +255,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         }
         obs = self._obs[0].copy()
         if terminated or truncated:
-            info["path_metrics"] = path_metrics(self.scenario, self.path).as_dict()  # type: ignore[arg-type]
+            info["path_metrics"] = LazyPathMetrics(self.scenario, self.path)  # type: ignore[arg-type]
             self._done = (terminated, truncated)
             self._last = (obs, info)
         if self.render_mode == "human":

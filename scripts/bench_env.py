@@ -1,0 +1,80 @@
+"""Benchmark the Gymnasium envs against CartPole-v1 in the same run.
+
+Rows: steps/s of ``gym.make(id, scenario=...)`` for CartPole-v1, UAVTerrain-v0 and UAVTerrainDiscrete-v0
+(``gymnasium.utils.performance.benchmark_step``: random actions, resets included); env-steps/s of the native vector
+envs at each ``--envs`` count (``benchmark_vector_step``); and the median time of a reset that draws a new random
+scenario. Targets (issue 6): single env >= 0.25 x CartPole, vector env at 1024 envs >= 1,000,000 env-steps/s,
+random reset < 50 ms. Example:
+
+    python scripts/bench_env.py --duration 3 --envs 1 64 256 1024
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import gymnasium as gym
+from gymnasium.utils.performance import benchmark_step, benchmark_vector_step
+
+import uav_env  # noqa: F401  (registers the ids)
+
+IDS = ("UAVTerrain-v0", "UAVTerrainDiscrete-v0")
+
+
+def reset_times(env_id: str, n: int, seed: int) -> float:
+    """Median seconds of ``n`` resets of ``env_id`` that each draw a new random scenario (after a warm-up)."""
+    env = gym.make(env_id, scenario="random")
+    env.reset(seed=seed)
+    times = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        env.reset()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--duration", type=float, default=3.0, help="seconds per steps/s measurement")
+    parser.add_argument("--envs", type=int, nargs="+", default=[1, 64, 256, 1024], help="vector env sizes")
+    parser.add_argument("--scenario", default="jacksboro", help="fixed scenario of the step benchmarks")
+    parser.add_argument("--resets", type=int, default=30, help="random-scenario resets timed per id")
+    parser.add_argument("--threads", action="store_true", help="vector envs spread over numba threads")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+
+    rows: list[tuple[str, str, str, str]] = []
+    cart = benchmark_step(gym.make("CartPole-v1"), target_duration=args.duration, seed=args.seed)
+    rows.append(("single env", "CartPole-v1", f"{cart:,.0f} steps/s", "1.00 x CartPole"))
+    for env_id in IDS:
+        env = gym.make(env_id, scenario=args.scenario)
+        benchmark_step(env, target_duration=1, seed=args.seed)  # warm-up: numba, caches
+        sps = benchmark_step(env, target_duration=args.duration, seed=args.seed)
+        ratio = f"{sps / cart:.2f} x CartPole"
+        rows.append(("single env", f"{env_id} ({args.scenario})", f"{sps:,.0f} steps/s", ratio))
+    for env_id in IDS:
+        for n in args.envs:
+            venv = gym.make_vec(
+                env_id, num_envs=n, vectorization_mode="vector_entry_point", scenario=args.scenario,
+                threads=args.threads,
+            )  # fmt: skip
+            sps = benchmark_vector_step(venv, target_duration=args.duration, seed=args.seed)
+            rows.append(("vector env", f"{env_id} x {n}", f"{sps:,.0f} env-steps/s", f"{sps / cart:.2f} x CartPole"))
+            venv.close()
+    for env_id in IDS:
+        t = reset_times(env_id, args.resets, args.seed)
+        rows.append(("random reset", env_id, f"{1e3 * t:.1f} ms", "median"))
+
+    head = ("what", "case", "speed", "note")
+    widths = [max(len(r[c]) for r in [*rows, head]) for c in range(4)]
+    print("| " + " | ".join(h.ljust(w) for h, w in zip(head, widths, strict=True)) + " |")
+    print("|" + "|".join("-" * (w + 2) for w in widths) + "|")
+    for r in rows:
+        print("| " + " | ".join(v.ljust(w) for v, w in zip(r, widths, strict=True)) + " |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
