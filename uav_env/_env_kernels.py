@@ -177,9 +177,12 @@ def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, out):
     dz = fpar[w, F_GZ] - z
     horiz = math.hypot(dx, dy)
     out[5] = _clip(math.sqrt(horiz * horiz + dz * dz) / cfg[C_DIST], 0.0, 10.0)
-    rel = (math.atan2(dy, dx) if horiz > 0.0 else psi) - psi
-    out[6] = math.sin(rel)
-    out[7] = math.cos(rel)
+    if horiz > 0.0:  # sin, cos of (bearing - psi) from the cross and dot products with the heading
+        out[6] = (dy * cf - dx * sf) / horiz
+        out[7] = (dx * cf + dy * sf) / horiz
+    else:
+        out[6] = 0.0
+        out[7] = 1.0
     out[8] = _clip(math.atan2(dz, horiz) / (0.5 * math.pi), -1.0, 1.0)
     k = int(cfg[C_K])
     half = k // 2
@@ -341,8 +344,11 @@ def _step_env(
         ist[e, 3] = nh
         success = code == 0 and ni == ipar[w, I_GOALI] and nj == ipar[w, I_GOALJ] and nk == ipar[w, I_GOALK]
     else:
-        psi = fst[e, 3] + act_f[e, 0] * fpar[w, F_TURN]
-        psi = math.atan2(math.sin(psi), math.cos(psi))
+        psi = fst[e, 3] + act_f[e, 0] * fpar[w, F_TURN]  # wrapped into (-pi, pi]
+        if psi > math.pi:
+            psi -= 2.0 * math.pi
+        elif psi <= -math.pi:
+            psi += 2.0 * math.pi
         a1 = act_f[e, 1]
         gamma = a1 * fpar[w, F_CLIMB] if a1 >= 0.0 else a1 * fpar[w, F_DIVE]
         sp = fpar[w, F_STEP]
