@@ -3,10 +3,11 @@
 Rows: steps/s of ``gym.make(id, scenario=...)`` for CartPole-v1, UAVTerrain-v0 and UAVTerrainDiscrete-v0
 (``gymnasium.utils.performance.benchmark_step``: random actions, resets included); env-steps/s of the native vector
 envs at each ``--envs`` count (``benchmark_vector_step``); and the median time of a reset that draws a new random
-scenario. Targets (issue 6): single env >= 0.25 x CartPole, vector env at 1024 envs >= 1,000,000 env-steps/s,
-random reset < 50 ms. Example:
+scenario. Each steps/s case is the best of ``--rounds`` runs (the CartPole runs interleaved with the others),
+so that a busy shared machine disturbs the ratio less. Targets (issue 6): single env >= 0.25 x CartPole,
+vector env at 1024 envs >= 1,000,000 env-steps/s, random reset < 50 ms. Example:
 
-    python scripts/bench_env.py --duration 3 --envs 1 64 256 1024
+    python scripts/bench_env.py --duration 3 --rounds 3 --envs 1 64 256 1024
 """
 
 from __future__ import annotations
@@ -42,25 +43,33 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--scenario", default="jacksboro", help="fixed scenario of the step benchmarks")
     parser.add_argument("--resets", type=int, default=30, help="random-scenario resets timed per id")
     parser.add_argument("--threads", action="store_true", help="vector envs spread over numba threads")
+    parser.add_argument("--rounds", type=int, default=3, help="repeats of each case; the best is reported")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
 
     rows: list[tuple[str, str, str, str]] = []
-    cart = benchmark_step(gym.make("CartPole-v1"), target_duration=args.duration, seed=args.seed)
-    rows.append(("single env", "CartPole-v1", f"{cart:,.0f} steps/s", "1.00 x CartPole"))
+    # The machine may be shared: every case runs --rounds times, interleaved with CartPole, and keeps its best.
+    singles = {"CartPole-v1": gym.make("CartPole-v1")}
+    singles.update({env_id: gym.make(env_id, scenario=args.scenario) for env_id in IDS})
     for env_id in IDS:
-        env = gym.make(env_id, scenario=args.scenario)
-        benchmark_step(env, target_duration=1, seed=args.seed)  # warm-up: numba, caches
-        sps = benchmark_step(env, target_duration=args.duration, seed=args.seed)
-        ratio = f"{sps / cart:.2f} x CartPole"
-        rows.append(("single env", f"{env_id} ({args.scenario})", f"{sps:,.0f} steps/s", ratio))
+        benchmark_step(singles[env_id], target_duration=1, seed=args.seed)  # warm-up: numba, caches
+    best = dict.fromkeys(singles, 0.0)
+    for _ in range(args.rounds):
+        for name, env in singles.items():
+            best[name] = max(best[name], benchmark_step(env, target_duration=args.duration, seed=args.seed))
+    cart = best["CartPole-v1"]
+    for name, sps in best.items():
+        case = name if name == "CartPole-v1" else f"{name} ({args.scenario})"
+        rows.append(("single env", case, f"{sps:,.0f} steps/s", f"{sps / cart:.2f} x CartPole"))
     for env_id in IDS:
         for n in args.envs:
             venv = gym.make_vec(
                 env_id, num_envs=n, vectorization_mode="vector_entry_point", scenario=args.scenario,
                 threads=args.threads,
             )  # fmt: skip
-            sps = benchmark_vector_step(venv, target_duration=args.duration, seed=args.seed)
+            sps = max(
+                benchmark_vector_step(venv, target_duration=args.duration, seed=args.seed) for _ in range(args.rounds)
+            )
             rows.append(("vector env", f"{env_id} x {n}", f"{sps:,.0f} env-steps/s", f"{sps / cart:.2f} x CartPole"))
             venv.close()
     for env_id in IDS:

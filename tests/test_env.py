@@ -283,7 +283,7 @@ def test_determinism_same_seed(env_id: str) -> None:
 
 @pytest.mark.parametrize("env_id", IDS)
 def test_pickle_round_trip(env_id: str) -> None:
-    env = gym.make(env_id, scenario="eaco-simple", render_mode="rgb_array")
+    env = gym.make(env_id, scenario=load_scenario("fluid-paper").replace(spheres=()), render_mode="rgb_array")
     env.reset(seed=0)
     env.render()
     a = 4 if env_id.startswith("UAVTerrainDiscrete") else np.zeros(2, dtype=np.float32)  # straight, level
