@@ -185,6 +185,27 @@ class ValidationCallback(BaseCallback):
         write_curve(self.out_dir, self.curve)
 
 
+class TqdmCallback(BaseCallback):
+    """A tqdm progress bar over the run's timesteps (SB3's own bar needs ``rich``)."""
+
+    def __init__(self, total: int) -> None:
+        super().__init__()
+        self.total = total
+        self.bar: Any = None
+
+    def _on_training_start(self) -> None:
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=self.total, initial=self.model.num_timesteps, unit="step", desc="train")
+
+    def _on_step(self) -> bool:
+        self.bar.update(self.model.num_timesteps - self.bar.n)
+        return True
+
+    def _on_training_end(self) -> None:
+        self.bar.close()
+
+
 def _eval_kwargs(cfg: TrainConfig) -> dict[str, Any]:
     return {k: v for k, v in cfg.env_kwargs.items() if k != "scenario"}
 
@@ -246,7 +267,8 @@ def train(cfg: TrainConfig, out_dir: str | Path, resume: bool = False, progress_
     callback = ValidationCallback(cfg, out, curve)
     remaining = cfg.timesteps - model.num_timesteps
     if remaining > 0:
-        model.learn(remaining, callback=callback, reset_num_timesteps=False, progress_bar=progress_bar)
+        callbacks: list[BaseCallback] = [callback] + ([TqdmCallback(cfg.timesteps)] if progress_bar else [])
+        model.learn(remaining, callback=callbacks, reset_num_timesteps=False)
     if not curve or curve[-1]["timesteps"] < model.num_timesteps:
         callback.evaluate()
     save_checkpoint(model, out, curve)
@@ -268,7 +290,7 @@ def write_config(cfg: TrainConfig, out: Path) -> None:
         "resolved_hyperparams": cfg.resolved(),
         "versions": {
             "stable_baselines3": stable_baselines3.__version__, "gymnasium": gymnasium.__version__,
-            "torch": torch.__version__, "numpy": np.__version__, "uav_env": uav_env.__version__,
+            "torch": str(torch.__version__), "numpy": np.__version__, "uav_env": uav_env.__version__,
         },
     }  # fmt: skip
     with atomic_path(out / "config.yaml") as tmp:

@@ -1,0 +1,76 @@
+"""Pictures of the comparison: success rate and score IQM with their CIs per policy, example trajectories of
+every policy over one terrain, and the learning curves of the shipped runs. matplotlib is imported here only."""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from agents.report import PolicySummary
+from uav_env.scenario import Scenario
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+
+def bars_figure(summaries: Sequence[PolicySummary]) -> Figure:
+    """Two bar panels: success rate and normalised-score IQM, each with its 95 % CI."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+    names = [s.policy for s in summaries]
+    x = np.arange(len(names))
+    for ax, (attr, lo, hi, label) in zip(
+        axes,
+        (("success_rate", "success_lo", "success_hi", "success rate"),
+         ("score_iqm", "score_lo", "score_hi", "score IQM (random = 0, ISAA = 1)")),
+        strict=True,
+    ):  # fmt: skip
+        v = np.array([getattr(s, attr) for s in summaries], dtype=float)
+        err = np.array([[v[k] - getattr(s, lo), getattr(s, hi) - v[k]] for k, s in enumerate(summaries)]).T
+        ax.bar(x, np.nan_to_num(v), yerr=np.nan_to_num(err), capsize=4, color="tab:blue", alpha=0.8)
+        ax.set_xticks(x, names, rotation=30, ha="right")
+        ax.set_ylabel(label)
+        ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def trajectories_figure(scenario: Scenario, paths: Mapping[str, np.ndarray]) -> Figure:
+    """Every policy's flown path over the same terrain (contour map)."""
+    import matplotlib.pyplot as plt
+
+    from uav_env.render import plot_map
+
+    fig, ax = plt.subplots(figsize=(8, 7))
+    plot_map(scenario, ax, dict(paths))
+    ax.set_title(f"{scenario.name}: flown paths of every policy")
+    fig.tight_layout()
+    return fig
+
+
+def learning_curves_figure(run_dirs: Sequence[Path]) -> Figure:
+    """Validation return and success rate against timesteps for each run directory's ``learning_curve.csv``."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+    for d in run_dirs:
+        f = Path(d) / "learning_curve.csv"
+        if not f.is_file():
+            continue
+        with open(f) as fh:
+            rows = list(csv.DictReader(fh))
+        t = [float(r["timesteps"]) for r in rows]
+        axes[0].plot(t, [float(r["mean_return"]) for r in rows], marker="o", label=Path(d).name)
+        axes[1].plot(t, [float(r["success_rate"]) for r in rows], marker="o", label=Path(d).name)
+    for ax, label in zip(axes, ("validation mean return", "validation success rate"), strict=True):
+        ax.set_xlabel("timesteps")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
