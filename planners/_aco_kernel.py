@@ -135,3 +135,37 @@ def ant_step(
         out_phi[a] = phi[q]
         out_len[a] = length[q]
     return evaluated
+
+
+@nb.njit(cache=True)
+def turn_viability(indptr, target, phi, allowed_next, lo_angle, bin_w, max_turn):  # pragma: no cover - compiled
+    """Backward step of the turn lookahead. ``allowed_next[j, b]``: an ant entering node j of the next layer with a
+    heading in bin b (bin b = [lo_angle + b bin_w, lo_angle + (b + 1) bin_w)) can still reach the goal within the turn
+    limit. Returns (edge_ok (n_e,), allowed (n_src, n_bins)): edge_ok where the edge's own heading bin is allowed at
+    its target; allowed[i, b] where a bin lies wholly within max_turn of the heading of an ok edge of node i
+    (conservative: an ant that only takes ok edges never meets a dead end)."""
+    n_src = indptr.shape[0] - 1
+    n_bins = allowed_next.shape[1]
+    edge_ok = np.zeros(target.shape[0], dtype=np.bool_)
+    allowed = np.zeros((n_src, n_bins), dtype=np.bool_)
+    cover = np.zeros(n_bins + 1, dtype=np.int64)  # difference array of the bins each ok edge covers
+    for i in range(n_src):
+        cover[:] = 0
+        any_ok = False
+        for q in range(indptr[i], indptr[i + 1]):
+            b = min(n_bins - 1, max(0, int((phi[q] - lo_angle) / bin_w)))
+            if not allowed_next[target[q], b]:
+                continue
+            edge_ok[q] = True
+            any_ok = True
+            first = max(0, math.ceil((phi[q] - max_turn - lo_angle) / bin_w))
+            last = min(n_bins, math.floor((phi[q] + max_turn - lo_angle) / bin_w))
+            if first < last:
+                cover[first] += 1
+                cover[last] -= 1
+        if any_ok:
+            run = 0
+            for c in range(n_bins):
+                run += cover[c]
+                allowed[i, c] = run > 0
+    return edge_ok, allowed

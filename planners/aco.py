@@ -53,7 +53,9 @@ class ACOParams:
     or "constant" (``alpha``, ``beta``); ``rho_mode`` "constant" (``rho``), "iteration" or "normal";
     ``smooth`` natural cubic spline with collision refinement (``max_refinements``).
     Layout: ``lateral_step_m`` / ``vertical_step_m`` node spacing in a layer (default: the UAV's leg step_m),
-    ``max_heading_offset_deg`` largest angle of a leg to the start-goal axis. ``patience`` stops after that many
+    ``max_heading_offset_deg`` largest angle of a leg to the start-goal axis. ``turn_lookahead`` offers an ant only
+    the nodes from which the goal stays reachable within the turn limit (False: ants that meet a dead end die,
+    the paper's silent default). ``patience`` stops after that many
     iterations without improvement (None: run all R_max)."""
 
     n_ants: int = 100
@@ -79,6 +81,7 @@ class ACOParams:
     lateral_step_m: float | None = None
     vertical_step_m: float | None = None
     max_heading_offset_deg: float = 45.0
+    turn_lookahead: bool = True
     patience: int | None = None
 
     def __post_init__(self) -> None:
@@ -105,8 +108,9 @@ class ACOParams:
             raise ValueError(f"schedule={self.schedule!r} is not one of {list(SCHEDULES)}")
         if self.rho_mode not in RHO_MODES:
             raise ValueError(f"rho_mode={self.rho_mode!r} is not one of {list(RHO_MODES)}")
-        if not isinstance(self.smooth, bool):
-            raise ValueError(f"smooth={self.smooth!r} must be a bool")
+        for name in ("smooth", "turn_lookahead"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name}={getattr(self, name)!r} must be a bool")
 
 
 def _check_int(name: str, v: object, low: int) -> None:
@@ -246,6 +250,9 @@ def run_colony(scenario: Scenario, graph: LayerGraph, p: ACOParams, rng: np.rand
     f, m = p.n_layers, p.n_ants
     max_turn = scenario.limits.max_turn + 1e-9
     logeta = _log_eta(graph, scenario.goal, p)
+    if p.turn_lookahead:
+        for g in range(f):
+            logeta[g][~graph.edges[g].turn_ok] = -np.inf
     last = graph.edges[f]  # the legs of layer f's nodes to the goal: one per viable node
     has_leg = np.diff(last.indptr) > 0
     phi_goal = np.full(len(has_leg), np.nan)
@@ -318,6 +325,10 @@ def _plan(scenario: Scenario, p: ACOParams, rng: np.random.Generator) -> PlanRes
         stats["time_s"] = time.perf_counter() - t0
         return PlanResult(False, "no path: no chain of clear, climb-limited legs joins start and goal through the "
                           f"{p.n_layers} layers", stats=stats)  # fmt: skip
+    if p.turn_lookahead and not graph.turn_reachable:
+        stats["time_s"] = time.perf_counter() - t0
+        return PlanResult(False, "no path: every chain of clear legs through the layers breaks the turn limit "
+                          f"({lim.max_turn_deg:g} deg)", stats=stats)  # fmt: skip
     run = run_colony(scenario, graph, p, rng)
     stats.update(
         expanded=run.evaluated, iterations=len(run.history), history=run.history, best_iteration=run.best_iteration,

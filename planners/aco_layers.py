@@ -18,6 +18,7 @@ the goal are pruned (backward pass). The planner re-checks every new best path w
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import weakref
 from dataclasses import dataclass
@@ -45,7 +46,8 @@ class Layer:
 class Edges:
     """CSR edges from layer g to layer g + 1: source i's edges are ``indptr[i]:indptr[i+1]``; per edge ``target``
     (node index in layer g + 1), ``length`` (m), ``phi`` (heading relative to the axis, rad), ``theta`` (eq. 7
-    angle at the target, rad) and ``theta_mean`` per source (mean theta over its edges, rad)."""
+    angle at the target, rad), ``turn_ok`` (an ant arriving by this edge can still reach the goal within the turn
+    limit: the turn lookahead) and ``theta_mean`` per source (mean theta over its edges, rad)."""
 
     indptr: np.ndarray
     target: np.ndarray
@@ -53,6 +55,7 @@ class Edges:
     phi: np.ndarray
     theta: np.ndarray
     theta_mean: np.ndarray
+    turn_ok: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
@@ -68,6 +71,11 @@ class LayerGraph:
     def reachable(self) -> bool:
         """True when a chain of clear edges joins the start to the goal."""
         return bool(self.layers[0].viable[0])
+
+    @property
+    def turn_reachable(self) -> bool:
+        """True when such a chain also keeps every heading change within the turn limit."""
+        return bool(self.edges[0].turn_ok.any())
 
     @property
     def n_edges(self) -> int:
@@ -206,11 +214,26 @@ def build_layers(
         raw[g] = (indptr, target)
         viable[g] = np.diff(indptr) > 0
     layers = [Layer(lay.points, lay.k, v, lay.width, lay.s) for lay, v in zip(layers, viable, strict=True)]
-    edges = tuple(_edge_data(layers[g], layers[g + 1], *raw[g], axis, goal) for g in range(n_layers + 1))
+    edges = [_edge_data(layers[g], layers[g + 1], *raw[g], axis, goal) for g in range(n_layers + 1)]
+    turn_ok = _turn_lookahead(edges, lim.max_turn, math.radians(max_heading_offset_deg))
+    edges = tuple(dataclasses.replace(e, turn_ok=ok) for e, ok in zip(edges, turn_ok, strict=True))
     for lay in layers:
         for arr in (lay.points, lay.k, lay.viable):
             arr.setflags(write=False)
     return LayerGraph(tuple(layers), edges, axis, normal)
+
+
+def _turn_lookahead(edges: list[Edges], max_turn: float, max_phi: float, bin_deg: float = 0.25) -> list[np.ndarray]:
+    """Per layer pair, the edges after which the goal stays reachable within the turn limit (backward over the
+    layers, headings binned at ``bin_deg``, conservatively; see ``_aco_kernel.turn_viability``)."""
+    bin_w = math.radians(bin_deg)
+    n_bins = math.ceil(2 * max_phi / bin_w) + 1
+    allowed = np.ones((1, n_bins), dtype=bool)  # the goal: any arrival heading
+    out: list[np.ndarray] = []
+    for e in reversed(edges):
+        ok, allowed = kernel.turn_viability(e.indptr, e.target, e.phi, allowed, -max_phi, bin_w, max_turn)
+        out.append(ok)
+    return out[::-1]
 
 
 def _edge_data(a: Layer, b: Layer, indptr: np.ndarray, target: np.ndarray, axis: np.ndarray, goal: np.ndarray) -> Edges:
@@ -227,7 +250,7 @@ def _edge_data(a: Layer, b: Layer, indptr: np.ndarray, target: np.ndarray, axis:
     arrays = (indptr, target, length, phi, theta, theta_mean)
     for arr in arrays:
         arr.setflags(write=False)
-    return Edges(*arrays)
+    return Edges(*arrays, turn_ok=np.ones(len(target), dtype=bool))
 
 
 def goal_distance(layer: Layer, goal: np.ndarray) -> np.ndarray:

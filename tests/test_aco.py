@@ -58,6 +58,7 @@ def test_realistic_eaco_csi_run_and_stats_contract() -> None:
     np.testing.assert_allclose(r.waypoints[[0, -1]], np.vstack([s.start, s.goal]))
     assert r.cost == pytest.approx(path_cost(s, r.waypoints))
     assert st["banned_edges"] == 0  # the precomputed edges agree with the scenario's own check
+    assert st["arrived"].min() == 100  # the turn lookahead: no ant meets a dead end
 
 
 def test_same_seed_same_path_different_seed_different_history() -> None:
@@ -129,9 +130,11 @@ def test_unreachable_goal_fails_with_a_reason() -> None:
 def test_turn_limit_kills_every_ant_within_the_budget() -> None:
     # the sphere blocks the straight line; every detour through the layers turns by more than 1 deg somewhere
     s = scen(spheres=(Sphere((500.0, 500.0, 200.0), 150.0),), limits=UAVLimits(max_turn_deg=1.0))
-    r = plan("eaco", s, seed=0, n_ants=10, n_iterations=4, n_layers=6)
+    r = plan("eaco", s, seed=0, n_ants=10, n_iterations=4, n_layers=6, turn_lookahead=False)
     assert not r.success and "no ant reached the goal" in r.reason
     assert r.stats["iterations"] == 4 and not np.isfinite(r.stats["history"]).any()
+    r = plan("eaco", s, seed=0, n_ants=10, n_iterations=4, n_layers=6)  # the lookahead knows before the first ant
+    assert not r.success and "turn limit" in r.reason and r.stats["iterations"] == 0
 
 
 @pytest.mark.parametrize(
@@ -149,6 +152,7 @@ def test_turn_limit_kills_every_ant_within_the_budget() -> None:
         ("max_heading_offset_deg", 95.0),
         ("lateral_step_m", 0.0),
         ("smooth", "yes"),
+        ("turn_lookahead", 1),
         ("patience", 0),
     ],
 )
