@@ -53,14 +53,19 @@ def test_point_codes_equal_scenario(busy: Scenario, t: float) -> None:
 
 def test_leg_codes_equal_first_violation(busy: Scenario) -> None:
     rng = np.random.default_rng(2)
-    p = _points(busy, rng, 3000)
-    step = rng.normal(0.0, 1.0, (3000, 3))
-    q = p + 150.0 * step / np.linalg.norm(step, axis=1, keepdims=True)
+    n = 10_000
+    p = _points(busy, rng, n)
+    step = rng.normal(0.0, 1.0, (n, 3))
+    q = p + rng.uniform(20.0, 300.0, (n, 1)) * step / np.linalg.norm(step, axis=1, keepdims=True)
     fpar, ipar, heights, objs, _ = _table(busy).args()
     got = K.leg_codes(fpar, ipar, heights, objs, 1, p, q, 42.0)
     want = np.array([busy.first_violation(np.vstack([a, b]), 42.0)[0] for a, b in zip(p, q, strict=True)])
     np.testing.assert_array_equal(got, want)
-    assert (want == 0).any() and (want != 0).any()
+    assert set(np.unique(want)) == set(range(7))
+    # The broad phase must have answered many legs by itself, and never a leg that the dense check rejects.
+    clear = K._leg_surely_clear
+    quick = np.array([clear(fpar, ipar, heights, objs, 1, *a, *b, 42.0) for a, b in zip(p, q, strict=True)])
+    assert quick.sum() > n // 10 and not (quick & (want != 0)).any()
 
 
 @pytest.mark.parametrize("t", [0.0, 300.0])

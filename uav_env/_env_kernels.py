@@ -123,8 +123,65 @@ def point_code(fpar, ipar, heights, objs, w, x, y, z, t):  # pragma: no cover - 
 
 
 @nb.njit(cache=True, error_model="numpy")
+def _leg_surely_clear(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t):  # pragma: no cover - compiled
+    """A conservative broad phase: True only when every point of the leg is free with a margin (inside the area,
+    below the ceiling, above the highest DEM sample around it + clearance, away from every obstacle's bounding
+    distance), so that the dense check would find nothing; False means "check densely"."""
+    eps = 1e-6
+    x0 = min(px, qx)
+    x1 = max(px, qx)
+    y0 = min(py, qy)
+    y1 = max(py, qy)
+    z0 = min(pz, qz)
+    z1 = max(pz, qz)
+    if x0 < eps or y0 < eps or x1 > fpar[w, F_W] - eps or y1 > fpar[w, F_H] - eps or z1 > fpar[w, F_CEIL] - eps:
+        return False
+    nx = ipar[w, I_NX]
+    ny = ipar[w, I_NY]
+    off = ipar[w, I_HOFF]
+    i0 = max(int(x0 / fpar[w, F_DX]), 0)
+    i1 = min(int(x1 / fpar[w, F_DX]) + 1, nx - 1)
+    j0 = max(int(y0 / fpar[w, F_DY]), 0)
+    j1 = min(int(y1 / fpar[w, F_DY]) + 1, ny - 1)
+    if (i1 - i0 + 1) * (j1 - j0 + 1) > 64:
+        return False
+    top = -np.inf
+    for i in range(i0, i1 + 1):
+        for j in range(j0, j1 + 1):
+            top = max(top, heights[off + i * ny + j])
+    if z0 < top + fpar[w, F_CLEAR] + eps:  # bilinear heights never exceed the samples around them
+        return False
+    c0 = ipar[w, I_COFF]
+    for c in range(c0, c0 + ipar[w, I_CN]):
+        if z0 <= objs[c, 4] + eps:
+            cx = objs[c, 0] + objs[c, 5] * t
+            cy = objs[c, 1] + objs[c, 6] * t
+            dx = max(x0 - cx, 0.0, cx - x1)
+            dy = max(y0 - cy, 0.0, cy - y1)
+            if dx * dx + dy * dy <= (objs[c, 2] + eps) ** 2:
+                return False
+    n0 = ipar[w, I_NOFF]
+    for c in range(n0, n0 + ipar[w, I_NN]):
+        if z1 >= objs[c, 3] - eps and z0 <= objs[c, 4] + eps:
+            dx = max(x0 - objs[c, 0], 0.0, objs[c, 0] - x1)
+            dy = max(y0 - objs[c, 1], 0.0, objs[c, 1] - y1)
+            if dx * dx + dy * dy <= (objs[c, 2] + eps) ** 2:
+                return False
+    s0 = ipar[w, I_SOFF]
+    for c in range(s0, s0 + ipar[w, I_SN]):
+        dx = max(x0 - objs[c, 0], 0.0, objs[c, 0] - x1)
+        dy = max(y0 - objs[c, 1], 0.0, objs[c, 1] - y1)
+        dz = max(z0 - objs[c, 2], 0.0, objs[c, 2] - z1)
+        if dx * dx + dy * dy + dz * dz <= (objs[c, 3] + eps) ** 2:
+            return False
+    return True
+
+
+@nb.njit(cache=True, error_model="numpy")
 def leg_code(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t):  # pragma: no cover - compiled
     """First violation along the leg p -> q at the dense samples of Scenario.densify (0 when clear)."""
+    if _leg_surely_clear(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t):
+        return 0
     ex = qx - px
     ey = qy - py
     ez = qz - pz
