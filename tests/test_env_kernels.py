@@ -104,3 +104,29 @@ def test_masks_equal_grid_move_ok() -> None:
         b = np.column_stack([pick[e, :2] + HEADINGS[h2], pick[e, 2] + m % 3 - 1])
         np.testing.assert_array_equal(out[e], grid.move_ok(np.broadcast_to(pick[e], b.shape), b))
     assert out.any() and not out.all()
+
+
+def test_masks_follow_drifting_weather() -> None:
+    """With drifting cells the discrete moves equal PlanningGrid.from_scenario(s, t=steps * dt).move_ok (the grid of
+    the current time), for states whose own voxel is free at that time."""
+    from uav_env.grid import HEADINGS, PlanningGrid
+
+    base = load_scenario("eaco-simple")
+    s = base.replace(weather=(WeatherCell((3000.0, 3000.0), 700.0, 1500.0, velocity=(6.0, 4.0)),))
+    world = world_of(s, discrete=True)
+    fpar, ipar, heights, objs, gbits = WorldTable([world]).args()
+    dt = s.limits.step_m / s.limits.speed_mps
+    rng = np.random.default_rng(5)
+    for steps in (0, 150):
+        grid_t = PlanningGrid.from_scenario(s, t=steps * dt)
+        free = np.argwhere(grid_t.free)
+        pick = free[rng.integers(0, len(free), 2000)]
+        ist = np.zeros((2000, 6), dtype=np.int64)
+        ist[:, :3], ist[:, 3], ist[:, 4] = pick, rng.integers(0, 8, 2000), steps
+        out = np.zeros((2000, 9), dtype=np.bool_)
+        K.masks(fpar, ipar, heights, objs, gbits, ist, out)
+        m = np.arange(9)
+        for e in range(2000):
+            h2 = (ist[e, 3] + m // 3 - 1) % 8
+            b = np.column_stack([pick[e, :2] + HEADINGS[h2], pick[e, 2] + m % 3 - 1])
+            np.testing.assert_array_equal(out[e], grid_t.move_ok(np.broadcast_to(pick[e], b.shape), b))
