@@ -76,7 +76,7 @@ def behaviour_clone(
             opt.zero_grad()
             loss.backward()
             opt.step()
-            total += float(loss) * len(idx)
+            total += float(loss.detach()) * len(idx)
             n += len(idx)
         losses.append(total / n)
     model.policy.set_training_mode(False)

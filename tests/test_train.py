@@ -1,0 +1,88 @@
+"""Tiny training runs for every algorithm, save/load round trips, determinism, resume and behaviour cloning."""
+
+import numpy as np
+import pytest
+import yaml
+
+from agents.bc import behaviour_clone
+from agents.demos import record_demonstrations
+from agents.reference import PlannerPolicy
+from agents.train import TrainConfig, algorithms, build_model, build_vec_env, train
+
+TINY = {"n_envs": 2}
+ON_POLICY = {"n_steps": 64, "batch_size": 64, "n_epochs": 2}
+OFF_POLICY = {"learning_starts": 64, "batch_size": 32, "buffer_size": 2000}
+ENV = {"scenario": "eaco-simple", "max_steps": 40}
+
+
+def tiny(algo, env_id, **kw):
+    hp = {**TINY, **(ON_POLICY if algo in ("ppo", "maskable_ppo") else OFF_POLICY)}
+    steps, seed = kw.pop("timesteps", 256), kw.pop("seed", 0)
+    return TrainConfig(algo=algo, env_id=env_id, timesteps=steps, seed=seed, env_kwargs=ENV, eval_freq=0,
+                       eval_scenarios=1, checkpoint_freq=128, hyperparams=hp, **kw)  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    "algo,env_id",
+    [("ppo", "UAVTerrain-v0"), ("ppo", "UAVTerrainDiscrete-v0"), ("sac", "UAVTerrain-v0"), ("td3", "UAVTerrain-v0"),
+     ("dqn", "UAVTerrainDiscrete-v0"), ("maskable_ppo", "UAVTerrainDiscrete-v0")],
+)  # fmt: skip
+def test_tiny_run_writes_a_loadable_model_and_its_config(tmp_path, algo, env_id):
+    final = train(tiny(algo, env_id), tmp_path)
+    saved = yaml.safe_load((tmp_path / "config.yaml").read_text())
+    assert saved["config"]["algo"] == algo and saved["config"]["seed"] == 0
+    assert saved["resolved_hyperparams"]["n_envs"] == 2 and "stable_baselines3" in saved["versions"]
+    rows = (tmp_path / "learning_curve.csv").read_text().splitlines()
+    assert rows[0] == "timesteps,mean_return,success_rate" and len(rows) == 2
+    model = algorithms()[algo].load(final, device="cpu")
+    assert model.num_timesteps >= 256
+    venv = build_vec_env(tiny(algo, env_id))
+    obs = venv.reset()
+    action, _ = model.predict(obs, deterministic=True)
+    assert venv.action_space.contains(action[0])
+    assert not list(tmp_path.rglob(".*.tmp"))  # every write was atomic
+
+
+def _params(model):
+    return np.concatenate([p.detach().numpy().ravel() for p in model.policy.parameters()])
+
+
+def test_training_is_deterministic_with_a_seed(tmp_path):
+    a = algorithms()["ppo"].load(train(tiny("ppo", "UAVTerrainDiscrete-v0"), tmp_path / "a"))
+    b = algorithms()["ppo"].load(train(tiny("ppo", "UAVTerrainDiscrete-v0"), tmp_path / "b"))
+    c = algorithms()["ppo"].load(train(tiny("ppo", "UAVTerrainDiscrete-v0", seed=1), tmp_path / "c"))
+    np.testing.assert_array_equal(_params(a), _params(b))
+    assert not np.array_equal(_params(a), _params(c))
+
+
+def test_resume_continues_from_the_last_checkpoint(tmp_path):
+    cfg = tiny("ppo", "UAVTerrain-v0")
+    train(cfg, tmp_path)
+    state = yaml.safe_load((tmp_path / "state.json").read_text())
+    assert state["timesteps"] == 256 and (tmp_path / "checkpoints" / state["checkpoint"]).is_file()
+    final = train(tiny("ppo", "UAVTerrain-v0", timesteps=512), tmp_path, resume=True)
+    assert algorithms()["ppo"].load(final).num_timesteps == 512
+    assert len(list((tmp_path / "checkpoints").glob("step_*.zip"))) == 1  # older ones are removed
+
+
+def test_config_errors():
+    with pytest.raises(ValueError, match=r"algo='dqn' needs discrete actions: use env_id='UAVTerrainDiscrete-v0'"):
+        TrainConfig(algo="dqn", env_id="UAVTerrain-v0", timesteps=10)
+    with pytest.raises(ValueError, match=r"shaping='astar-field' is not one of \[None, 'isaa-field'"):
+        TrainConfig(algo="ppo", env_id="UAVTerrain-v0", timesteps=10, shaping="astar-field")
+    with pytest.raises(ValueError, match="timesteps=0 must be an integer >= 1"):
+        TrainConfig(algo="ppo", env_id="UAVTerrain-v0", timesteps=0)
+
+
+@pytest.mark.parametrize("algo,env_id", [("ppo", "UAVTerrainDiscrete-v0"), ("sac", "UAVTerrain-v0")])
+def test_behaviour_cloning_raises_the_likelihood_of_the_demonstrations(algo, env_id):
+    demos = record_demonstrations(PlannerPolicy("isaa"), env_id, episodes=2, env_kwargs={"scenario": "eaco-simple"})
+    assert len(demos) > 50 and demos.success.all()
+    cfg = tiny(algo, env_id)
+    model = build_model(cfg, build_vec_env(cfg))
+    result = behaviour_clone(model, demos, epochs=80)
+    assert result.last_loss < result.first_loss - 0.5
+    if env_id == "UAVTerrainDiscrete-v0":  # the cloned policy picks the planner's moves, beyond the majority move
+        actions, _ = model.predict(demos.observations, deterministic=True)
+        majority = np.bincount(demos.actions.astype(int)).max() / len(demos)
+        assert np.mean(actions == demos.actions) > max(0.8, majority + 0.1)
