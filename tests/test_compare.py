@@ -1,0 +1,39 @@
+"""uav-compare end to end on a tiny suite: tables, plots, resumable cache, model-file errors."""
+
+import json
+
+import pytest
+
+from agents.cli import compare_main
+from agents.compare import load_model, model_specs
+
+
+def test_compare_quick_end_to_end_and_resume(tmp_path, capsys):
+    out = tmp_path / "cmp"
+    argv = ["--quick", "--n", "2", "--out", str(out), "--no-agents", "--policies", "isaa", "astar", "fluid", "random"]
+    assert compare_main(argv) == 0
+    text = capsys.readouterr().out
+    assert "| policy | episodes | success (95 % CI)" in text and "| isaa | 2 | 1.00 [1.00, 1.00] | 1.00" in text
+    for name in ("report.md", "report.csv", "records.jsonl", "bars.png", "trajectories.png"):
+        assert (out / name).is_file(), name
+    lines = (out / "records.jsonl").read_text().splitlines()
+    assert len(lines) == 8 and {json.loads(x)["policy"] for x in lines} == {"isaa", "astar", "fluid", "random"}
+    # an interrupted append leaves a torn last line: the rerun drops it and recomputes only that record
+    (out / "records.jsonl").write_text("\n".join(lines[:-1]) + "\n" + lines[-1][:20])
+    assert compare_main(argv) == 0
+    again = (out / "records.jsonl").read_text().splitlines()
+    assert len(again) == 8 and again[:7] == lines[:7]
+
+
+def test_missing_or_corrupt_model_files_are_named(tmp_path, capsys):
+    bad = tmp_path / "models" / "ppo-broken"
+    bad.mkdir(parents=True)
+    with pytest.raises(ValueError, match=r"missing model file .*ppo-broken/config.yaml"):
+        load_model(bad)
+    (bad / "config.yaml").write_text("config:\n  algo: ppo\n  env_id: UAVTerrain-v0\n")
+    (bad / "model.zip").write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match=r"corrupt model file .*ppo-broken/model.zip"):
+        model_specs(tmp_path / "models")
+    argv = ["--quick", "--n", "1", "--out", str(tmp_path / "o"), "--models", str(tmp_path / "models")]
+    assert compare_main(argv) == 2
+    assert "corrupt model file" in capsys.readouterr().err
