@@ -151,7 +151,7 @@ class UAVTerrainVectorEnv(VectorEnv):
             self._act_i[:] = a
             return
         a = np.asarray(actions, dtype=np.float64)
-        if a.shape != (n, 2) or not np.all(np.abs(a) <= 1.0):
+        if a.shape != (n, 2) or not np.abs(a).max() <= 1.0:  # NaN fails the comparison too
             raise ValueError(f"actions must be ({n}, 2) finite numbers in [-1, 1] (NaN or out of range found)")
         self._act_f[:] = a
 
@@ -159,6 +159,8 @@ class UAVTerrainVectorEnv(VectorEnv):
         if self._table is None:
             raise RuntimeError("call reset() before step()")
         self._set_actions(actions)
+        # A fresh array each step (every row is written below: stepped or reset), instead of copying a buffer.
+        self._obs = np.empty_like(self._obs)
         resetting = self._autoreset
         if resetting.any():
             idx = np.flatnonzero(resetting)
@@ -200,7 +202,7 @@ class UAVTerrainVectorEnv(VectorEnv):
                     metrics[i] = path_metrics(self.scenarios[i], self._paths[i, : steps[i] + 1]).as_dict()
                 infos["path_metrics"], infos["_path_metrics"] = metrics, done.copy()
         self._autoreset = done
-        return self._obs.copy(), rewards, terminated, truncated, infos
+        return self._obs, rewards, terminated, truncated, infos
 
     def action_masks(self) -> np.ndarray:
         """(num_envs, 9) bool allowed discrete moves (all True for continuous actions)."""
