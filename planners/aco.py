@@ -313,6 +313,10 @@ def run_colony(scenario: Scenario, graph: LayerGraph, p: ACOParams, rng: np.rand
 def _plan(scenario: Scenario, p: ACOParams, rng: np.random.Generator) -> PlanResult:
     t0 = time.perf_counter()
     lim = scenario.limits
+    gap = float(np.linalg.norm(scenario.goal[:2] - scenario.start[:2]))
+    if gap < lim.step_m:
+        reason = f"no path: start and goal are {gap:.1f} m apart horizontally; the layer planes need >= step_m"
+        return PlanResult(False, reason, stats={"expanded": 0, "time_s": time.perf_counter() - t0, "iterations": 0})
     key = (p.n_layers, p.lateral_step_m or lim.step_m, p.vertical_step_m or lim.step_m, p.max_heading_offset_deg)
     graph, cached = cached_layers(scenario, *key)
     t_build = time.perf_counter() - t0

@@ -71,14 +71,20 @@ def record(planner: str, scenario: Scenario, seed: int, **params: Any) -> dict[s
 
 
 def compare(
-    scenarios: Sequence[str], seeds: Sequence[int], planners: Sequence[str] = COMPARED, progress: Callable | None = None
+    scenarios: Sequence[str],
+    seeds: Sequence[int],
+    planners: Sequence[str] = COMPARED,
+    progress: Callable | None = None,
+    aco_params: dict[str, Any] | None = None,
 ) -> list[dict[str, Any]]:
-    """Every planner on every scenario and seed (A* is deterministic: run once per scenario)."""
+    """Every planner on every scenario and seed (A* is deterministic: run once per scenario); ``aco_params`` go to
+    every ACO variant (an ablation, e.g. ``{"turn_lookahead": False}``)."""
     jobs = [(s, p, k) for s in scenarios for p in planners for k in (seeds if p != "astar" else seeds[:1])]
     worlds = {s: load_scenario(s) for s in scenarios}
     out = []
     for s, p, k in progress(jobs) if progress else jobs:
-        out.append(record(p, worlds[s], k, **PLANNER_PARAMS.get(p, {})))
+        params = PLANNER_PARAMS.get(p, {}) if p not in ACO_VARIANTS else dict(aco_params or {})
+        out.append(record(p, worlds[s], k, **params))
     return out
 
 

@@ -14,6 +14,7 @@ Examples:
 from __future__ import annotations
 
 import argparse
+import ast
 import json
 import math
 import platform
@@ -39,6 +40,20 @@ def _fmt(v: Any, digits: int = 1) -> str:
 
 def _pct(v: float | None) -> str:
     return "-" if v is None or math.isnan(v) else f"{100 * v:.0f} %"
+
+
+def parse_params(pairs: list[str]) -> dict[str, Any]:
+    """``["key=value", ...]`` -> a dict, values read as Python literals (strings when they are not one)."""
+    out: dict[str, Any] = {}
+    for pair in pairs:
+        key, sep, raw = pair.partition("=")
+        if not sep or not key:
+            raise SystemExit(f"--aco-param {pair!r} must look like key=value")
+        try:
+            out[key] = ast.literal_eval(raw)
+        except (ValueError, SyntaxError):
+            out[key] = raw
+    return out
 
 
 def write_json(path: Path, payload: dict[str, Any]) -> None:
@@ -100,6 +115,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--sweep-scenarios", nargs="+", default=list(SCENARIOS), choices=SCENARIOS)
     ap.add_argument("--timing-scenario", default="eaco-complex", choices=SCENARIOS)
     ap.add_argument("--repeat", type=int, default=3, help="warm timing repeats (default 3)")
+    ap.add_argument(
+        "--aco-param",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a parameter for every ACO variant in --compare (repeatable), e.g. turn_lookahead=False",
+    )
     ap.add_argument("--out", type=Path, default=Path("runs/aco"), help="output folder (default runs/aco)")
     args = ap.parse_args(argv)
     if not (args.timing or args.compare or args.sweep):
@@ -112,12 +134,15 @@ def main(argv: list[str] | None = None) -> int:
         write_json(args.out / "timing.json", {"config": config, "rows": rows})
     if args.compare:
         seeds = list(range(args.seeds))
-        recs = study.compare(args.scenarios, seeds, progress=lambda j: tqdm(j, desc="compare", unit="run"))
+        aco_params = parse_params(args.aco_param)
+        recs = study.compare(
+            args.scenarios, seeds, progress=lambda j: tqdm(j, desc="compare", unit="run"), aco_params=aco_params
+        )
         rows = study.summarize(recs)
         optimum = {s: study.graph_optimum(load_scenario(s)) for s in args.scenarios}
         print_summary(rows, optimum)
-        payload = {"config": {**config, "seeds": seeds, "scenarios": args.scenarios}, "summary": rows,
-                   "graph_optimum_m": optimum, "records": recs}  # fmt: skip
+        cfg = {**config, "seeds": seeds, "scenarios": args.scenarios, "aco_params": aco_params}
+        payload = {"config": cfg, "summary": rows, "graph_optimum_m": optimum, "records": recs}
         write_json(args.out / "compare.json", payload)
         study.convergence_plot(recs, args.out / "convergence.png", optimum)
         print(f"wrote {args.out / 'compare.json'} and {args.out / 'convergence.png'}")

@@ -137,6 +137,12 @@ def test_turn_limit_kills_every_ant_within_the_budget() -> None:
     assert not r.success and "turn limit" in r.reason and r.stats["iterations"] == 0
 
 
+def test_vertical_start_goal_axis_is_refused_with_a_reason() -> None:
+    s = scen(start=(500.0, 500.0, 200.0), goal=(520.0, 500.0, 900.0))
+    r = plan("eaco", s, seed=0)
+    assert not r.success and "horizontally" in r.reason
+
+
 @pytest.mark.parametrize(
     ("field", "value"),
     [
