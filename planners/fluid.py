@@ -42,6 +42,7 @@ class FluidParams:
     sphere_margin_m, cylinder_margin_frac, floor_margin_m, floor_slope_frac, ceiling_margin_m, r0_frac: the
     virtual obstacles (``planners.fluid_obstacles``). safe_distance_m: Ds of f2. manoeuvre_deg: alpha_s of
     f3/f4. evaluator: "gfcnn" (the network, weights ``model_path`` or the shipped ones) or "labeller".
+    integrator: "rk4" (compiled fixed step, the default) or "solve_ivp" (scipy RK45 with a terminal goal event).
     """
 
     n_streamlines: int = 34
@@ -61,12 +62,15 @@ class FluidParams:
     manoeuvre_deg: float = 1.0
     evaluator: str = "gfcnn"
     model_path: str | None = None
+    integrator: str = "rk4"
 
     def __post_init__(self) -> None:
         if not isinstance(self.n_streamlines, int) or self.n_streamlines < 1:
             raise ValueError(f"n_streamlines={self.n_streamlines!r} must be a positive integer")
         if self.max_steps is not None and (not isinstance(self.max_steps, int) or self.max_steps < 1):
             raise ValueError(f"max_steps={self.max_steps!r} must be a positive integer or None")
+        if self.integrator not in ("rk4", "solve_ivp"):
+            raise ValueError(f"integrator={self.integrator!r} is not one of ['rk4', 'solve_ivp']")
         if self.evaluator not in EVALUATORS:
             raise ValueError(f"evaluator={self.evaluator!r} is not one of {list(EVALUATORS)}")
         for name in ("disc_radius_m", "ds_m", "lat_accel_mps2", "lon_accel_mps2"):
@@ -133,7 +137,7 @@ def compute_bundle(scenario: Scenario, params: FluidParams, rng: np.random.Gener
     p = params.resolved(scenario)
     world = build_flow_world(scenario, p)
     starts = start_points(world, p.n_streamlines, p.disc_radius_m, p.lead_frac * p.disc_radius_m, rng)
-    bundle = make_bundle(scenario, world, starts, p.ds_m, p.max_steps, p.safe_distance_m, p.manoeuvre_deg)
+    bundle = make_bundle(scenario, world, starts, p.ds_m, p.max_steps, p.safe_distance_m, p.manoeuvre_deg, p.integrator)
     return world, bundle
 
 

@@ -98,7 +98,12 @@ def start_points(world: FlowWorld, n: int, radius: float, lead: float, rng: np.r
     return pts
 
 
-def integrate(world: FlowWorld, starts: np.ndarray, ds: float, max_steps: int, lo: np.ndarray, hi: np.ndarray):
+Integrated = tuple[np.ndarray, np.ndarray, np.ndarray, int]
+
+
+def integrate(
+    world: FlowWorld, starts: np.ndarray, ds: float, max_steps: int, lo: np.ndarray, hi: np.ndarray
+) -> Integrated:
     """Run the compiled integrator: ((n, max_steps + 2, 3) points, (n,) counts, (n,) status, steps)."""
     n = len(starts)
     out = np.empty((n, max_steps + 2, 3))
@@ -110,6 +115,50 @@ def integrate(world: FlowWorld, starts: np.ndarray, ds: float, max_steps: int, l
         status,
     )  # fmt: skip
     return out, counts, status, int(steps)
+
+
+def integrate_ivp(
+    world: FlowWorld, starts: np.ndarray, ds: float, max_steps: int, lo: np.ndarray, hi: np.ndarray
+) -> Integrated:
+    """As :func:`integrate` with ``scipy.integrate.solve_ivp`` (RK45, max_step ds, rtol 1e-6) in arc length:
+    a terminal event within ds of the goal, another on leaving the box; the arc-length budget is
+    max_steps * ds. Slower than the compiled RK4 (a Python call per evaluation); for checking it."""
+    from scipy.integrate import solve_ivp
+
+    n_obs = len(world.sphere_radii) + len(world.cyl_radii)
+    b, alpha, v = np.empty(n_obs), np.empty(n_obs), np.empty(3)
+    args = (world.goal, world.sphere_centers, world.sphere_radii, world.cyl_centers, world.cyl_radii, b, alpha, v)
+
+    def rhs(_s: float, p: np.ndarray) -> np.ndarray:
+        kernel.velocity(p, *args)
+        speed = float(np.linalg.norm(v))
+        return v / speed if speed > 1e-9 else np.zeros(3)
+
+    def at_goal(_s: float, p: np.ndarray) -> float:
+        return float(np.linalg.norm(p - world.goal)) - ds
+
+    def outside(_s: float, p: np.ndarray) -> float:
+        return float(min(np.min(p - lo), np.min(hi - p)))
+
+    at_goal.terminal = outside.terminal = True  # type: ignore[attr-defined]
+    n = len(starts)
+    out = np.empty((n, max_steps + 2, 3))
+    counts, status = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+    steps = 0
+    for i, p0 in enumerate(np.asarray(starts, dtype=float)):
+        sol = solve_ivp(rhs, (0.0, max_steps * ds), p0, max_step=ds, rtol=1e-6, atol=1e-6, events=(at_goal, outside))
+        pts = sol.y.T[: max_steps + 1]
+        steps += len(pts) - 1
+        if sol.status == 1 and len(sol.t_events[0]):
+            pts, status[i] = np.vstack([pts, world.goal]), kernel.REACHED
+        else:
+            status[i] = kernel.OUTSIDE if sol.status == 1 else kernel.BUDGET
+        out[i, : len(pts)] = pts
+        counts[i] = len(pts)
+    return out, counts, status, steps
+
+
+INTEGRATORS = {"rk4": integrate, "solve_ivp": integrate_ivp}
 
 
 def resample(path: np.ndarray, spacing: float) -> np.ndarray:
@@ -151,13 +200,13 @@ def objectives(scenario: Scenario, dense: np.ndarray, path: np.ndarray, m: PathM
 
 def make_bundle(
     scenario: Scenario, world: FlowWorld, starts: np.ndarray, ds: float, max_steps: int, ds_safe: float,
-    manoeuvre_deg: float,
+    manoeuvre_deg: float, integrator: str = "rk4",
 ) -> Bundle:  # fmt: skip
     """Integrate, map back, resample, check and score every streamline from ``starts`` (n, 3) flow frame."""
     w, h = scenario.terrain.extent
     lo, hi = np.array([0.0, 0.0, -1e7]), np.array([w, h, 1e7])
     t0 = time.perf_counter()
-    out, counts, status, steps = integrate(world, starts, ds, max_steps, lo, hi)
+    out, counts, status, steps = INTEGRATORS[integrator](world, starts, ds, max_steps, lo, hi)
     t_int = time.perf_counter() - t0
     n = len(starts)
     lines, paths, reasons, mets = [], [], [], []

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy import ndimage
@@ -36,6 +37,9 @@ from scipy import ndimage
 from planners._fluid_kernel import cone_envelope
 from uav_env.scenario import Scenario
 from uav_env.terrain import Terrain
+
+if TYPE_CHECKING:
+    from planners.fluid import FluidParams
 
 
 @dataclass(frozen=True, eq=False)
@@ -188,8 +192,8 @@ def _above_band(scenario: Scenario, margin_m: float, top: float) -> tuple[np.nda
     return np.array(cents), np.array(rads)
 
 
-def build_flow_world(scenario: Scenario, params: object) -> FlowWorld:
-    """The FlowWorld of a scenario under FluidParams ``params`` (see the module docstring)."""
+def build_flow_world(scenario: Scenario, params: FluidParams) -> FlowWorld:
+    """The FlowWorld of a scenario under resolved FluidParams ``params`` (see the module docstring)."""
     lim = scenario.limits
     slope = math.tan(params.floor_slope_frac * min(lim.max_climb, lim.max_dive))
     top = lim.ceiling_m - params.ceiling_margin_m

@@ -46,7 +46,9 @@ def fluid_paper_variant(rng: np.random.Generator) -> Scenario:
     return base.replace(spheres=tuple(spheres), name="fluid-paper variant")
 
 
-def bundle_samples(scenario: Scenario, rng: np.random.Generator, n_streamlines: int = 34):
+def bundle_samples(
+    scenario: Scenario, rng: np.random.Generator, n_streamlines: int = 34
+) -> tuple[np.ndarray, np.ndarray]:
     """((k, 4) normalised objectives, (k,) labeller grades) of the feasible streamlines of one bundle."""
     from planners.fluid import FluidParams, compute_bundle
 

@@ -9,7 +9,7 @@ import pytest
 from planners import _fluid_kernel as kernel
 from planners import plan
 from planners.fluid import FluidParams, compute_bundle, flow_velocity, obstacle_weights, sphere_velocity
-from planners.fluid_bundle import integrate, normalise
+from planners.fluid_bundle import integrate, integrate_ivp, normalise, resample
 from planners.fluid_obstacles import FlowWorld, merge_overlaps, stagnation_offset
 from tests.worlds import flat, scen
 from uav_env.limits import UAVLimits
@@ -99,6 +99,20 @@ def test_streamlines_never_enter_a_sphere() -> None:
         assert np.min(np.linalg.norm(dense.reshape(-1, 3) - c, axis=1)) > a
         assert status[i] in (kernel.REACHED, kernel.STAGNATION)
     assert np.mean(status == kernel.REACHED) > 0.9
+
+
+def test_compiled_rk4_matches_solve_ivp() -> None:
+    from scipy.spatial import cKDTree
+
+    w = _world(spheres=[((1500.0, 0.0, 0.0), 200.0), ((2500.0, 300.0, 50.0), 150.0)], goal=(4000.0, 0.0, 0.0))
+    starts = np.array([[10.0, 40.0, -30.0], [10.0, -120.0, 60.0], [10.0, 5.0, 150.0]])
+    box = (np.full(3, -1e7), np.full(3, 1e7))
+    a = integrate(w, starts, 10.0, 2000, *box)
+    b = integrate_ivp(w, starts, 10.0, 2000, *box)
+    assert np.all(a[2] == kernel.REACHED) and np.all(b[2] == kernel.REACHED)
+    for i in range(len(starts)):
+        pa, pb = resample(a[0][i, : a[1][i]], 1.0), resample(b[0][i, : b[1][i]], 1.0)
+        assert cKDTree(pb).query(pa)[0].max() < 1.0
 
 
 def test_merge_and_stagnation_virtual_obstacles() -> None:
@@ -195,6 +209,8 @@ def test_params_are_validated() -> None:
         FluidParams(n_streamlines=0)
     with pytest.raises(ValueError, match="evaluator"):
         FluidParams(evaluator="experts")
+    with pytest.raises(ValueError, match="integrator"):
+        FluidParams(integrator="euler")
     assert flat().extent == (1000.0, 1000.0)
 
 
