@@ -128,7 +128,7 @@ def ant_step(
             if scratch[q] > target:
                 pick = q
                 break
-        while scratch[pick] == (scratch[pick - 1] if pick > 0 else 0.0):  # never land on a zero-weight edge
+        while pick > 0 and scratch[pick] == scratch[pick - 1]:  # never land on a zero-weight edge
             pick -= 1
         q = s + pick
         out_node[a] = indices[q]
