@@ -18,8 +18,14 @@ All m ants step a layer at once (``planners._aco_kernel.ant_step``); heuristic v
 
 Choices where the paper is silent or inconsistent are documented where they are made: the schedules
 (``aco_heuristic.alpha_schedule``), the angle of eq. 7 (``aco_heuristic.spatial_angle``), x of eq. 13
-(``aco_pheromone``), IHVCACO's "constant" rho (``_rho``). The ants' objective is the path length (m), as in the
-paper's tables; ``PlanResult.cost`` is the world model's ``path_cost`` of the waypoints.
+(``aco_pheromone``), IHVCACO's "constant" rho (``_rho``). Further choices: every ant that reached the goal
+deposits C / L_k (eq. 11; the flow's step 5 says "typically" only the best); the local update (eq. 9) is applied
+after the whole colony has stepped a layer, as many times as ants entered the node (closed form), so the ants of
+one step see the same tau; with ``turn_lookahead`` an ant is offered only edges after which the goal stays
+reachable within the turn limit (the paper does not say what an ant does at a dead end). Note that omega (eq. 8)
+multiplies the heuristic of every candidate of a step alike, so it cancels in eq. 1: omega0 has no effect on the
+search (the Table 2 sweep shows identical runs). The ants' objective is the path length (m), as in the paper's
+tables; ``PlanResult.cost`` is the world model's ``path_cost`` of the waypoints.
 """
 
 from __future__ import annotations

@@ -68,7 +68,8 @@ def spatial_angle(p: np.ndarray, q: np.ndarray, goal: np.ndarray) -> np.ndarray:
 
 
 def angle_coefficient(g: np.ndarray | int, f: int, omega0: float) -> np.ndarray:
-    """omega (eq. 8) = omega0 + (1 - omega0) * g / f for the layer g (1..f) being entered."""
+    """omega (eq. 8) = omega0 + (1 - omega0) * g / f for the layer g (1..f) being entered. (The same for every
+    candidate of a step, so it cancels in the normalisation of eq. 1.)"""
     return omega0 + (1.0 - omega0) * np.asarray(g, dtype=float) / f
 
 

@@ -13,7 +13,9 @@ the ground is sampled (``Terrain.height_at``, at half the scenario's dense-check
 and the segment must stay ``clearance + margin_m`` above every sample (exact in the altitudes, so no segment is
 sampled twice). Weather cores, no-fly zones and spheres, when the scenario has any, are tested by
 ``Scenario.violation_codes`` on the samples of the edges that passed. Nodes from which no chain of edges reaches
-the goal are pruned (backward pass). The planner re-checks every new best path with ``Scenario.first_violation``.
+the goal are pruned (backward pass), and a second backward pass over binned headings (the turn lookahead) marks
+the edges after which the goal stays reachable within the turn limit. The planner re-checks every new best path
+with ``Scenario.first_violation`` and bans, for the rest of that plan, any leg the scenario rejects.
 """
 
 from __future__ import annotations
