@@ -364,3 +364,18 @@ def test_discrete_collision_iff_masked() -> None:
             if term or trunc:
                 break
     assert seen_blocked > 0
+
+
+def test_sb3_agents_train_a_few_steps() -> None:
+    """PPO (continuous) and sb3-contrib's MaskablePPO (discrete, through action_masks) run on the made envs."""
+    from sb3_contrib import MaskablePPO
+    from sb3_contrib.common.maskable.utils import get_action_masks
+    from stable_baselines3 import PPO
+
+    denv = gym.make("UAVTerrainDiscrete-v0", scenario="eaco-simple")
+    model = MaskablePPO("MlpPolicy", denv, n_steps=64, batch_size=32, n_epochs=1, seed=0, device="cpu")
+    model.learn(128)
+    masks = get_action_masks(model.get_env())
+    assert masks.shape == (1, 9) and masks.any()
+    cenv = gym.make("UAVTerrain-v0", scenario="eaco-simple")
+    PPO("MlpPolicy", cenv, n_steps=64, batch_size=32, n_epochs=1, seed=0, device="cpu").learn(128)
