@@ -134,17 +134,18 @@ def sweep(
     progress: Callable | None = None,
 ) -> list[dict[str, Any]]:
     """Table 2 by the control-variable method: each parameter of ``grid`` varied alone, the others at their
-    defaults; one row per (parameter, value) with mean length (returned path and raw), mean iteration of the
-    best and success rate over ``seeds``."""
+    defaults; one row per (parameter, value) with mean length (returned path, with its 95 % CI, and raw), mean
+    iteration of the best and success rate over ``seeds`` (the same seeds for every value: paired runs)."""
     world = load_scenario(scenario)
     jobs = [(name, v) for name, values in grid.items() for v in values]
     rows = []
     for name, v in progress(jobs) if progress else jobs:
         rs = [record(planner, world, k, **{name: v}) for k in seeds]
         ok = [r for r in rs if r["success"]]
+        length = mean_ci(r["length_m"] for r in ok)
         rows.append({
             "scenario": scenario, "planner": planner, "param": name, "value": v, "runs": len(rs),
-            "success": len(ok) / len(rs), "length_m": mean_ci(r["length_m"] for r in ok)[0],
+            "success": len(ok) / len(rs), "length_m": length[0], "length_lo": length[1], "length_hi": length[2],
             "raw_length_m": mean_ci(r["raw_length_m"] for r in ok)[0],
             "best_iteration": mean_ci(r["best_iteration"] for r in ok)[0],
         })  # fmt: skip

@@ -95,12 +95,13 @@ def print_summary(rows: list[dict], optimum: dict[str, float]) -> None:
 
 
 def print_sweep(rows: list[dict]) -> None:
-    print("| scenario | parameter | value | success | length m | raw length m | iteration of best |")
-    print("|---|---|---:|---:|---:|---:|---:|")
+    print("| scenario | parameter | value | success | length m (95 % CI) | raw length m | iteration of best |")
+    print("|---|---|---:|---:|---|---:|---:|")
     for r in rows:
+        ci = f"{_fmt(r['length_m'], 0)} [{_fmt(r['length_lo'], 0)}, {_fmt(r['length_hi'], 0)}]"
         print(
-            f"| {r['scenario']} | {r['param']} | {r['value']:g} | {100 * r['success']:.0f} % | {_fmt(r['length_m'])} "
-            f"| {_fmt(r['raw_length_m'])} | {_fmt(r['best_iteration'])} |"
+            f"| {r['scenario']} | {r['param']} | {r['value']:g} | {100 * r['success']:.0f} % | {ci} | "
+            f"{_fmt(r['raw_length_m'], 0)} | {_fmt(r['best_iteration'])} |"
         )
 
 
