@@ -38,7 +38,8 @@ class FluidParams:
     n_streamlines: bundle size (the paper shows 34). disc_radius_m: radius of the start disc (default
     min(5 % of the start-goal distance, 4 legs)); lead_frac: the disc lies lead_frac * radius ahead of the start.
     ds_m: integration step (default step_m / 5); max_steps: step budget per streamline (default 4 x distance / ds).
-    lat_accel_mps2 / lon_accel_mps2: lateral / longitudinal accelerations for R = v0^2 / a (None: from the limits).
+    lat_accel_mps2 / lon_accel_mps2: lateral / longitudinal accelerations for R = v0^2 / a (None: from the limits);
+    with lat_accel_mps2 a path turning tighter than v0^2 / a_lat is rejected too.
     sphere_margin_m, cylinder_margin_frac, floor_margin_m, floor_slope_frac, ceiling_margin_m, r0_frac: the
     virtual obstacles (``planners.fluid_obstacles``). safe_distance_m: Ds of f2. manoeuvre_deg: alpha_s of
     f3/f4. evaluator: "gfcnn" (the network, weights ``model_path`` or the shipped ones) or "labeller".
@@ -137,7 +138,10 @@ def compute_bundle(scenario: Scenario, params: FluidParams, rng: np.random.Gener
     p = params.resolved(scenario)
     world = build_flow_world(scenario, p)
     starts = start_points(world, p.n_streamlines, p.disc_radius_m, p.lead_frac * p.disc_radius_m, rng)
-    bundle = make_bundle(scenario, world, starts, p.ds_m, p.max_steps, p.safe_distance_m, p.manoeuvre_deg, p.integrator)
+    r_acc = scenario.limits.speed_mps**2 / p.lat_accel_mps2 if p.lat_accel_mps2 else 0.0
+    bundle = make_bundle(
+        scenario, world, starts, p.ds_m, p.max_steps, p.safe_distance_m, p.manoeuvre_deg, p.integrator, r_acc
+    )
     return world, bundle
 
 

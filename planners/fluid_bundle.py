@@ -200,9 +200,10 @@ def objectives(scenario: Scenario, dense: np.ndarray, path: np.ndarray, m: PathM
 
 def make_bundle(
     scenario: Scenario, world: FlowWorld, starts: np.ndarray, ds: float, max_steps: int, ds_safe: float,
-    manoeuvre_deg: float, integrator: str = "rk4",
+    manoeuvre_deg: float, integrator: str = "rk4", min_radius_m: float = 0.0,
 ) -> Bundle:  # fmt: skip
-    """Integrate, map back, resample, check and score every streamline from ``starts`` (n, 3) flow frame."""
+    """Integrate, map back, resample, check and score every streamline from ``starts`` (n, 3) flow frame;
+    ``min_radius_m`` > 0 also rejects paths whose tightest turn (Menger, at ``step_m`` legs) is sharper."""
     w, h = scenario.terrain.extent
     lo, hi = np.array([0.0, 0.0, -1e7]), np.array([w, h, 1e7])
     t0 = time.perf_counter()
@@ -225,8 +226,11 @@ def make_bundle(
         m = path_metrics(scenario, path, manoeuvre_threshold_deg=manoeuvre_deg)
         paths.append(path)
         mets.append(m)
-        feasible[i] = m.feasible
-        reasons.append("" if m.feasible else "; ".join(m.violations))
+        problems = list(m.violations)
+        if min_radius_m > 0 and m.max_curvature > 1.0 / min_radius_m + 1e-9:
+            problems.append(f"turn radius {1.0 / m.max_curvature:.1f} m is below R_lat={min_radius_m:.1f} m")
+        feasible[i] = not problems
+        reasons.append("; ".join(problems))
         raw[i] = objectives(scenario, dense, path, m, ds_safe)
         energy[i] = m.energy_j
     return Bundle(lines, paths, status, reasons, mets, feasible, raw, energy, steps, t_int)

@@ -20,9 +20,11 @@ The paper's world is spheres over flat ground. We build a *flow frame* from any 
   limit, ``step_m / (2 sin(max_turn / 2))``, and ``limits.min_turn_radius_m``. Cylinders use R_lat only.
   Overlapping obstacles (real radius + margin) are first replaced by their circumscribed sphere (circle) of
   radius (R_i + |O_i O_j| + R_j) / 2, repeatedly; the radii grow to the turn radii after merging (merging the
-  grown balls chains whole fields of small spheres into one giant ball). An obstacle whose centre lies on the
-  start-goal line (a stagnation point) is replaced by the offset virtual obstacle of Figs. 5-6. No virtual
-  growth or merge may swallow the start or the goal: it is then capped or skipped.
+  grown balls chains whole fields of small spheres into one giant ball), and a ball grows only as far as it
+  touches no other (overlapping balls break the blended field's impermeability; the paths that then turn
+  too tightly are rejected by the checks). An obstacle whose centre lies on the start-goal line (a stagnation
+  point) is replaced by the offset virtual obstacle of Figs. 5-6. No virtual growth or merge may swallow the
+  start or the goal: it is then capped or skipped.
 """
 
 from __future__ import annotations
@@ -234,9 +236,13 @@ def build_flow_world(scenario: Scenario, params: FluidParams) -> FlowWorld:
 
 
 def _grow(c: np.ndarray, r: np.ndarray, r_min: float, ends: np.ndarray, keep: float) -> np.ndarray:
-    """R_new = max(R_i, r_min), capped so that no endpoint falls inside (never below R_i)."""
+    """R_new = max(R_i, r_min), capped (never below R_i) so that no endpoint falls inside and no ball grows
+    into another (balls grow one by one, smallest first, against the others' current radii)."""
     out = r.copy()
-    for i in range(len(r)):
+    for i in np.argsort(r, kind="stable"):
         gap = float(np.min(np.linalg.norm(ends[:, : c.shape[1]] - c[i], axis=1))) - keep
+        others = np.delete(np.arange(len(r)), i)
+        if len(others):
+            gap = min(gap, float(np.min(np.linalg.norm(c[others] - c[i], axis=1) - out[others])))
         out[i] = max(r[i], min(r_min, gap))
     return out

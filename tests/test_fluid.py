@@ -166,6 +166,18 @@ def test_streamline_breaking_a_limit_is_rejected() -> None:
     assert not any(r.stats["feasible"]) and np.all(r.stats["grades"] == -1)
 
 
+def test_lateral_acceleration_sets_the_virtual_radius_and_the_turn_check() -> None:
+    s = load_scenario("fluid-paper")  # v0 = 80 m/s: a_lat = 40 m/s^2 gives R_lat = 160 m
+    world, bundle = compute_bundle(s, FluidParams(lat_accel_mps2=40.0, evaluator="labeller"), np.random.default_rng(0))
+    assert "R_lat=160 m" in world.notes[-1] and world.sphere_radii.max() >= 160.0
+    assert bundle.feasible.any()
+    for m, ok, why in zip(bundle.metrics, bundle.feasible, bundle.reasons, strict=True):
+        if ok:
+            assert m.feasible and m.max_curvature <= 1 / 160.0 + 1e-9
+        elif m is not None and m.feasible:
+            assert "below R_lat=160.0" in why
+
+
 def test_degenerate_and_unreachable_fail_within_budget() -> None:
     s = load_scenario("fluid-paper")
     r = plan("fluid", s, seed=0, max_steps=5)
