@@ -8,6 +8,7 @@ import pytest
 
 from uav_env import NoFlyZone, Sphere, WeatherCell, load_scenario
 from uav_env import _env_kernels as K
+from uav_env import _step_kernels as S
 from uav_env.dynamics import WorldTable, world_of
 from uav_env.metrics import move_cost
 from uav_env.scenario import Scenario
@@ -97,7 +98,7 @@ def test_masks_equal_grid_move_ok() -> None:
     ist[:, :3] = pick
     ist[:, 3] = rng.integers(0, 8, 3000)
     out = np.zeros((3000, 9), dtype=np.bool_)
-    K.masks(fpar, ipar, heights, objs, gbits, ist, out)
+    S.masks(fpar, ipar, heights, objs, gbits, ist, out)
     m = np.arange(9)
     for e in range(3000):
         h2 = (ist[e, 3] + m // 3 - 1) % 8
@@ -124,7 +125,7 @@ def test_masks_follow_drifting_weather() -> None:
         ist = np.zeros((2000, 6), dtype=np.int64)
         ist[:, :3], ist[:, 3], ist[:, 4] = pick, rng.integers(0, 8, 2000), steps
         out = np.zeros((2000, 9), dtype=np.bool_)
-        K.masks(fpar, ipar, heights, objs, gbits, ist, out)
+        S.masks(fpar, ipar, heights, objs, gbits, ist, out)
         m = np.arange(9)
         for e in range(2000):
             h2 = (ist[e, 3] + m // 3 - 1) % 8

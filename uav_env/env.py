@@ -20,6 +20,7 @@ import numpy as np
 from gymnasium import spaces
 
 from uav_env import _env_kernels as K
+from uav_env import _step_kernels as S
 from uav_env.dynamics import WorldTable, reset_states, world_of
 from uav_env.generator import generate_scenario
 from uav_env.metrics import path_metrics
@@ -238,7 +239,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
             obs, info = self._last  # type: ignore[misc]
             return obs.copy(), 0.0, self._done[0], self._done[1], copy.deepcopy(info)
         fpar, ipar, heights, objs, gbits = self._table.args()
-        K.step(self.discrete, self._act_f, self._act_i, self._active, fpar, ipar, heights, objs, gbits, self._cfg,
+        S.step(self.discrete, self._act_f, self._act_i, self._active, fpar, ipar, heights, objs, gbits, self._cfg,
                self._fst, self._ist, self._obs, self._outf, self._outi)  # fmt: skip
         outf, code, steps = self._outf[0], int(self._outi[0, 0]), int(self._ist[0, 4])
         success = bool(self._outi[0, 1])
@@ -332,5 +333,5 @@ class UAVTerrainDiscreteEnv(UAVTerrainEnv):
             raise gym.error.ResetNeeded("call reset() before action_masks()")
         out = np.zeros((1, 9), dtype=np.bool_)
         fpar, ipar, heights, objs, gbits = self._table.args()
-        K.masks(fpar, ipar, heights, objs, gbits, self._ist, out)
+        S.masks(fpar, ipar, heights, objs, gbits, self._ist, out)
         return out[0]

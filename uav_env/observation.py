@@ -31,6 +31,7 @@ import numpy as np
 from gymnasium import spaces
 
 from uav_env import _env_kernels as K
+from uav_env import _step_kernels as S
 from uav_env.dynamics import WorldTable
 
 
@@ -89,4 +90,4 @@ class EgocentricObservation:
         """Write the observations of the ``active`` envs (bool (n,)) into ``out`` (n, size) float32, in place;
         ``parallel`` spreads the envs over threads."""
         fpar, ipar, heights, objs, _ = table.args()
-        (K.observe_par if parallel else K.observe)(fpar, ipar, heights, objs, cfg, fst, ist, active, out)
+        (S.observe_par if parallel else S.observe)(fpar, ipar, heights, objs, cfg, fst, ist, active, out)

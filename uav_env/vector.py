@@ -16,7 +16,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from uav_env import _env_kernels as K
+from uav_env import _step_kernels as S
 from uav_env.dynamics import WorldTable, reset_states, world_of
 from uav_env.env import EnvConfig, draw_scenario, resolve_scenario
 from uav_env.metrics import path_metrics
@@ -96,7 +96,7 @@ class UAVTerrainVectorEnv(VectorEnv):
         self._paths = np.zeros((n, self.max_episode_steps + 1, 3)) if self.final_metrics else None
         self._renderer: Any = None
         self._parallel = bool(threads)
-        self._step_fn = K.step_par if self._parallel else K.step
+        self._step_fn = S.step_par if self._parallel else S.step
 
     # ------------------------------------------------------------------ scenarios
     def _draw(self, envs: Sequence[int] | np.ndarray) -> None:
@@ -209,7 +209,7 @@ class UAVTerrainVectorEnv(VectorEnv):
         out = np.ones((self.num_envs, 9), dtype=np.bool_)
         if self.discrete and self._table is not None:
             fpar, ipar, heights, objs, gbits = self._table.args()
-            K.masks(fpar, ipar, heights, objs, gbits, self._ist, out)
+            S.masks(fpar, ipar, heights, objs, gbits, self._ist, out)
         return out
 
     def render(self) -> tuple[np.ndarray, ...] | None:
