@@ -21,7 +21,7 @@ import numpy as np
 
 from planners import PlanResult, plan
 from uav_env.dynamics import world_of
-from uav_env.grid import HEADINGS, PlanningGrid
+from uav_env.grid import HEADINGS, PlanningGrid, heading_index
 from uav_env.scenario import Scenario
 
 
@@ -37,7 +37,7 @@ def uav_state(env: gym.Env) -> tuple[np.ndarray, float]:
     d = base.scenario.goal - base.scenario.start
     psi = math.atan2(d[1], d[0])
     if isinstance(base.action_space, gym.spaces.Discrete):  # the discrete env starts on the nearest lattice heading
-        psi = (round(psi / (math.pi / 4)) % 8) * math.pi / 4
+        psi = heading_index(psi) * math.pi / 4
     return p, psi
 
 
@@ -88,7 +88,7 @@ class _Tracker:
         assert grid is not None
         p, psi = self.position_heading()
         here = grid.to_index(p)
-        h = round(psi / (math.pi / 4)) % 8
+        h = heading_index(psi)
         step = len(self.env.path) - 1
         mask = self.env.action_masks()
         # exact: the plan's next node is one of the nine moves

@@ -21,6 +21,7 @@ import gymnasium as gym
 import numpy as np
 
 from agents.reference import uav_state
+from uav_env.grid import heading_index
 from uav_env.scenario import Scenario
 
 Potential = Callable[[np.ndarray, float], float]
@@ -30,7 +31,6 @@ _CACHE: weakref.WeakKeyDictionary[Scenario, dict[str, Potential]] = weakref.Weak
 
 def field_potential(scenario: Scenario) -> Potential:
     """Phi(p, psi) from the ISAA cost-to-go field, in legs."""
-    from planners.astar import heading_index
     from planners.cost_to_go import cost_to_go
 
     ctg = cost_to_go(scenario, "isaa")

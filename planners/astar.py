@@ -26,7 +26,7 @@ from planners import _astar_kernel as kernel
 from planners.base import PlanResult, register
 from planners.heuristics import best_cost_grid
 from planners.smoothing import METHODS, smooth
-from uav_env.grid import PlanningGrid
+from uav_env.grid import PlanningGrid, heading_index, planning_grid
 from uav_env.metrics import path_metrics
 from uav_env.scenario import Scenario
 
@@ -124,13 +124,8 @@ def grid_search(scenario: Scenario, cell_m: float | None = None) -> GridSearch:
     """The cached GridSearch of a scenario at a cell size (built on first use, freed with the scenario)."""
     per = _SEARCHES.setdefault(scenario, {})
     if cell_m not in per:
-        per[cell_m] = GridSearch(PlanningGrid.from_scenario(scenario, cell_m=cell_m))
+        per[cell_m] = GridSearch(planning_grid(scenario, cell_m=cell_m))
     return per[cell_m]
-
-
-def heading_index(angle_rad: float) -> int:
-    """The nearest of the eight lattice headings (0 = east, counter-clockwise, 45 deg steps)."""
-    return round(angle_rad / (math.pi / 4)) % 8
 
 
 def _search(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool, dijkstra: bool) -> PlanResult:

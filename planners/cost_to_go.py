@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from planners import _astar_kernel as kernel
-from planners.astar import VOXEL_MOVES, grid_search, heading_index
-from uav_env.grid import PlanningGrid
+from planners.astar import VOXEL_MOVES, grid_search
+from uav_env.grid import PlanningGrid, heading_index
 from uav_env.scenario import Scenario, as_points
 
 PLANNERS = ("isaa", "astar")

@@ -14,14 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from uav_env import _env_kernels as K
-from uav_env.grid import PlanningGrid
+from uav_env.grid import PlanningGrid, heading_index, planning_grid
 from uav_env.scenario import Scenario
-
-
-def heading_index(angle_rad: float) -> int:
-    """The nearest of the eight lattice headings (0 = east, counter-clockwise, 45 deg steps); the same rule as
-    ISAA's start heading."""
-    return round(angle_rad / (math.pi / 4)) % 8
 
 
 @dataclass(frozen=True, eq=False)
@@ -101,7 +95,7 @@ def _build_world(s: Scenario, discrete: bool) -> World:
     grid = None
     gbits = np.zeros(0, dtype=np.uint8)
     if discrete:
-        grid = PlanningGrid.from_scenario(s)
+        grid = planning_grid(s)
         start, goal = grid.nearest_free(s.start), grid.nearest_free(s.goal)
         if start is None or goal is None:
             which = "start" if start is None else "goal"

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from uav_env.grid import PlanningGrid
+from uav_env.grid import planning_grid
 from uav_env.limits import UAVLimits
 from uav_env.scenario import Scenario
 from uav_env.terrain import Terrain
@@ -113,7 +113,7 @@ def generate_scenario(
         if scenario is None:
             reasons.append("no valid start/goal/weather placement")
             continue
-        grid = PlanningGrid.from_scenario(scenario)
+        grid = planning_grid(scenario)
         if grid.connected(scenario.start, scenario.goal):
             return scenario
         reasons.append("start and goal not connected")

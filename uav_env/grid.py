@@ -19,6 +19,7 @@ The eight lattice headings (``HEADINGS``) are the sparse-A* moves: heading h mov
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,6 +35,12 @@ FLYABLE_NEIGHBOURS[1, 1, 0] = FLYABLE_NEIGHBOURS[1, 1, 2] = False
 
 # The eight horizontal lattice headings, counter-clockwise from east: (di, dj) cells per move.
 HEADINGS = np.array([[1, 0], [1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1]], dtype=np.int64)
+
+
+def heading_index(angle_rad: float) -> int:
+    """The nearest of the eight lattice headings (0 = east, counter-clockwise, 45 deg steps): ISAA's start heading
+    and the discrete env's."""
+    return round(angle_rad / (math.pi / 4)) % 8
 
 
 @dataclass(frozen=True, eq=False)
@@ -170,6 +177,21 @@ class PlanningGrid:
             f"{self.cell[1]:.1f} x {self.cell[2]:.1f} m, z from {self.origin[2]:.0f} m, "
             f"{100 * self.free.mean():.1f} % free"
         )
+
+
+_GRIDS: weakref.WeakKeyDictionary[Scenario, dict[tuple, PlanningGrid]] = weakref.WeakKeyDictionary()
+
+
+def planning_grid(
+    scenario: Scenario, cell_m: float | tuple[float, float] | None = None, t: float = 0.0
+) -> PlanningGrid:
+    """The scenario's PlanningGrid (default layers), built once and shared by the generator's connectivity
+    check, the discrete env and the planners while the scenario lives."""
+    per = _GRIDS.setdefault(scenario, {})
+    key = (None if cell_m is None else tuple(np.broadcast_to(np.asarray(cell_m, dtype=float), (2,))), float(t))
+    if key not in per:
+        per[key] = PlanningGrid.from_scenario(scenario, cell_m=cell_m, t=t)
+    return per[key]
 
 
 def footprint_max_height(terrain: Terrain, x: np.ndarray, y: np.ndarray, dx: float, dy: float) -> np.ndarray:
