@@ -26,7 +26,7 @@ def _pairs(items: list[str], what: str) -> dict[str, Any]:
 
 
 def train_main(argv: list[str] | None = None) -> int:
-    from agents.train import ENV_IDS, SHAPINGS, TrainConfig, algorithms, train
+    from agents.train import ENV_IDS, SHAPINGS, TrainConfig, algorithms, export_run, train
 
     p = argparse.ArgumentParser(prog="uav-train", description=__doc__)
     p.add_argument("--algo", required=True, choices=sorted(algorithms()))
@@ -43,6 +43,7 @@ def train_main(argv: list[str] | None = None) -> int:
     p.add_argument("--checkpoint-freq", type=int, default=10_000)
     p.add_argument("--hyper", action="append", default=[], metavar="KEY=VALUE", help="hyperparameter override")
     p.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="gym.make option")
+    p.add_argument("--export", type=Path, metavar="DIR", help="copy model, config and curve here when done")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
     try:
@@ -56,6 +57,9 @@ def train_main(argv: list[str] | None = None) -> int:
             raise ValueError(f"--resume: no run to resume in {args.out} (config.yaml is missing)")
         print(f"training {cfg.algo} on {cfg.env_id}, seed {cfg.seed}, {cfg.timesteps} timesteps -> {args.out}")
         final = train(cfg, args.out, resume=args.resume, progress_bar=not args.no_progress)
+        if args.export:
+            export_run(args.out, args.export)
+            print(f"exported the model, config and learning curve to {args.export}")
     except (ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

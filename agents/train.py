@@ -279,6 +279,18 @@ def train(cfg: TrainConfig, out_dir: str | Path, resume: bool = False, progress_
     return final
 
 
+def export_run(run_dir: str | Path, dest: str | Path) -> Path:
+    """Copy what a shipped agent needs (``model.zip``, ``config.yaml``, ``learning_curve.csv``) from a run
+    directory into ``dest`` (e.g. ``agents/models/<name>``), each file atomically."""
+    src, dst = Path(run_dir), Path(dest)
+    for name in ("model.zip", "config.yaml", "learning_curve.csv"):
+        if not (src / name).is_file():
+            raise ValueError(f"cannot export {src}: {name} is missing (has the run finished?)")
+        with atomic_path(dst / name) as tmp:
+            tmp.write_bytes((src / name).read_bytes())
+    return dst
+
+
 def write_config(cfg: TrainConfig, out: Path) -> None:
     """``config.yaml``: the run's config, its resolved hyperparameters and the library versions."""
     import gymnasium

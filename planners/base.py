@@ -85,6 +85,8 @@ def plan(name: str, scenario: Scenario, *, seed: int | None = None, **params: An
 
 def _load_builtin() -> None:
     """Import the planner modules that register themselves (kept lazy so ``planners.base`` stays light)."""
-    from planners import astar  # noqa: F401
-    from planners import fluid  # noqa: F401
-    from planners import aco  # noqa: F401
+    from planners import (
+        aco,  # noqa: F401
+        astar,  # noqa: F401
+        fluid,  # noqa: F401
+    )

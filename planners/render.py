@@ -32,7 +32,7 @@ def plan_figure(scenario: Scenario, result: PlanResult, label: str = "plan") -> 
     if "bundle" in result.stats:
         from planners.fluid import plot_bundle
 
-        plot_bundle(ax, result)
+        plot_bundle(ax, result, scale=1e-3)  # plot_map draws in km
     lines = ax.get_lines()
     if f"{label} nodes" in paths:  # thin, dashed search nodes under the smoothed path
         for line in lines:
