@@ -4,25 +4,12 @@ every planner and shipped agent on a test suite, with the report table, CSV and 
 from __future__ import annotations
 
 import argparse
-import ast
 import sys
 from pathlib import Path
-from typing import Any
 
 from tqdm import tqdm
 
-
-def _pairs(items: list[str], what: str) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for item in items:
-        key, sep, raw = item.partition("=")
-        if not sep or not key:
-            raise ValueError(f"{what} {item!r} must look like key=value")
-        try:
-            out[key] = ast.literal_eval(raw)
-        except (ValueError, SyntaxError):
-            out[key] = raw
-    return out
+from uav_env.cli_util import parse_key_values
 
 
 def train_main(argv: list[str] | None = None) -> int:
@@ -49,9 +36,9 @@ def train_main(argv: list[str] | None = None) -> int:
     try:
         cfg = TrainConfig(
             algo=args.algo, env_id=args.env, timesteps=args.timesteps, seed=args.seed,
-            env_kwargs=_pairs(args.env_kwarg, "--env-kwarg"), shaping=args.shaping, bc=args.bc,
+            env_kwargs=parse_key_values(args.env_kwarg, "--env-kwarg"), shaping=args.shaping, bc=args.bc,
             bc_episodes=args.bc_episodes, eval_freq=args.eval_freq, eval_scenarios=args.eval_scenarios,
-            checkpoint_freq=args.checkpoint_freq, hyperparams=_pairs(args.hyper, "--hyper"),
+            checkpoint_freq=args.checkpoint_freq, hyperparams=parse_key_values(args.hyper, "--hyper"),
         )  # fmt: skip
         if args.resume and not (args.out / "config.yaml").is_file():
             raise ValueError(f"--resume: no run to resume in {args.out} (config.yaml is missing)")

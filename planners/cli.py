@@ -6,7 +6,6 @@ Example: ``uav-plan --scenario jacksboro --planner isaa --out plan.png``.
 from __future__ import annotations
 
 import argparse
-import ast
 import dataclasses
 import json
 import sys
@@ -16,23 +15,18 @@ from typing import Any
 import numpy as np
 
 from planners.base import PlanResult, available, parameters, plan
+from uav_env.cli_util import parse_key_values
 from uav_env.io import atomic_path
 from uav_env.presets import available_scenarios, load_scenario
 
 
 def parse_params(pairs: list[str], planner: str) -> dict[str, Any]:
     """``["key=value", ...]`` -> a dict, values read as Python literals (strings when they are not one)."""
-    out: dict[str, Any] = {}
     valid = [f.name for f in dataclasses.fields(parameters(planner))]
-    for pair in pairs:
-        key, sep, raw = pair.partition("=")
-        if not sep or not key:
-            raise ValueError(f"--param {pair!r} must look like key=value; parameters of {planner}: {valid}")
-        try:
-            out[key] = ast.literal_eval(raw)
-        except (ValueError, SyntaxError):
-            out[key] = raw
-    return out
+    try:
+        return parse_key_values(pairs, "--param")
+    except ValueError as exc:
+        raise ValueError(f"{exc}; parameters of {planner}: {valid}") from None
 
 
 def metrics_table(result: PlanResult) -> str:

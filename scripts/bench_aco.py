@@ -14,7 +14,6 @@ Examples:
 from __future__ import annotations
 
 import argparse
-import ast
 import json
 import math
 import platform
@@ -26,6 +25,7 @@ from typing import Any
 from tqdm import tqdm
 
 from planners import aco_study as study
+from uav_env.cli_util import parse_key_values
 from uav_env.io import atomic_path
 from uav_env.presets import load_scenario
 
@@ -43,17 +43,11 @@ def _pct(v: float | None) -> str:
 
 
 def parse_params(pairs: list[str]) -> dict[str, Any]:
-    """``["key=value", ...]`` -> a dict, values read as Python literals (strings when they are not one)."""
-    out: dict[str, Any] = {}
-    for pair in pairs:
-        key, sep, raw = pair.partition("=")
-        if not sep or not key:
-            raise SystemExit(f"--aco-param {pair!r} must look like key=value")
-        try:
-            out[key] = ast.literal_eval(raw)
-        except (ValueError, SyntaxError):
-            out[key] = raw
-    return out
+    """``["key=value", ...]`` -> a dict of ACO parameters (``uav_env.cli_util.parse_key_values``)."""
+    try:
+        return parse_key_values(pairs, "--aco-param")
+    except ValueError as exc:
+        raise SystemExit(str(exc)) from None
 
 
 def write_json(path: Path, payload: dict[str, Any]) -> None:
