@@ -13,7 +13,6 @@ episodic tasks; truncation keeps Phi. The term goes into ``info["reward_terms"][
 from __future__ import annotations
 
 import math
-import weakref
 from collections.abc import Callable
 from typing import Any, SupportsFloat
 
@@ -26,7 +25,6 @@ from uav_env.scenario import Scenario
 
 Potential = Callable[[np.ndarray, float], float]
 _PATH_PLANNERS = {"isaa-path": "isaa", "eaco-path": "eaco-csi", "fluid-path": "fluid"}
-_CACHE: weakref.WeakKeyDictionary[Scenario, dict[str, Potential]] = weakref.WeakKeyDictionary()
 
 
 def field_potential(scenario: Scenario) -> Potential:
@@ -65,20 +63,20 @@ def path_potential(path: np.ndarray, step_m: float) -> Potential:
 
 
 def potential_for(scenario: Scenario, kind: str) -> Potential:
-    """The (cached) potential ``kind`` of a scenario."""
-    per = _CACHE.setdefault(scenario, {})
-    if kind not in per:
-        if kind == "isaa-field":
-            per[kind] = field_potential(scenario)
-        elif kind in _PATH_PLANNERS:
-            from planners import plan
+    """The potential ``kind`` of a scenario (cached on the scenario)."""
+    if kind == "isaa-field":
+        return scenario.cached(("potential", kind), lambda: field_potential(scenario))
+    if kind in _PATH_PLANNERS:
+        return scenario.cached(("potential", kind), lambda: _path_potential_of(scenario, kind))
+    raise ValueError(f"shaping={kind!r} is not one of {['isaa-field', *_PATH_PLANNERS]}")
 
-            r = plan(_PATH_PLANNERS[kind], scenario)
-            path = r.path if r.success else np.vstack([scenario.start, scenario.goal])
-            per[kind] = path_potential(path, scenario.limits.step_m)
-        else:
-            raise ValueError(f"shaping={kind!r} is not one of {['isaa-field', *_PATH_PLANNERS]}")
-    return per[kind]
+
+def _path_potential_of(scenario: Scenario, kind: str) -> Potential:
+    from planners import plan
+
+    r = plan(_PATH_PLANNERS[kind], scenario)
+    path = r.path if r.success else np.vstack([scenario.start, scenario.goal])
+    return path_potential(path, scenario.limits.step_m)
 
 
 class PotentialShaping(gym.Wrapper):

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -260,14 +259,9 @@ def goal_distance(layer: Layer, goal: np.ndarray) -> np.ndarray:
     return target_distance(layer.points, goal)
 
 
-_CACHE: weakref.WeakKeyDictionary[Scenario, dict[tuple, LayerGraph]] = weakref.WeakKeyDictionary()
-
-
 def cached_layers(scenario: Scenario, *key: float) -> tuple[LayerGraph, bool]:
-    """``build_layers(scenario, *key)``, built once per scenario and layout (freed with the scenario); returns
-    (graph, was_cached)."""
-    per = _CACHE.setdefault(scenario, {})
-    hit = key in per
-    if not hit:
-        per[key] = build_layers(scenario, *key)  # type: ignore[arg-type]
-    return per[key], hit
+    """``build_layers(scenario, *key)``, built once per scenario and layout (cached on the scenario, freed with
+    it); returns (graph, was_cached)."""
+    hit = ("aco_layers", key) in scenario._cache
+    graph = scenario.cached(("aco_layers", key), lambda: build_layers(scenario, *key))  # type: ignore[arg-type]
+    return graph, hit

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import math
 import time
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -117,15 +116,9 @@ class GridSearch:
         return self._arrays[per_heading]
 
 
-_SEARCHES: weakref.WeakKeyDictionary[Scenario, dict[float | None, GridSearch]] = weakref.WeakKeyDictionary()
-
-
 def grid_search(scenario: Scenario, cell_m: float | None = None) -> GridSearch:
-    """The cached GridSearch of a scenario at a cell size (built on first use, freed with the scenario)."""
-    per = _SEARCHES.setdefault(scenario, {})
-    if cell_m not in per:
-        per[cell_m] = GridSearch(planning_grid(scenario, cell_m=cell_m))
-    return per[cell_m]
+    """The GridSearch of a scenario at a cell size (built on first use, cached on the scenario, freed with it)."""
+    return scenario.cached(("grid_search", cell_m), lambda: GridSearch(planning_grid(scenario, cell_m=cell_m)))
 
 
 def _search(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool, dijkstra: bool) -> PlanResult:

@@ -5,13 +5,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from worlds import flat, scen
 
 from planners import _fluid_kernel as kernel
 from planners import plan
 from planners.fluid import FluidParams, compute_bundle, flow_velocity, obstacle_weights, sphere_velocity
 from planners.fluid_bundle import integrate, integrate_ivp, normalise, resample
 from planners.fluid_obstacles import FlowWorld, merge_overlaps, stagnation_offset
-from tests.worlds import flat, scen
 from uav_env.limits import UAVLimits
 from uav_env.metrics import path_metrics
 from uav_env.presets import load_scenario

@@ -8,7 +8,6 @@ A :class:`World` is one scenario's packed parts (built once per scenario and cac
 from __future__ import annotations
 
 import math
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,15 +44,9 @@ class World:
     reset_i: np.ndarray
 
 
-_WORLDS: weakref.WeakKeyDictionary[Scenario, dict[bool, World]] = weakref.WeakKeyDictionary()
-
-
 def world_of(scenario: Scenario, discrete: bool) -> World:
-    """The cached World of a scenario (with its planning grid when ``discrete``)."""
-    per = _WORLDS.setdefault(scenario, {})
-    if discrete not in per:
-        per[discrete] = _build_world(scenario, discrete)
-    return per[discrete]
+    """The World of a scenario (with its planning grid when ``discrete``), cached on the scenario."""
+    return scenario.cached(("env_world", discrete), lambda: _build_world(scenario, discrete))
 
 
 def _build_world(s: Scenario, discrete: bool) -> World:

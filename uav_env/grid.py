@@ -19,7 +19,6 @@ The eight lattice headings (``HEADINGS``) are the sparse-A* moves: heading h mov
 from __future__ import annotations
 
 import math
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -179,19 +178,13 @@ class PlanningGrid:
         )
 
 
-_GRIDS: weakref.WeakKeyDictionary[Scenario, dict[tuple, PlanningGrid]] = weakref.WeakKeyDictionary()
-
-
 def planning_grid(
     scenario: Scenario, cell_m: float | tuple[float, float] | None = None, t: float = 0.0
 ) -> PlanningGrid:
     """The scenario's PlanningGrid (default layers), built once and shared by the generator's connectivity
-    check, the discrete env and the planners while the scenario lives."""
-    per = _GRIDS.setdefault(scenario, {})
-    key = (None if cell_m is None else tuple(np.broadcast_to(np.asarray(cell_m, dtype=float), (2,))), float(t))
-    if key not in per:
-        per[key] = PlanningGrid.from_scenario(scenario, cell_m=cell_m, t=t)
-    return per[key]
+    check, the discrete env and the planners while the scenario lives (``Scenario.cached``)."""
+    cell = None if cell_m is None else tuple(np.broadcast_to(np.asarray(cell_m, dtype=float), (2,)).tolist())
+    return scenario.cached(("planning_grid", cell, float(t)), lambda: PlanningGrid.from_scenario(scenario, cell_m, t=t))
 
 
 def footprint_max_height(terrain: Terrain, x: np.ndarray, y: np.ndarray, dx: float, dy: float) -> np.ndarray:

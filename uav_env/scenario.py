@@ -5,10 +5,10 @@ metrics."""
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass, field, fields, replace
 from enum import IntEnum
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -16,6 +16,8 @@ from uav_env.limits import UAVLimits
 from uav_env.obstacles import NoFlyZone, Sphere
 from uav_env.terrain import Terrain
 from uav_env.weather import WeatherCell, in_any_core, threat_at
+
+T = TypeVar("T")
 
 
 class Violation(IntEnum):
@@ -73,6 +75,26 @@ class Scenario:
     no_fly: tuple[NoFlyZone, ...] = ()
     weights: tuple[float, float, float] = (0.6, 0.2, 0.2)
     name: str = "custom"
+    _cache: dict[Hashable, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def cached(self, key: Hashable, make: Callable[[], T]) -> T:
+        """A value derived from this scenario (its planning grid, the env's kernel tables, a planner's search
+        arrays), built once by ``make()`` and kept as long as the scenario lives. The cache is an attribute of
+        the scenario, so it is freed with it even when the values refer back to the scenario (a weak-keyed
+        global table would keep such a scenario alive forever). It is not pickled."""
+        if key not in self._cache:
+            self._cache[key] = make()
+        return self._cache[key]
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        state.pop("_cache", None)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        for k, v in state.items():
+            object.__setattr__(self, k, v)
+        object.__setattr__(self, "_cache", {})
 
     def __post_init__(self) -> None:
         if not isinstance(self.terrain, Terrain):
@@ -220,7 +242,7 @@ class Scenario:
     # ------------------------------------------------------------------ convenience
     def replace(self, **overrides: Any) -> Scenario:
         """A validated copy with fields replaced; unknown names are an error listing the valid ones."""
-        valid = [f.name for f in fields(self)]
+        valid = [f.name for f in fields(self) if f.init]
         unknown = sorted(set(overrides) - set(valid))
         if unknown:
             raise ValueError(f"unknown Scenario field(s) {unknown}; valid fields: {valid}")
