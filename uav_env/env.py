@@ -203,6 +203,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         self._zero_ids = np.zeros(1, dtype=np.int64)
         self._table: WorldTable | None = None
         self.scenario: Scenario | None = None
+        self._drawn = False
         self._path: list[tuple[float, float, float]] = []
         self._done: tuple[bool, bool] | None = None
         self._last: tuple[np.ndarray, dict[str, Any]] | None = None
@@ -217,6 +218,9 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
                 raise ValueError(f"unknown reset option(s) {unknown}; valid options: ['scenario']")
             if "scenario" in options:
                 self._fixed = resolve_scenario(options["scenario"])
+        if self.scenario is not None and self._drawn:  # a random draw of ours: free its grids now (see clear_cache)
+            self.scenario.clear_cache()
+        self._drawn = self._fixed is None
         scenario = draw_scenario(self.config, self._fixed, self.np_random)
         world = world_of(scenario, self.discrete)
         if self._table is None or self._table.worlds[0] is not world:

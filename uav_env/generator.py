@@ -116,6 +116,7 @@ def generate_scenario(
         grid = planning_grid(scenario)
         if grid.connected(scenario.start, scenario.goal):
             return scenario
+        scenario.clear_cache()
         reasons.append("start and goal not connected")
     raise RuntimeError(
         f"generate_scenario: no connected scenario in {cfg.max_tries} tries over {full.source!r} "

@@ -86,6 +86,13 @@ class Scenario:
             self._cache[key] = make()
         return self._cache[key]
 
+    def clear_cache(self) -> None:
+        """Drop the derived data. Its values refer back to the scenario, so a dropped scenario with a full cache is
+        a reference cycle that only a full garbage collection frees; owners that discard scenarios at a high rate
+        (the envs' random draws, the generator's rejected draws) clear them instead. Harmless otherwise: the
+        data is rebuilt on demand."""
+        self._cache.clear()
+
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
         state.pop("_cache", None)

@@ -102,6 +102,9 @@ class UAVTerrainVectorEnv(VectorEnv):
     def _draw(self, envs: Sequence[int] | np.ndarray) -> None:
         """New scenarios for ``envs`` (random draws from their own generators, or the fixed one) and the table."""
         for i in envs:
+            old = self.scenarios[i]
+            if old is not None and old is not self._fixed:  # a random draw of ours: free its grids now
+                old.clear_cache()
             self.scenarios[i] = draw_scenario(self.config, self._fixed, self._rngs[i])
         worlds = [world_of(s, self.discrete) for s in self.scenarios]
         if self._table is None or len(self._table.worlds) != 1 or any(w is not self._table.worlds[0] for w in worlds):
