@@ -125,6 +125,22 @@ class EnvConfig:
         return EgocentricObservation(self.patch_size, self.alt_scale_m, self.dist_scale_m)
 
 
+class UnitBox(spaces.Box):
+    """``Box([-1, 1]^n, float32)`` whose ``sample`` draws the same uniform distribution as ``Box.sample`` does for
+    a bounded box, in one call (Box's general-purpose sampler costs about 30 us, three times an env step)."""
+
+    def __init__(self, n: int, seed: int | np.random.Generator | None = None) -> None:
+        super().__init__(-1.0, 1.0, (n,), dtype=np.float32, seed=seed)
+
+    def sample(self, mask: None = None, probability: None = None) -> np.ndarray:
+        if mask is not None or probability is not None:
+            return super().sample(mask, probability)
+        return self.np_random.uniform(-1.0, 1.0, self.shape).astype(np.float32)
+
+    def __reduce__(self) -> tuple[type, tuple[int]]:
+        return (UnitBox, (self.shape[0],))
+
+
 def check_scenario_spec(spec: object) -> None:
     """Raise ValueError unless ``spec`` is ``"random"``, a preset name or a Scenario."""
     if isinstance(spec, Scenario) or spec == "random" or (isinstance(spec, str) and spec in available_scenarios()):
@@ -187,7 +203,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         if self.discrete:
             self.action_space = spaces.Discrete(9)
         else:
-            self.action_space = spaces.Box(-1.0, 1.0, (2,), dtype=np.float32)
+            self.action_space = UnitBox(2)
         self._fixed = resolve_scenario(self.config.scenario)
         if self._fixed is not None:
             world_of(self._fixed, self.discrete)  # validate (and cache) now rather than at the first reset

@@ -18,7 +18,7 @@ from gymnasium.vector.utils import batch_space
 
 from uav_env import _step_kernels as S
 from uav_env.dynamics import WorldTable, reset_states, world_of
-from uav_env.env import EnvConfig, draw_scenario, resolve_scenario
+from uav_env.env import EnvConfig, UnitBox, draw_scenario, resolve_scenario
 from uav_env.metrics import path_metrics
 from uav_env.scenario import Scenario
 
@@ -73,7 +73,7 @@ class UAVTerrainVectorEnv(VectorEnv):
         if self.discrete:
             self.single_action_space = spaces.Discrete(9)
         else:
-            self.single_action_space = spaces.Box(-1.0, 1.0, (2,), dtype=np.float32)
+            self.single_action_space = UnitBox(2)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._fixed = resolve_scenario(self.config.scenario)
