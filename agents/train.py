@@ -150,6 +150,7 @@ class ValidationCallback(BaseCallback):
         self.cfg, self.out_dir, self.curve = cfg, out_dir, curve
         self._next_eval = cfg.eval_freq or math.inf
         self._next_ckpt = cfg.checkpoint_freq
+        self.best: tuple[float, float] | None = None
 
     def _on_training_start(self) -> None:
         done = self.model.num_timesteps
@@ -183,6 +184,11 @@ class ValidationCallback(BaseCallback):
         }
         self.curve.append(row)
         write_curve(self.out_dir, self.curve)
+        score = (row["success_rate"], row["mean_return"])
+        if self.best is None or score > self.best:  # the best validation model so far, as rl-zoo keeps it
+            self.best = score
+            with atomic_path(self.out_dir / "best_model.zip") as tmp, open(tmp, "wb") as f:
+                self.model.save(f)
 
 
 class TqdmCallback(BaseCallback):
@@ -279,15 +285,27 @@ def train(cfg: TrainConfig, out_dir: str | Path, resume: bool = False, progress_
     return final
 
 
-def export_run(run_dir: str | Path, dest: str | Path) -> Path:
-    """Copy what a shipped agent needs (``model.zip``, ``config.yaml``, ``learning_curve.csv``) from a run
-    directory into ``dest`` (e.g. ``agents/models/<name>``), each file atomically."""
+def export_run(run_dir: str | Path, dest: str | Path, which: str = "best") -> Path:
+    """Copy what a shipped agent needs from a run directory into ``dest`` (e.g. ``agents/models/<name>``), each
+    file atomically: ``model.zip`` (the best validation model when ``which="best"``, else the final one),
+    ``config.yaml`` and ``learning_curve.csv``, plus ``export.json`` saying which model it is."""
+    if which not in ("best", "final"):
+        raise ValueError(f"which={which!r} is not one of ['best', 'final']")
     src, dst = Path(run_dir), Path(dest)
-    for name in ("model.zip", "config.yaml", "learning_curve.csv"):
-        if not (src / name).is_file():
-            raise ValueError(f"cannot export {src}: {name} is missing (has the run finished?)")
+    model = src / ("best_model.zip" if which == "best" else "model.zip")
+    for f in (model, src / "config.yaml", src / "learning_curve.csv"):
+        if not f.is_file():
+            raise ValueError(f"cannot export {src}: {f.name} is missing (has the run finished?)")
+    pairs = [
+        (model, "model.zip"),
+        (src / "config.yaml", "config.yaml"),
+        (src / "learning_curve.csv", "learning_curve.csv"),
+    ]
+    for f, name in pairs:
         with atomic_path(dst / name) as tmp:
-            tmp.write_bytes((src / name).read_bytes())
+            tmp.write_bytes(f.read_bytes())
+    with atomic_path(dst / "export.json") as tmp:
+        tmp.write_text(json.dumps({"model": which, "source": model.name}))
     return dst
 
 
