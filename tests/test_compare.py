@@ -37,3 +37,16 @@ def test_missing_or_corrupt_model_files_are_named(tmp_path, capsys):
     argv = ["--quick", "--n", "1", "--out", str(tmp_path / "o"), "--models", str(tmp_path / "models")]
     assert compare_main(argv) == 2
     assert "corrupt model file" in capsys.readouterr().err
+
+
+def test_shipped_agents_load_and_act():
+    import gymnasium as gym
+
+    specs = model_specs()
+    assert {s.name for s in specs} >= {"ppo-continuous", "maskable-ppo-discrete"}
+    for spec in specs:
+        model = spec.build()
+        env = gym.make(spec.env_id, scenario="eaco-simple")
+        obs, _ = env.reset(seed=0)
+        action, _ = model.predict(obs, deterministic=True)
+        assert env.action_space.contains(action if action.ndim else int(action))

@@ -1,0 +1,34 @@
+config:
+  algo: maskable_ppo
+  env_id: UAVTerrainDiscrete-v0
+  timesteps: 400000
+  seed: 0
+  env_kwargs:
+    max_steps: 300
+  shaping: isaa-path
+  bc: isaa
+  bc_episodes: 60
+  eval_freq: 10000
+  eval_scenarios: 5
+  checkpoint_freq: 10000
+  hyperparams: {}
+resolved_hyperparams:
+  n_envs: 8
+  policy: MlpPolicy
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 10
+  learning_rate: 0.0003
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.01
+  policy_kwargs:
+    net_arch:
+    - 128
+    - 128
+versions:
+  stable_baselines3: 2.9.2
+  gymnasium: 1.4.0
+  torch: 2.13.0+cpu
+  numpy: 2.4.6
+  uav_env: 0.1.0
