@@ -7,13 +7,15 @@ It plans once per episode on the env's scenario from where the UAV is, then acts
   other planners' paths are tracked by the allowed move that lands nearest to the path a leg ahead);
 - continuous env: pure pursuit of the planned path (the heading and flight-path angle towards the point
   ``lookahead_legs`` legs further along the path, clipped to the UAV's limits).
-Planning time is measured apart from the per-step decision time (``last_planning_s``).
+Planning time is measured apart from the per-step decision time (``last_planning_s``). With ``replan_drift_m``,
+it plans again from where the UAV is whenever the drifting weather has moved that far since the last plan.
 """
 
 from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 from typing import Any
 
 import gymnasium as gym
@@ -44,8 +46,10 @@ def uav_state(env: gym.Env) -> tuple[np.ndarray, float]:
 class _Tracker:
     """One env's plan and how to follow it."""
 
-    def __init__(self, env: gym.Env, result: PlanResult, margin_m: float) -> None:
+    def __init__(self, env: gym.Env, result: PlanResult, margin_m: float, t_plan: float = 0.0) -> None:
         self.env = env.unwrapped
+        self.step0 = len(self.env.path) - 1  # env steps flown when this plan was made
+        self.t_plan = t_plan
         self.scenario: Scenario = self.env.scenario
         self.result = result
         self.path = np.asarray(result.path if result.success else [self.scenario.goal], dtype=float)
@@ -89,7 +93,7 @@ class _Tracker:
         p, psi = self.position_heading()
         here = grid.to_index(p)
         h = heading_index(psi)
-        step = len(self.env.path) - 1
+        step = len(self.env.path) - 1 - self.step0
         mask = self.env.action_masks()
         # exact: the plan's next node is one of the nine moves
         if step + 1 < len(self.waypoints):
@@ -117,14 +121,28 @@ class PlannerPolicy:
         planner: a registered planner name (``planners.available()``).
         margin_m: extra clearance the continuous env's plan keeps (pure pursuit cuts corners; 0 to plan on
             the scenario as it is). The discrete env replays lattice plans exactly and plans without margin.
+        replan_drift_m: when set, plan again from where the UAV is once a weather cell has drifted this many
+            metres since the last plan; the new plan sees the drifting cells where they are then, grown by this
+            distance (they move that far before the next plan). None plans once per episode.
         seed: the planner's seed.
         params: the planner's parameters.
     """
 
-    def __init__(self, planner: str = "isaa", margin_m: float = 20.0, seed: int = 0, **params: Any) -> None:
+    def __init__(
+        self,
+        planner: str = "isaa",
+        margin_m: float = 20.0,
+        replan_drift_m: float | None = None,
+        seed: int = 0,
+        **params: Any,
+    ) -> None:
         if margin_m < 0:
             raise ValueError(f"margin_m={margin_m} must be >= 0")
+        if replan_drift_m is not None and not replan_drift_m > 0:
+            raise ValueError(f"replan_drift_m={replan_drift_m} must be > 0 (or None: plan once per episode)")
         self.planner, self.margin_m, self.seed, self.params = planner, margin_m, seed, params
+        self.replan_drift_m = replan_drift_m
+        self.replans = 0
         self._trackers: list[_Tracker | None] = [None]
         self._vec_env: Any = None
         self.last_planning_s = 0.0
@@ -132,19 +150,71 @@ class PlannerPolicy:
     def __repr__(self) -> str:
         return f"PlannerPolicy({self.planner!r})"
 
-    def _plan_for(self, env: gym.Env) -> _Tracker:
+    def _plan_for(self, env: gym.Env, now: bool = False) -> _Tracker:
+        """Plan for the env's scenario from its start; with ``replan_drift_m`` (or ``now``), from where the UAV is,
+        with the drifting weather cells where they are at the current time, grown by ``replan_drift_m``."""
         base = env.unwrapped
         scenario: Scenario = base.scenario
         discrete = isinstance(base.action_space, gym.spaces.Discrete)
+        params = dict(self.params)
+        t = 0.0
         target = scenario
-        if not discrete and self.margin_m > 0:
-            target = scenario.replace(limits={"min_clearance_m": scenario.limits.min_clearance_m + self.margin_m})
+        if now or (self.replan_drift_m is not None and any(c.velocity != (0.0, 0.0) for c in scenario.weather)):
+            p, psi = uav_state(env)
+            t = (len(base.path) - 1) * scenario.limits.step_m / scenario.limits.speed_mps
+            target = None
+            for grow in (self.replan_drift_m or 0.0, 0.0):  # cells move that far before the next plan: keep clear
+                cells = tuple(
+                    replace(c, center=tuple(float(v) for v in c.center_at(t)), core_radius=c.core_radius + grow,
+                            influence_radius=c.influence_radius + grow) if c.velocity != (0.0, 0.0) else c
+                    for c in scenario.weather
+                )  # fmt: skip
+                try:
+                    target = scenario.replace(start=tuple(p), weather=cells)
+                    break
+                except ValueError:  # the UAV is inside a grown (or even the true) core now
+                    continue
+            if target is None:
+                if not now:
+                    target = scenario
+                else:
+                    return self._trackers_for(env)
+            if self.planner == "isaa":
+                params.setdefault("start_heading_deg", math.degrees(psi))
+        candidates = [target]
+        if not discrete and self.margin_m > 0:  # plan with the margin first (it may make the start infeasible)
+            try:
+                lim = {"min_clearance_m": scenario.limits.min_clearance_m + self.margin_m}
+                candidates.insert(0, target.replace(limits=lim))
+            except ValueError:
+                pass
         t0 = time.perf_counter()
-        result = plan(self.planner, target, seed=self.seed, **self.params)
-        if not result.success and target is not scenario:  # the margin made it infeasible: plan without it
-            result = plan(self.planner, scenario, seed=self.seed, **self.params)
+        for cand in candidates:
+            result = plan(self.planner, cand, seed=self.seed, **params)
+            if result.success:
+                break
         self.last_planning_s = time.perf_counter() - t0
-        return _Tracker(env, result, self.margin_m)
+        if now and not result.success:  # a failed replan keeps the plan it had
+            return self._trackers_for(env)
+        return _Tracker(env, result, self.margin_m, t_plan=t)
+
+    def _trackers_for(self, env: gym.Env) -> _Tracker:
+        for tr in self._trackers:
+            if tr is not None and tr.env is env.unwrapped:
+                return tr
+        raise RuntimeError("PlannerPolicy: no plan for this env")
+
+    def _maybe_replan(self, env: gym.Env, tracker: _Tracker) -> _Tracker:
+        """A new plan from here when a weather cell has drifted ``replan_drift_m`` since ``tracker``'s plan."""
+        scenario = tracker.scenario
+        if self.replan_drift_m is None or not scenario.weather:
+            return tracker
+        t = (len(tracker.env.path) - 1) * scenario.limits.step_m / scenario.limits.speed_mps
+        speed = max(math.hypot(*c.velocity) for c in scenario.weather)
+        if speed * (t - tracker.t_plan) < self.replan_drift_m:
+            return tracker
+        self.replans += 1
+        return self._plan_for(env, now=True)
 
     def reset(self, env: gym.Env) -> float:
         """Plan for a new episode of a single env (already reset); returns the planning seconds."""
@@ -170,12 +240,15 @@ class PlannerPolicy:
             tracker = self._trackers[0]
             if tracker is None:
                 raise RuntimeError("PlannerPolicy: call reset(env) after env.reset(), or bind(vec_env), first")
+            tracker = self._trackers[0] = self._maybe_replan(tracker.env, tracker)
             return np.asarray(self._act(tracker)), state
         actions = []
         for k in range(self._vec_env.num_envs):
             env = self._vec_env.envs[k]
             if self._trackers[k] is None or (episode_start is not None and episode_start[k]):
                 self._trackers[k] = self._plan_for(env)
+            else:
+                self._trackers[k] = self._maybe_replan(env, self._trackers[k])  # type: ignore[arg-type]
             actions.append(self._act(self._trackers[k]))  # type: ignore[arg-type]
         return np.asarray(actions), state
 

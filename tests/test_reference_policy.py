@@ -59,3 +59,22 @@ def test_random_policy_is_seeded_and_policy_errors(entries):
         PlannerPolicy("isaa").predict(np.zeros(3))
     with pytest.raises(ValueError, match="margin_m=-1 must be >= 0"):
         PlannerPolicy("isaa", margin_m=-1)
+
+
+def test_replanning_when_the_weather_drifts():
+    import dataclasses
+
+    wins = {None: 0, 300.0: 0}
+    replans = 0
+    for entry in suite("validation", n=4):
+        s = entry.scenario
+        moving = s.replace(weather=tuple(dataclasses.replace(c, velocity=(4.0, -3.0)) for c in s.weather))
+        for drift in wins:
+            policy = PlannerPolicy("isaa", replan_drift_m=drift)
+            info, _, _, _ = run_episode(policy, gym.make("UAVTerrain-v0", scenario=moving), seed=0)
+            wins[drift] += info["is_success"]
+            replans += policy.replans
+    assert replans > 0
+    assert wins[300.0] > wins[None]  # the one-shot plan flies into cells that have moved onto it
+    with pytest.raises(ValueError, match=r"replan_drift_m=0 must be > 0 \(or None: plan once per episode\)"):
+        PlannerPolicy("isaa", replan_drift_m=0)
