@@ -1,11 +1,15 @@
 """The project's main job: every planner and every shipped agent on the same suite, one record per (policy,
 scenario), aggregated into the report. Records are appended to ``records.jsonl`` as they are made, so an
-interrupted run resumes where it stopped; the tables and plots are written atomically at the end.
+interrupted run resumes where it stopped; ``manifest.json`` keeps the suite and each policy's fingerprint, so
+that records of a changed suite or a retrained model are recomputed, not reused. The tables and plots are
+written atomically at the end.
 """
 
 from __future__ import annotations
 
 import contextlib
+import hashlib
+import json
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -15,11 +19,13 @@ from typing import Any
 import numpy as np
 import yaml
 
+import uav_env
 from agents.evaluate import RandomPolicy, evaluate_policy_on_suite, isaa_costs
 from agents.records import EpisodeRecord
 from agents.reference import PlannerPolicy
 from agents.report import PolicySummary, aggregate, write_tables
 from agents.suites import SuiteEntry
+from uav_env.io import atomic_path
 
 MODELS_DIR = Path(__file__).resolve().parent / "models"
 DISCRETE, CONTINUOUS = "UAVTerrainDiscrete-v0", "UAVTerrain-v0"
@@ -27,23 +33,26 @@ DISCRETE, CONTINUOUS = "UAVTerrainDiscrete-v0", "UAVTerrain-v0"
 
 @dataclass(frozen=True)
 class PolicySpec:
-    """A policy of the comparison: its name, the env it flies in, and how to build it."""
+    """A policy of the comparison: its name, the env it flies in, how to build it, and a fingerprint (what its
+    cached records are valid for: the code version for planners, the model file's hash for agents)."""
 
     name: str
     env_id: str
     build: Callable[[], Any]
+    fingerprint: str = ""
 
 
 def planner_specs() -> list[PolicySpec]:
     """The planners (lattice planners replay in the discrete env, the others are tracked in the continuous
     one) and the random baseline (the score's zero)."""
+    version = f"uav-terrain-gym {uav_env.__version__}"
     return [
-        PolicySpec("isaa", DISCRETE, lambda: PlannerPolicy("isaa")),
-        PolicySpec("astar", DISCRETE, lambda: PlannerPolicy("astar")),
-        PolicySpec("isaa-pursuit", CONTINUOUS, lambda: PlannerPolicy("isaa")),
-        PolicySpec("eaco-csi", CONTINUOUS, lambda: PlannerPolicy("eaco-csi")),
-        PolicySpec("fluid", CONTINUOUS, lambda: PlannerPolicy("fluid")),
-        PolicySpec("random", CONTINUOUS, lambda: RandomPolicy(seed=0)),
+        PolicySpec("isaa", DISCRETE, lambda: PlannerPolicy("isaa"), version),
+        PolicySpec("astar", DISCRETE, lambda: PlannerPolicy("astar"), version),
+        PolicySpec("isaa-pursuit", CONTINUOUS, lambda: PlannerPolicy("isaa"), version),
+        PolicySpec("eaco-csi", CONTINUOUS, lambda: PlannerPolicy("eaco-csi"), version),
+        PolicySpec("fluid", CONTINUOUS, lambda: PlannerPolicy("fluid"), version),
+        PolicySpec("random", CONTINUOUS, lambda: RandomPolicy(seed=0), version),
     ]
 
 
@@ -72,7 +81,8 @@ def model_specs(models_dir: Path = MODELS_DIR) -> list[PolicySpec]:
     specs = []
     for d in sorted(p for p in models_dir.glob("*") if p.is_dir()):
         model, cfg = load_model(d)
-        specs.append(PolicySpec(d.name, cfg["env_id"], lambda m=model: m))
+        digest = hashlib.sha256((d / "model.zip").read_bytes()).hexdigest()[:16]
+        specs.append(PolicySpec(d.name, cfg["env_id"], lambda m=model: m, f"sha256:{digest}"))
     return specs
 
 
@@ -109,9 +119,20 @@ def run_comparison(
     out_dir.mkdir(parents=True, exist_ok=True)
     cache = out_dir / "records.jsonl"
     records = _read_cache(cache)
-    if records and not cache.read_text().endswith("\n"):  # drop a torn last line before appending
-        with open(cache, "w") as f:
-            f.writelines(r.to_json() + "\n" for r in records)
+    # Cached records count only for the same suite and the same policy fingerprints (a retrained model or another
+    # DEM under the same scenario ids must not reuse old results).
+    manifest_file = out_dir / "manifest.json"
+    manifest = json.loads(manifest_file.read_text()) if manifest_file.is_file() else {}
+    suite_key = [[e.id, e.scenario.summary()] for e in entries]
+    if manifest.get("suite") != suite_key:
+        records = []
+    old = manifest.get("policies", {})
+    current = {s.name: s.fingerprint for s in specs}
+    records = [r for r in records if old.get(r.policy) == current.get(r.policy, old.get(r.policy))]
+    with atomic_path(manifest_file) as tmp:
+        tmp.write_text(json.dumps({"suite": suite_key, "policies": {**old, **current}}))
+    with atomic_path(cache) as tmp:  # rewrite what is kept (drops a torn last line too)
+        tmp.write_text("".join(r.to_json() + "\n" for r in records))
     done = {(r.policy, r.scenario) for r in records}
     refs = isaa_costs(entries)
     for spec in specs:
@@ -138,5 +159,6 @@ def write_report(records: Sequence[EpisodeRecord], out_dir: Path, seed: int = 0)
 
 def clear_cache(out_dir: Path) -> None:
     """Remove the resumable record cache of ``out_dir``."""
-    with contextlib.suppress(FileNotFoundError):
-        (out_dir / "records.jsonl").unlink()
+    for name in ("records.jsonl", "manifest.json"):
+        with contextlib.suppress(FileNotFoundError):
+            (out_dir / name).unlink()

@@ -23,6 +23,13 @@ def test_compare_quick_end_to_end_and_resume(tmp_path, capsys):
     assert compare_main(argv) == 0
     again = (out / "records.jsonl").read_text().splitlines()
     assert len(again) == 8 and again[:7] == lines[:7]
+    # a policy whose fingerprint changed (a retrained model, another version) is recomputed, not reused
+    manifest = json.loads((out / "manifest.json").read_text())
+    manifest["policies"]["astar"] = "sha256:stale"
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    assert compare_main(argv) == 0
+    third = [json.loads(x)["policy"] for x in (out / "records.jsonl").read_text().splitlines()]
+    assert len(third) == 8 and third[-2:] == ["astar", "astar"] and "astar" not in third[:6]
 
 
 def test_missing_or_corrupt_model_files_are_named(tmp_path, capsys):
