@@ -1,1 +1,5 @@
-"""agents package (see ARCHITECTURE.md)."""
+"""agents: planners as reference policies (``reference``) and reward shapers (``shaping``), demonstrations and
+behaviour cloning (``demos``, ``bc``), SB3 training from YAML configs (``train``, ``uav-train``), seeded scenario
+suites (``suites``), the evaluation harness and report (``evaluate``, ``report``, ``plots``) and the benchmark
+``uav-compare`` (``compare``). Shipped models live in ``agents/models/`` (SB3 zips are pickles: load only files
+you trust)."""
