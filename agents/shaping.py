@@ -3,6 +3,8 @@ which leaves the optimal policy unchanged. Phi is in legs (the reward's scale, `
 
 - ``"isaa-field"``: -cost_to_go / (k1 * step_m) at the UAV's voxel and lattice heading (the ISAA field of
   ``planners.cost_to_go``; states the field cannot reach get the field's worst finite value);
+- ``"bestcost-field"``: the same with ISAA's best-cost grid heuristic (``planners.heuristics``), a lower bound of
+  the cost to go per column that costs milliseconds instead of the exact field's second;
 - ``"<planner>-path"`` (``isaa-path``, ``eaco-path``, ``fluid-path``): progress along that planner's path,
   -(remaining arc length + distance to the path) / step_m.
 
@@ -25,6 +27,7 @@ from uav_env.scenario import Scenario
 
 Potential = Callable[[np.ndarray, float], float]
 _PATH_PLANNERS = {"isaa-path": "isaa", "eaco-path": "eaco-csi", "fluid-path": "fluid"}
+KINDS = ("isaa-field", "bestcost-field", *_PATH_PLANNERS)
 
 
 def field_potential(scenario: Scenario) -> Potential:
@@ -40,6 +43,25 @@ def field_potential(scenario: Scenario) -> Potential:
     def phi(p: np.ndarray, psi: float) -> float:
         i, j, k = ctg.grid.to_index(p)
         return -float(values[i, j, k, heading_index(psi)]) / scale
+
+    return phi
+
+
+def bestcost_potential(scenario: Scenario) -> Potential:
+    """Phi(p, psi) = -(best-cost grid at p's column) / (k1 * step_m): ISAA's admissible heuristic as a potential."""
+    from planners.heuristics import best_cost_grid
+    from uav_env.grid import planning_grid
+
+    grid = planning_grid(scenario)
+    goal = grid.nearest_free(scenario.goal)
+    h = best_cost_grid(grid, goal, scenario.weights) if goal is not None else np.zeros(grid.shape[:2])
+    finite = h[np.isfinite(h)]
+    h = np.where(np.isfinite(h), h, float(finite.max()) if finite.size else 0.0)
+    scale = scenario.weights[0] * scenario.limits.step_m or scenario.limits.step_m
+
+    def phi(p: np.ndarray, psi: float) -> float:
+        i, j, _k = grid.to_index(p)
+        return -float(h[i, j]) / scale
 
     return phi
 
@@ -66,9 +88,11 @@ def potential_for(scenario: Scenario, kind: str) -> Potential:
     """The potential ``kind`` of a scenario (cached on the scenario)."""
     if kind == "isaa-field":
         return scenario.cached(("potential", kind), lambda: field_potential(scenario))
+    if kind == "bestcost-field":
+        return scenario.cached(("potential", kind), lambda: bestcost_potential(scenario))
     if kind in _PATH_PLANNERS:
         return scenario.cached(("potential", kind), lambda: _path_potential_of(scenario, kind))
-    raise ValueError(f"shaping={kind!r} is not one of {['isaa-field', *_PATH_PLANNERS]}")
+    raise ValueError(f"shaping={kind!r} is not one of {list(KINDS)}")
 
 
 def _path_potential_of(scenario: Scenario, kind: str) -> Potential:
@@ -86,8 +110,8 @@ class PotentialShaping(gym.Wrapper):
         super().__init__(env)
         if not 0.0 < gamma <= 1.0:
             raise ValueError(f"gamma={gamma} must lie in (0, 1]")
-        if kind != "isaa-field" and kind not in _PATH_PLANNERS:
-            raise ValueError(f"shaping={kind!r} is not one of {['isaa-field', *_PATH_PLANNERS]}")
+        if kind not in KINDS:
+            raise ValueError(f"shaping={kind!r} is not one of {list(KINDS)}")
         self.kind, self.gamma = kind, gamma
         self._phi: Potential | None = None
         self._last = 0.0

@@ -29,7 +29,7 @@ from uav_env.io import atomic_path
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 ENV_IDS = ("UAVTerrain-v0", "UAVTerrainDiscrete-v0")
-SHAPINGS = ("isaa-field", "isaa-path", "eaco-path", "fluid-path")
+SHAPINGS = ("isaa-field", "bestcost-field", "isaa-path", "eaco-path", "fluid-path")
 
 
 def algorithms() -> dict[str, type[BaseAlgorithm]]:

@@ -32,7 +32,7 @@ def _rollout(env, policy, seed=0):
     return np.asarray(phis), np.asarray(shaping), terminated
 
 
-@pytest.mark.parametrize("kind", ["isaa-field", "isaa-path"])
+@pytest.mark.parametrize("kind", ["isaa-field", "bestcost-field", "isaa-path"])
 @pytest.mark.parametrize("env_id", ["UAVTerrainDiscrete-v0", "UAVTerrain-v0"])
 @pytest.mark.parametrize("gamma", [1.0, 0.95])
 def test_shaping_terms_telescope(scenario, kind, env_id, gamma):
@@ -65,7 +65,23 @@ def test_field_potential_reward_tracks_the_optimal_cost(scenario):
 
 def test_unknown_shaping_and_gamma(scenario):
     env = gym.make("UAVTerrainDiscrete-v0", scenario=scenario)
-    with pytest.raises(ValueError, match=r"shaping='rrt-path' is not one of \['isaa-field', 'isaa-path'"):
+    known = r"\['isaa-field', 'bestcost-field', 'isaa-path'"
+    with pytest.raises(ValueError, match=rf"shaping='rrt-path' is not one of {known}"):
         PotentialShaping(env, "rrt-path")
     with pytest.raises(ValueError, match=r"gamma=0 must lie in \(0, 1\]"):
         PotentialShaping(env, "isaa-path", gamma=0)
+
+
+def test_bestcost_potential_bounds_the_exact_field(scenario):
+    from agents.shaping import potential_for
+
+    exact, bound = potential_for(scenario, "isaa-field"), potential_for(scenario, "bestcost-field")
+    rng = np.random.default_rng(0)
+    from uav_env.grid import planning_grid
+
+    g = planning_grid(scenario)
+    free = np.argwhere(g.free)
+    for idx in free[rng.choice(len(free), 300, replace=False)]:
+        p = g.to_point(idx)
+        for psi in (0.0, 1.2):
+            assert bound(p, psi) >= exact(p, psi) - 1e-9  # -h >= -cost_to_go: h is a lower bound
