@@ -126,19 +126,20 @@ class EnvConfig:
 
 
 class UnitBox(spaces.Box):
-    """``Box([-1, 1]^n, float32)`` whose ``sample`` draws the same uniform distribution as ``Box.sample`` does for
-    a bounded box, in one call (Box's general-purpose sampler costs about 30 us, three times an env step)."""
+    """``Box([-1, 1]^shape, float32)`` whose ``sample`` draws the same uniform distribution as ``Box.sample`` does
+    for a bounded box, in one call (Box's general-purpose sampler costs about 30 us, three times an env step).
+    ``shape`` is an int (one env's actions) or a tuple (a batch: the vector env's ``action_space``)."""
 
-    def __init__(self, n: int, seed: int | np.random.Generator | None = None) -> None:
-        super().__init__(-1.0, 1.0, (n,), dtype=np.float32, seed=seed)
+    def __init__(self, shape: int | tuple[int, ...], seed: int | np.random.Generator | None = None) -> None:
+        super().__init__(-1.0, 1.0, (shape,) if isinstance(shape, int) else tuple(shape), dtype=np.float32, seed=seed)
 
     def sample(self, mask: None = None, probability: None = None) -> np.ndarray:
         if mask is not None or probability is not None:
             return super().sample(mask, probability)
         return self.np_random.uniform(-1.0, 1.0, self.shape).astype(np.float32)
 
-    def __reduce__(self) -> tuple[type, tuple[int]]:
-        return (UnitBox, (self.shape[0],))
+    def __reduce__(self) -> tuple[type, tuple[tuple[int, ...]]]:
+        return (UnitBox, (self.shape,))
 
 
 def check_scenario_spec(spec: object) -> None:

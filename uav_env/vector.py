@@ -75,7 +75,10 @@ class UAVTerrainVectorEnv(VectorEnv):
         else:
             self.single_action_space = UnitBox(2)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        if self.discrete:
+            self.action_space = batch_space(self.single_action_space, self.num_envs)
+        else:  # the same Box as batch_space gives, with the one-draw sampler
+            self.action_space = UnitBox((self.num_envs, 2))
         self._fixed = resolve_scenario(self.config.scenario)
         if self._fixed is not None:
             world_of(self._fixed, self.discrete)
