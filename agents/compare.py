@@ -134,11 +134,13 @@ def run_comparison(
     with atomic_path(cache) as tmp:  # rewrite what is kept (drops a torn last line too)
         tmp.write_text("".join(r.to_json() + "\n" for r in records))
     done = {(r.policy, r.scenario) for r in records}
-    refs = isaa_costs(entries)
+    refs: dict[str, float] | None = None  # ISAA's costs, planned only when something is left to run
     for spec in specs:
         todo = [e for e in entries if (spec.name, e.id) not in done]
         if not todo:
             continue
+        if refs is None:
+            refs = isaa_costs(entries)
         if progress:
             progress(spec.name)
         policy = spec.build()

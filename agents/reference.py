@@ -27,6 +27,28 @@ from uav_env.grid import HEADINGS, PlanningGrid, heading_index
 from uav_env.scenario import Scenario
 
 
+class PathProjection:
+    """Arc-length queries on an (M, 3) polyline (M >= 2): where a point projects onto it, and points along it."""
+
+    def __init__(self, path: np.ndarray) -> None:
+        self.path = np.asarray(path, dtype=float)
+        self.a, self.ab = self.path[:-1], np.diff(self.path, axis=0)
+        self.seg = np.linalg.norm(self.ab, axis=1)
+        self.arc = np.concatenate([[0.0], np.cumsum(self.seg)])
+        self._ab2 = np.maximum(np.einsum("ij,ij->i", self.ab, self.ab), 1e-12)
+
+    def project(self, p: np.ndarray) -> tuple[float, float]:
+        """(arc length of p's nearest path point, distance to it), metres."""
+        t = np.clip(np.einsum("ij,ij->i", p - self.a, self.ab) / self._ab2, 0.0, 1.0)
+        d = np.linalg.norm(self.a + t[:, None] * self.ab - p, axis=1)
+        k = int(np.argmin(d))
+        return float(self.arc[k] + t[k] * self.seg[k]), float(d[k])
+
+    def at(self, s: float) -> np.ndarray:
+        """(3,) the path point at arc length s (clamped to the ends)."""
+        return np.array([np.interp(s, self.arc, self.path[:, c]) for c in range(3)])
+
+
 def uav_state(env: gym.Env) -> tuple[np.ndarray, float]:
     """The UAV's position (3,) metres and heading (radians, counter-clockwise from east) read off the env: the
     end of its flown path and its last leg (at the start: the bearing to the goal, on the lattice when discrete)."""
@@ -54,8 +76,7 @@ class _Tracker:
         self.result = result
         self.path = np.asarray(result.path if result.success else [self.scenario.goal], dtype=float)
         self.waypoints = np.asarray(result.waypoints if result.success else [self.scenario.goal], dtype=float)
-        seg = np.linalg.norm(np.diff(self.path, axis=0), axis=1) if len(self.path) > 1 else np.zeros(0)
-        self.arc = np.concatenate([[0.0], np.cumsum(seg)])
+        self.projection = PathProjection(self.path) if len(self.path) > 1 else None
         self.margin_m = margin_m
         discrete = isinstance(self.env.action_space, gym.spaces.Discrete)
         self.grid: PlanningGrid | None = world_of(self.scenario, True).grid if discrete else None
@@ -65,15 +86,10 @@ class _Tracker:
 
     def target(self, p: np.ndarray, ahead_m: float) -> np.ndarray:
         """The path point ``ahead_m`` metres past the path point nearest to p."""
-        if len(self.path) == 1:
+        if self.projection is None:
             return self.path[0]
-        a, b = self.path[:-1], self.path[1:]
-        ab = b - a
-        t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12), 0, 1)
-        d = np.linalg.norm(a + t[:, None] * ab - p, axis=1)
-        k = int(np.argmin(d))
-        s = self.arc[k] + t[k] * (self.arc[k + 1] - self.arc[k]) + ahead_m
-        return np.array([np.interp(s, self.arc, self.path[:, c]) for c in range(3)])
+        s, _ = self.projection.project(p)
+        return self.projection.at(s + ahead_m)
 
     # -------------------------------------------------------------- actions
     def continuous_action(self) -> np.ndarray:

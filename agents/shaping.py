@@ -21,7 +21,7 @@ from typing import Any, SupportsFloat
 import gymnasium as gym
 import numpy as np
 
-from agents.reference import uav_state
+from agents.reference import PathProjection, uav_state
 from uav_env.grid import heading_index
 from uav_env.scenario import Scenario
 
@@ -68,18 +68,11 @@ def bestcost_potential(scenario: Scenario) -> Potential:
 
 def path_potential(path: np.ndarray, step_m: float) -> Potential:
     """Phi(p) = -(arc length left after p's projection on the (M, 3) path + distance to it) / step_m."""
-    path = np.asarray(path, dtype=float)
-    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
-    arc = np.concatenate([[0.0], np.cumsum(seg)])
-    a, ab = path[:-1], np.diff(path, axis=0)
-    ab2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12)
+    proj = PathProjection(path)
 
     def phi(p: np.ndarray, psi: float) -> float:
-        t = np.clip(np.einsum("ij,ij->i", p - a, ab) / ab2, 0.0, 1.0)
-        d = np.linalg.norm(a + t[:, None] * ab - p, axis=1)
-        k = int(np.argmin(d))
-        left = arc[-1] - (arc[k] + t[k] * seg[k])
-        return -(left + float(d[k])) / step_m
+        s, d = proj.project(p)
+        return -(proj.arc[-1] - s + d) / step_m
 
     return phi
 

@@ -107,6 +107,7 @@ class TrainConfig:
 
 def env_factory(cfg: TrainConfig, rank: int) -> Callable[[], gym.Env]:
     """A thunk making env ``rank`` of the run (with its shaping wrapper), for SB3's vec envs."""
+    gamma = float(cfg.resolved().get("gamma", 0.99))  # the agent's discount, read once
 
     def make() -> gym.Env:
         from stable_baselines3.common.monitor import Monitor
@@ -115,7 +116,7 @@ def env_factory(cfg: TrainConfig, rank: int) -> Callable[[], gym.Env]:
         if cfg.shaping is not None:
             from agents.shaping import shaping_wrapper
 
-            env = shaping_wrapper(env, cfg.shaping, gamma=float(cfg.resolved().get("gamma", 0.99)))
+            env = shaping_wrapper(env, cfg.shaping, gamma=gamma)
         return Monitor(env)
 
     return make
@@ -151,6 +152,7 @@ class ValidationCallback(BaseCallback):
         self._next_eval = cfg.eval_freq or math.inf
         self._next_ckpt = cfg.checkpoint_freq
         self.best: tuple[float, float] | None = None
+        self._entries: list | None = None  # the validation scenarios, drawn once per run
 
     def _on_training_start(self) -> None:
         done = self.model.num_timesteps
@@ -173,9 +175,10 @@ class ValidationCallback(BaseCallback):
         from agents.evaluate import evaluate_policy_on_suite
         from agents.suites import suite
 
-        entries = suite("validation", n=self.cfg.eval_scenarios)
+        if self._entries is None:
+            self._entries = suite("validation", n=self.cfg.eval_scenarios)
         records = evaluate_policy_on_suite(
-            self.model, "model", entries, self.cfg.env_id, env_kwargs=_eval_kwargs(self.cfg)
+            self.model, "model", self._entries, self.cfg.env_id, env_kwargs=_eval_kwargs(self.cfg)
         )
         row = {
             "timesteps": float(self.model.num_timesteps),

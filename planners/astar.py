@@ -24,7 +24,7 @@ import numpy as np
 from planners import _astar_kernel as kernel
 from planners.base import PlanResult, register
 from planners.heuristics import best_cost_grid
-from planners.smoothing import METHODS, smooth
+from planners.smoothing import METHODS, check_tension, smooth
 from uav_env.grid import PlanningGrid, heading_index, planning_grid
 from uav_env.metrics import path_metrics
 from uav_env.scenario import Scenario
@@ -88,8 +88,7 @@ def _check_choice(name: str, value: str, allowed: tuple[str, ...]) -> None:
 
 def _check_smoothing(method: str, tension: float) -> None:
     _check_choice("smoothing", method, (*METHODS, "none"))
-    if not (0.0 <= tension <= 1.0):
-        raise ValueError(f"tension={tension} must lie in [0, 1]")
+    check_tension(tension)
 
 
 def _check_budget(n: int) -> None:

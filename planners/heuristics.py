@@ -9,8 +9,6 @@ admissible and consistent, and it sees weather and ridges that the Euclidean dis
 
 from __future__ import annotations
 
-import weakref
-
 import numpy as np
 from scipy import sparse
 from scipy.sparse.csgraph import dijkstra
@@ -27,16 +25,16 @@ def best_cost_grid(grid: PlanningGrid, goal: tuple[int, int, int], weights: tupl
     return kernel.best_cost_field(open_col, w_min, grid.cell[0], grid.cell[1], k1, k3, goal[0], goal[1])
 
 
-_COLUMNS: weakref.WeakKeyDictionary[PlanningGrid, tuple[np.ndarray, np.ndarray]] = weakref.WeakKeyDictionary()
-
-
 def _columns(grid: PlanningGrid) -> tuple[np.ndarray, np.ndarray]:
-    """(columns with a free voxel, their lowest threat among free voxels (0 where closed)), cached per grid."""
-    if grid not in _COLUMNS:
+    """(columns with a free voxel, their lowest threat among free voxels (0 where closed)), cached on the
+    grid's scenario (a grid is determined by its scenario, cell and time)."""
+
+    def make() -> tuple[np.ndarray, np.ndarray]:
         open_col = grid.free.any(axis=2)
         w_min = np.where(grid.free, grid.threat, np.inf).min(axis=2)
-        _COLUMNS[grid] = (open_col, np.where(open_col, w_min, 0.0))
-    return _COLUMNS[grid]
+        return open_col, np.where(open_col, w_min, 0.0)
+
+    return grid.scenario.cached(("bestcost_columns", grid.cell, grid.t), make)
 
 
 def best_cost_grid_csgraph(

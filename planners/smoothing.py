@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
-from uav_env.metrics import curvatures, leg_angles, path_cost, turn_angles
+from uav_env.metrics import curvatures, leg_angles, move_cost, path_cost, turn_angles
 from uav_env.scenario import Scenario, as_points
 
 METHODS = ("cardinal", "natural")
@@ -66,6 +66,12 @@ class Smoothed:
         }
 
 
+def check_tension(tension: float) -> None:
+    """Raise ValueError unless the cardinal spline's tension lies in [0, 1]."""
+    if not (0.0 <= tension <= 1.0):
+        raise ValueError(f"tension={tension} must lie in [0, 1]")
+
+
 def chord_parameter(points: np.ndarray) -> np.ndarray:
     """(N,) cumulative chord length (metres) of (N, 3) points; consecutive points must be distinct."""
     p = as_points(points)
@@ -77,8 +83,7 @@ def chord_parameter(points: np.ndarray) -> np.ndarray:
 
 def cardinal_spline(points: np.ndarray, tension: float = 0.0) -> CubicHermiteSpline:
     """Cardinal spline through (N, 3) control points over chord length, tension t in [0, 1] (0 = Catmull-Rom)."""
-    if not (0.0 <= tension <= 1.0):
-        raise ValueError(f"tension={tension} must lie in [0, 1]")
+    check_tension(tension)
     p = as_points(points)
     u = chord_parameter(p)
     m = np.empty_like(p)
@@ -175,7 +180,7 @@ def shortcut(scenario: Scenario, waypoints: np.ndarray, t: float = 0.0, window: 
     lim = scenario.limits
     keep = [0]
     i = 0
-    leg_cost = np.concatenate([[0.0], np.cumsum([path_cost(scenario, p[k : k + 2], t) for k in range(n - 1)])])
+    leg_cost = np.concatenate([[0.0], np.cumsum(move_cost(scenario, p[:-1], p[1:], t))])
     while i < n - 1:
         best = i + 1
         for j in range(min(n - 1, i + window), i + 1, -1):
@@ -219,8 +224,7 @@ def smooth(
     can skip first; weather is evaluated at time ``t`` seconds."""
     if method not in METHODS:
         raise ValueError(f"method={method!r} is not one of {list(METHODS)}")
-    if not (0.0 <= tension <= 1.0):
-        raise ValueError(f"tension={tension} must lie in [0, 1]")
+    check_tension(tension)
     if not (isinstance(max_refinements, int) and max_refinements >= 0):
         raise ValueError(f"max_refinements={max_refinements!r} must be a non-negative integer")
     w = as_points(waypoints)

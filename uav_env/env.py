@@ -142,6 +142,14 @@ class UnitBox(spaces.Box):
         return (UnitBox, (self.shape,))
 
 
+def action_space(discrete: bool, num_envs: int | None = None) -> spaces.Space:
+    """The action space of one env (``num_envs`` None) or of a batch: Discrete(9) / MultiDiscrete, or UnitBox."""
+    if discrete:
+        single = spaces.Discrete(9)
+        return single if num_envs is None else spaces.MultiDiscrete(np.full(num_envs, 9))
+    return UnitBox(2) if num_envs is None else UnitBox((num_envs, 2))
+
+
 def check_scenario_spec(spec: object) -> None:
     """Raise ValueError unless ``spec`` is ``"random"``, a preset name or a Scenario."""
     if isinstance(spec, Scenario) or spec == "random" or (isinstance(spec, str) and spec in available_scenarios()):
@@ -201,10 +209,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         self.config = EnvConfig.from_kwargs(config)
         self.obs_type = self.config.observation_type()
         self.observation_space = self.obs_type.space()
-        if self.discrete:
-            self.action_space = spaces.Discrete(9)
-        else:
-            self.action_space = UnitBox(2)
+        self.action_space = action_space(self.discrete)
         self._fixed = resolve_scenario(self.config.scenario)
         if self._fixed is not None:
             world_of(self._fixed, self.discrete)  # validate (and cache) now rather than at the first reset

@@ -11,14 +11,13 @@ from collections.abc import Sequence
 from typing import Any, ClassVar
 
 import numpy as np
-from gymnasium import spaces
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from uav_env import _step_kernels as S
 from uav_env.dynamics import WorldTable, reset_states, world_of
-from uav_env.env import EnvConfig, UnitBox, draw_scenario, resolve_scenario
+from uav_env.env import EnvConfig, action_space, draw_scenario, resolve_scenario
 from uav_env.metrics import path_metrics
 from uav_env.scenario import Scenario
 
@@ -70,15 +69,9 @@ class UAVTerrainVectorEnv(VectorEnv):
         self.max_episode_steps = self.config.max_steps
         self.obs_type = self.config.observation_type()
         self.single_observation_space = self.obs_type.space()
-        if self.discrete:
-            self.single_action_space = spaces.Discrete(9)
-        else:
-            self.single_action_space = UnitBox(2)
+        self.single_action_space = action_space(self.discrete)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        if self.discrete:
-            self.action_space = batch_space(self.single_action_space, self.num_envs)
-        else:  # the same Box as batch_space gives, with the one-draw sampler
-            self.action_space = UnitBox((self.num_envs, 2))
+        self.action_space = action_space(self.discrete, self.num_envs)  # what batch_space gives, fast sampling
         self._fixed = resolve_scenario(self.config.scenario)
         if self._fixed is not None:
             world_of(self._fixed, self.discrete)
