@@ -90,3 +90,9 @@ def _load_builtin() -> None:
         astar,  # noqa: F401
         fluid,  # noqa: F401
     )
+
+    try:  # the optional extra "ompl": its planners exist only where OMPL imports
+        from ompl import base, geometric, util  # noqa: F401
+    except ImportError:
+        return
+    from planners import ompl_adapter  # noqa: F401
