@@ -27,12 +27,16 @@ class BCResult:
     epochs: int
 
 
-def _loss(model: BaseAlgorithm, obs: th.Tensor, act: th.Tensor) -> th.Tensor:
+def _loss(model: BaseAlgorithm, obs: th.Tensor, act: th.Tensor, ret: th.Tensor | None = None) -> th.Tensor:
     name = type(model).__name__
     policy = model.policy
     if name in ("PPO", "A2C", "MaskablePPO"):
-        _values, log_prob, _entropy = policy.evaluate_actions(obs, act)
-        return -log_prob.mean()
+        values, log_prob, _entropy = policy.evaluate_actions(obs, act)
+        if ret is None:
+            return -log_prob.mean()
+        # the critic learns the demonstrations' returns-to-go, so that the first RL updates start from a value
+        # function of a policy like the cloned one rather than from noise
+        return -log_prob.mean() + 0.5 * th.nn.functional.mse_loss(values.flatten(), ret)
     if name == "SAC":
         mean, log_std, kwargs = policy.actor.get_action_dist_params(obs)
         dist = policy.actor.action_dist.proba_distribution(mean, log_std, **kwargs)
@@ -57,13 +61,15 @@ def behaviour_clone(
     model: BaseAlgorithm, demos: Demonstrations, epochs: int = 10, batch_size: int = 256, lr: float = 1e-3
 ) -> BCResult:
     """Pre-train ``model``'s policy on ``demos`` (minibatches shuffled by a generator seeded from the model's
-    seed); target networks are synchronised afterwards."""
+    seed); target networks are synchronised afterwards. When ``demos.returns`` is set, PPO-family critics also
+    regress it (the returns-to-go); the logged losses then include that term."""
     if len(demos) == 0:
         raise ValueError("demos is empty")
     params = _params(model)
     opt = th.optim.Adam(params, lr=lr)
     obs = th.as_tensor(demos.observations, dtype=th.float32)
     act = th.as_tensor(demos.actions, dtype=th.float32 if demos.actions.dtype.kind == "f" else th.int64)
+    ret = th.as_tensor(demos.returns, dtype=th.float32) if demos.returns is not None else None
     rng = np.random.default_rng(model.seed)
     model.policy.set_training_mode(True)
     losses = []
@@ -72,7 +78,7 @@ def behaviour_clone(
         total, n = 0.0, 0
         for start in range(0, len(order), batch_size):
             idx = th.as_tensor(order[start : start + batch_size])
-            loss = _loss(model, obs[idx], act[idx])
+            loss = _loss(model, obs[idx], act[idx], ret[idx] if ret is not None else None)
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -92,12 +98,60 @@ def _sync_targets(model: BaseAlgorithm) -> None:
         model.policy.q_net_target.load_state_dict(model.policy.q_net.state_dict())
 
 
-def pretrain_from_planner(model: BaseAlgorithm, cfg: Any, planner: str) -> BCResult:
-    """Record ``cfg.bc_episodes`` demonstrations of ``PlannerPolicy(planner)`` in the run's env and clone them."""
-    from agents.demos import record_demonstrations
-    from agents.reference import PlannerPolicy
+@dataclass(frozen=True)
+class DaggerRound:
+    """One round of DAgger: the expert's share of actions ``beta``, the success rate of its rollouts, the
+    aggregated steps after it, and its cloning losses."""
 
-    demos = record_demonstrations(
-        PlannerPolicy(planner), cfg.env_id, cfg.bc_episodes, seed=cfg.seed + 10_000, env_kwargs=cfg.env_kwargs
-    )
-    return behaviour_clone(model, demos)
+    beta: float
+    rollout_success: float
+    samples: int
+    bc: BCResult
+
+
+def dagger(
+    model: BaseAlgorithm,
+    expert: Any,
+    make_env: Any,
+    episodes: int,
+    rounds: int,
+    seed: int = 0,
+    gamma: float | None = None,
+    epochs: int = 10,
+    beta_decay: float = 0.5,
+) -> tuple[Demonstrations, list[DaggerRound]]:
+    """DAgger (Ross, Gordon and Bagnell 2011): clone ``episodes`` expert rollouts, then ``rounds`` times roll out
+    the clone (the expert acting with probability ``beta = beta_decay**round`` per step), label every visited
+    state with the expert's action, aggregate and clone again. ``rounds=0`` is plain behaviour cloning.
+    Episodes of round r are reset with seeds ``seed + r * episodes + k``; the mixing draws come from a generator
+    seeded with ``seed``. Returns the aggregated data and one ``DaggerRound`` per round (round 0 first)."""
+    from agents.demos import collect
+
+    if rounds < 0:
+        raise ValueError(f"rounds={rounds} must be >= 0")
+    if not 0.0 <= beta_decay < 1.0:
+        raise ValueError(f"beta_decay={beta_decay} must lie in [0, 1)")
+    rng = np.random.default_rng([seed, 1])
+    data = collect(expert, make_env, episodes, seed=seed, gamma=gamma, successful_only=True)
+    log = [DaggerRound(1.0, float(np.mean(data.success)), len(data), behaviour_clone(model, data, epochs))]
+    for r in range(1, rounds + 1):
+        beta = beta_decay**r
+        new = collect(expert, make_env, episodes, seed=seed + r * episodes, learner=model, beta=beta, rng=rng,
+                      gamma=gamma)  # fmt: skip
+        data = data + new
+        log.append(DaggerRound(beta, float(np.mean(new.success)), len(data), behaviour_clone(model, data, epochs)))
+    return data, log
+
+
+def pretrain_from_planner(model: BaseAlgorithm, cfg: Any, planner: str) -> list[DaggerRound]:
+    """Clone ``PlannerPolicy(planner)`` in the run's env (its shaping included, so the critic learns the returns
+    PPO will see): ``cfg.bc_episodes`` demonstrations, then ``cfg.dagger_rounds`` rounds of DAgger with an expert
+    that replans once the UAV is 200 m (two of the generator's legs) off its plan."""
+    from agents.reference import PlannerPolicy
+    from agents.train import env_factory
+
+    gamma = float(cfg.resolved().get("gamma", 0.99))
+    expert = PlannerPolicy(planner, replan_off_path_m=200.0)
+    _, log = dagger(model, expert, env_factory(cfg, 0), cfg.bc_episodes, cfg.dagger_rounds,
+                    seed=cfg.seed + 10_000, gamma=gamma)  # fmt: skip
+    return log

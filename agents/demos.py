@@ -1,7 +1,12 @@
-"""Demonstrations: planner rollouts in the env recorded as (observation, action) pairs, for behaviour cloning."""
+"""Demonstrations: planner rollouts in the env recorded as (observation, action) pairs, for behaviour cloning.
+
+``collect`` is the one rollout loop: the expert labels every visited state, and either the expert acts
+(plain demonstrations) or, with probability ``1 - beta`` per step, a learner does (DAgger's rollouts).
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -13,16 +18,104 @@ import uav_env  # noqa: F401  (registers the env ids)
 
 @dataclass(frozen=True, eq=False)
 class Demonstrations:
-    """Recorded steps: observations (N, obs_dim) float32, actions (N,) int64 or (N, 2) float32, the episode of
-    each step (N,), and per episode whether it reached the goal."""
+    """Recorded steps: observations (N, obs_dim) float32, the expert's actions (N,) int64 or (N, 2) float32, the
+    episode of each step (N,), per episode whether it reached the goal, and (when recorded with ``gamma``) the
+    discounted return-to-go of each step (N,) float32 under the env's reward, for a critic."""
 
     observations: np.ndarray
     actions: np.ndarray
     episode: np.ndarray
     success: np.ndarray
+    returns: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.observations)
+
+    def __add__(self, other: Demonstrations) -> Demonstrations:
+        """Both sets of steps (episode numbers of ``other`` shifted past this one's)."""
+        shift = int(self.episode.max()) + 1 if len(self) else 0
+        returns = None
+        if self.returns is not None and other.returns is not None:
+            returns = np.concatenate([self.returns, other.returns])
+        return Demonstrations(
+            np.concatenate([self.observations, other.observations]),
+            np.concatenate([self.actions, other.actions]),
+            np.concatenate([self.episode, other.episode + shift]),
+            np.concatenate([self.success, other.success]),
+            returns,
+        )
+
+
+def _learner_action(learner: Any, obs: np.ndarray, env: gym.Env) -> Any:
+    if type(learner).__name__ == "MaskablePPO":
+        action, _ = learner.predict(obs, deterministic=True, action_masks=env.unwrapped.action_masks())
+    else:
+        action, _ = learner.predict(obs, deterministic=True)
+    return action
+
+
+def collect(
+    expert: Any,
+    make_env: Callable[[], gym.Env],
+    episodes: int,
+    seed: int = 0,
+    learner: Any = None,
+    beta: float = 1.0,
+    rng: np.random.Generator | None = None,
+    gamma: float | None = None,
+    successful_only: bool = False,
+) -> Demonstrations:
+    """Run ``episodes`` episodes (episode k reset with seed ``seed + k``) in ``make_env()``, labelling each state
+    with ``expert``'s action (``reset(env)`` + SB3 ``predict``, e.g. a ``PlannerPolicy``). Each step the expert
+    acts with probability ``beta`` (drawn from ``rng``), else ``learner`` does (deterministically). With
+    ``gamma``, also the discounted return-to-go of each step under the env's reward (wrappers included)."""
+    if episodes < 1:
+        raise ValueError(f"episodes={episodes} must be >= 1")
+    if not 0.0 <= beta <= 1.0:
+        raise ValueError(f"beta={beta} must lie in [0, 1]")
+    if beta < 1.0 and (learner is None or rng is None):
+        raise ValueError(f"beta={beta} < 1 needs a learner and an rng")
+    env = make_env()
+    obs_l, act_l, ep_l, ret_l, ok_l = [], [], [], [], []
+    try:
+        for k in range(episodes):
+            obs, _ = env.reset(seed=seed + k)
+            expert.reset(env)
+            ep_obs, ep_act, ep_rew = [], [], []
+            done, info = False, {}
+            while not done:
+                label, _ = expert.predict(obs, deterministic=True)
+                action = label if beta >= 1.0 or rng.random() < beta else _learner_action(learner, obs, env)
+                ep_obs.append(obs)
+                ep_act.append(np.asarray(label))
+                if isinstance(env.action_space, gym.spaces.Discrete):
+                    action = int(np.asarray(action).reshape(()))
+                obs, reward, terminated, truncated, info = env.step(action)
+                ep_rew.append(float(reward))
+                done = terminated or truncated
+            success = bool(info.get("is_success", False))
+            ok_l.append(success)
+            if success or not successful_only:
+                obs_l += ep_obs
+                act_l += ep_act
+                ep_l += [k] * len(ep_obs)
+                if gamma is not None:
+                    g, rtg = 0.0, []
+                    for r in reversed(ep_rew):
+                        g = r + gamma * g
+                        rtg.append(g)
+                    ret_l += rtg[::-1]
+    finally:
+        env.close()
+    if not obs_l:
+        raise RuntimeError(f"no demonstration kept out of {episodes} episodes (none reached the goal)")
+    return Demonstrations(
+        np.asarray(obs_l, dtype=np.float32),
+        np.asarray(act_l),
+        np.asarray(ep_l),
+        np.asarray(ok_l, dtype=bool),
+        np.asarray(ret_l, dtype=np.float32) if gamma is not None else None,
+    )
 
 
 def record_demonstrations(
@@ -35,34 +128,6 @@ def record_demonstrations(
 ) -> Demonstrations:
     """Run ``policy`` (with ``reset(env)`` and SB3's ``predict``, e.g. a ``PlannerPolicy``) for ``episodes``
     episodes, episode k reset with seed ``seed + k``; keep only those that reach the goal unless told not to."""
-    if episodes < 1:
-        raise ValueError(f"episodes={episodes} must be >= 1")
-    env = gym.make(env_id, **(env_kwargs or {}))
-    obs_l, act_l, ep_l, ok_l = [], [], [], []
-    try:
-        for k in range(episodes):
-            obs, _ = env.reset(seed=seed + k)
-            policy.reset(env)
-            ep_obs, ep_act = [], []
-            done, info = False, {}
-            while not done:
-                action, _ = policy.predict(obs, deterministic=True)
-                ep_obs.append(obs)
-                ep_act.append(np.asarray(action))
-                if isinstance(env.action_space, gym.spaces.Discrete):
-                    action = int(np.asarray(action).reshape(()))
-                obs, _r, terminated, truncated, info = env.step(action)
-                done = terminated or truncated
-            success = bool(info.get("is_success", False))
-            ok_l.append(success)
-            if success or not successful_only:
-                obs_l += ep_obs
-                act_l += ep_act
-                ep_l += [k] * len(ep_obs)
-    finally:
-        env.close()
-    if not obs_l:
-        raise RuntimeError(f"no demonstration kept out of {episodes} episodes (none reached the goal)")
-    return Demonstrations(
-        np.asarray(obs_l, dtype=np.float32), np.asarray(act_l), np.asarray(ep_l), np.asarray(ok_l, dtype=bool)
+    return collect(
+        policy, lambda: gym.make(env_id, **(env_kwargs or {})), episodes, seed=seed, successful_only=successful_only
     )

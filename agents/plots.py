@@ -74,3 +74,31 @@ def learning_curves_figure(run_dirs: Sequence[Path]) -> Figure:
         ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
+
+
+def study_curves_figure(study_dir: Path) -> Figure:
+    """Validation success rate against timesteps per condition of a study (``agents.study``): the mean over
+    seeds with a band from the lowest to the highest seed."""
+    import matplotlib.pyplot as plt
+
+    from agents.study import CONDITIONS, read_curve
+
+    fig, ax = plt.subplots(figsize=(9, 5))
+    for k, cond in enumerate(c for c in CONDITIONS if (Path(study_dir) / c).is_dir()):
+        curves = [read_curve(p.parent) for p in sorted((Path(study_dir) / cond).glob("seed_*/learning_curve.csv"))]
+        if not curves:
+            continue
+        n = min(len(c) for c in curves)  # the steps every seed has evaluated
+        t = np.array([r["timesteps"] for r in curves[0][:n]])
+        y = np.array([[r["success_rate"] for r in c[:n]] for c in curves])
+        color = f"C{k}"
+        ax.plot(t, y.mean(axis=0), color=color, label=f"{cond} ({len(curves)} seeds)")
+        ax.fill_between(t, y.min(axis=0), y.max(axis=0), color=color, alpha=0.15)
+    ax.axhline(0.8, color="k", lw=0.8, ls="--")
+    ax.set_xlabel("timesteps")
+    ax.set_ylabel("validation success rate (10 scenarios)")
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig

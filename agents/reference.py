@@ -140,6 +140,8 @@ class PlannerPolicy:
         replan_drift_m: when set, plan again from where the UAV is once a weather cell has drifted this many
             metres since the last plan; the new plan sees the drifting cells where they are then, grown by this
             distance (they move that far before the next plan). None plans once per episode.
+        replan_off_path_m: when set, plan again from where the UAV is once it is this far (metres) from the plan
+            (at most every third step): an expert that corrects any state, as DAgger's labels need.
         seed: the planner's seed.
         params: the planner's parameters.
     """
@@ -149,6 +151,7 @@ class PlannerPolicy:
         planner: str = "isaa",
         margin_m: float = 20.0,
         replan_drift_m: float | None = None,
+        replan_off_path_m: float | None = None,
         seed: int = 0,
         **params: Any,
     ) -> None:
@@ -156,8 +159,10 @@ class PlannerPolicy:
             raise ValueError(f"margin_m={margin_m} must be >= 0")
         if replan_drift_m is not None and not replan_drift_m > 0:
             raise ValueError(f"replan_drift_m={replan_drift_m} must be > 0 (or None: plan once per episode)")
+        if replan_off_path_m is not None and not replan_off_path_m > 0:
+            raise ValueError(f"replan_off_path_m={replan_off_path_m} must be > 0 (or None: never)")
         self.planner, self.margin_m, self.seed, self.params = planner, margin_m, seed, params
-        self.replan_drift_m = replan_drift_m
+        self.replan_drift_m, self.replan_off_path_m = replan_drift_m, replan_off_path_m
         self.replans = 0
         self._trackers: list[_Tracker | None] = [None]
         self._vec_env: Any = None
@@ -221,8 +226,16 @@ class PlannerPolicy:
         raise RuntimeError("PlannerPolicy: no plan for this env")
 
     def _maybe_replan(self, env: gym.Env, tracker: _Tracker) -> _Tracker:
-        """A new plan from here when a weather cell has drifted ``replan_drift_m`` since ``tracker``'s plan."""
+        """A new plan from here when a weather cell has drifted ``replan_drift_m`` since ``tracker``'s plan, or
+        when the UAV is ``replan_off_path_m`` off it."""
         scenario = tracker.scenario
+        if self.replan_off_path_m is not None and tracker.projection is not None:
+            path = tracker.env.path
+            if len(path) - 1 - tracker.step0 >= 3:
+                _, off = tracker.projection.project(np.asarray(path[-1], dtype=float))
+                if off > self.replan_off_path_m:
+                    self.replans += 1
+                    return self._plan_for(tracker.env, now=True)
         if self.replan_drift_m is None or not scenario.weather:
             return tracker
         t = (len(tracker.env.path) - 1) * scenario.limits.step_m / scenario.limits.speed_mps

@@ -63,7 +63,8 @@ class TrainConfig:
         env_kwargs: options passed to ``gym.make`` (e.g. ``{"scenario": "random"}``).
         shaping: potential-based shaping: None, "isaa-field", "isaa-path", "eaco-path" or "fluid-path".
         bc: pre-train by behaviour cloning on this planner's demonstrations (None: no).
-        bc_episodes: demonstration episodes for ``bc``.
+        bc_episodes: demonstration episodes for ``bc`` (and per DAgger round).
+        dagger_rounds: rounds of DAgger after cloning the demonstrations (0: plain behaviour cloning).
         eval_freq: timesteps between validation-suite evaluations (0: only at the end).
         eval_scenarios: scenarios of the validation suite used.
         checkpoint_freq: timesteps between checkpoints.
@@ -78,6 +79,7 @@ class TrainConfig:
     shaping: str | None = None
     bc: str | None = None
     bc_episodes: int = 20
+    dagger_rounds: int = 0
     eval_freq: int = 10_000
     eval_scenarios: int = 5
     checkpoint_freq: int = 10_000
@@ -97,6 +99,10 @@ class TrainConfig:
             v = getattr(self, name)
             if not (isinstance(v, int) and v >= 1):
                 raise ValueError(f"{name}={v!r} must be an integer >= 1")
+        if not (isinstance(self.dagger_rounds, int) and self.dagger_rounds >= 0):
+            raise ValueError(f"dagger_rounds={self.dagger_rounds!r} must be an integer >= 0")
+        if self.dagger_rounds and self.bc is None:
+            raise ValueError(f"dagger_rounds={self.dagger_rounds} needs bc (the expert planner)")
         if not (isinstance(self.eval_freq, int) and self.eval_freq >= 0):
             raise ValueError(f"eval_freq={self.eval_freq!r} must be an integer >= 0")
 
@@ -266,14 +272,19 @@ def train(cfg: TrainConfig, out_dir: str | Path, resume: bool = False, progress_
         if (out / "learning_curve.csv").is_file():
             with open(out / "learning_curve.csv") as f:
                 curve = [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
-    else:
+    callback = ValidationCallback(cfg, out, curve)
+    if not (resume and state_file.is_file()):
         model = build_model(cfg, venv)
         write_config(cfg, out)
         if cfg.bc is not None:
             from agents.bc import pretrain_from_planner
 
-            pretrain_from_planner(model, cfg, planner=cfg.bc)
-    callback = ValidationCallback(cfg, out, curve)
+            log = pretrain_from_planner(model, cfg, planner=cfg.bc)
+            with atomic_path(out / "bc.json") as tmp:
+                tmp.write_text(json.dumps([asdict(r) for r in log], indent=1))
+        if cfg.eval_freq:  # the curve starts before any RL step (what cloning alone achieves)
+            callback.init_callback(model)
+            callback.evaluate()
     remaining = cfg.timesteps - model.num_timesteps
     if remaining > 0:
         callbacks: list[BaseCallback] = [callback] + ([TqdmCallback(cfg.timesteps)] if progress_bar else [])
