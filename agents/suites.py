@@ -20,11 +20,13 @@ from uav_env.terrain import Terrain
 
 @dataclass(frozen=True)
 class SuiteSpec:
-    """A suite: ``n`` scenarios drawn with seed ``seed`` (window ``size_m`` metres)."""
+    """A suite: ``n`` scenarios drawn with seed ``seed`` (window ``size_m`` metres; weather cells drifting at
+    ``drift_speed_mps``, see ``GeneratorConfig``)."""
 
     n: int
     seed: int
     size_m: tuple[float, float] = (10_000.0, 10_000.0)
+    drift_speed_mps: tuple[float, float] = (0.0, 0.0)
 
 
 SUITES: dict[str, SuiteSpec] = {
@@ -32,6 +34,9 @@ SUITES: dict[str, SuiteSpec] = {
     "validation": SuiteSpec(n=10, seed=1_000),
     "test": SuiteSpec(n=50, seed=2_000),
     "quick": SuiteSpec(n=6, seed=3_000),
+    # drifting weather: each cell crosses the route at 4-8 m/s (a third of the UAV's 25 m/s or less), so a plan
+    # made at take-off meets the cells elsewhere
+    "drift": SuiteSpec(n=30, seed=4_000, drift_speed_mps=(4.0, 8.0)),
 }
 PRESET_SUITE = ("jacksboro", "eaco-simple", "eaco-complex", "fluid-paper")
 
@@ -45,7 +50,7 @@ class SuiteEntry:
 
 
 def suite(name: str, dem: str | Path | Terrain = "jacksboro", n: int | None = None) -> list[SuiteEntry]:
-    """The scenarios of suite ``name`` ("validation", "test", "quick" or "presets"), at most ``n`` of them."""
+    """The scenarios of suite ``name`` ("validation", "test", "quick", "drift" or "presets"), at most ``n``."""
     if name == "presets":
         names = PRESET_SUITE[: n if n is not None else None]
         return [SuiteEntry(f"presets/{p}", load_scenario(p)) for p in names]
@@ -59,6 +64,6 @@ def suite(name: str, dem: str | Path | Terrain = "jacksboro", n: int | None = No
     out = []
     for k in range(count):
         rng = np.random.default_rng([spec.seed, k])
-        scenario = generate_scenario(rng, dem=dem, size_m=spec.size_m)
+        scenario = generate_scenario(rng, dem=dem, size_m=spec.size_m, drift_speed_mps=spec.drift_speed_mps)
         out.append(SuiteEntry(f"{name}/{k:03d}", scenario.replace(name=f"{name}/{k:03d}")))
     return out

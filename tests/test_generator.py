@@ -67,3 +67,22 @@ def test_bad_generator_options(kw, match):
 def test_rng_must_be_a_generator():
     with pytest.raises(ValueError, match=r"numpy\.random\.Generator"):
         generate_scenario(42)
+
+
+def test_drifting_weather_crosses_the_route_and_static_draws_do_not_change():
+    static = generate_scenario(np.random.default_rng(5))
+    assert all(c.velocity == (0.0, 0.0) for c in static.weather)
+    assert generate_scenario(np.random.default_rng(5), drift_speed_mps=(0.0, 0.0)).summary() == static.summary()
+    for seed in range(4):
+        s = generate_scenario(np.random.default_rng(seed), drift_speed_mps=(4.0, 8.0))
+        a, b = np.asarray(s.start[:2]), np.asarray(s.goal[:2])
+        d = (b - a) / np.linalg.norm(b - a)
+        normal = np.array([-d[1], d[0]])
+        for c in s.weather:
+            v = np.asarray(c.velocity)
+            assert 4.0 - 1e-9 <= np.linalg.norm(v) <= 8.0 + 1e-9
+            side = float(np.dot(np.asarray(c.center) - a, normal))
+            # towards the line: the signed distance shrinks, at least at cos(30 deg) of the speed
+            assert -np.sign(side) * np.dot(v, normal) >= np.cos(np.pi / 6) * np.linalg.norm(v) - 1e-9
+    with pytest.raises(ValueError, match=r"drift_speed_mps=\(5.0, 1.0\) must satisfy 0 <= low <= high"):
+        GeneratorConfig(drift_speed_mps=(5.0, 1.0))

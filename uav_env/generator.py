@@ -48,6 +48,9 @@ class GeneratorConfig:
         min_distance_frac: start-goal horizontal distance >= this share of the window's diagonal.
         altitude_above_ground_m: (low, high) height of start and goal above the terrain + clearance.
         ceiling_above_max_m: ceiling = highest terrain of the window + this, when ``limits`` is not given.
+        drift_speed_mps: (low, high) drift speed of each weather cell, metres per second; the cell drifts across
+            the start-goal line (towards it, within 30 deg of its normal), so a plan made at t = 0 meets it
+            elsewhere. (0, 0): static weather, and no extra draws (the static suites do not change).
         max_tries: draws before giving up.
     """
 
@@ -58,6 +61,7 @@ class GeneratorConfig:
     min_distance_frac: float = 0.5
     altitude_above_ground_m: tuple[float, float] = (30.0, 200.0)
     ceiling_above_max_m: float = 400.0
+    drift_speed_mps: tuple[float, float] = (0.0, 0.0)
     max_tries: int = 50
 
     def __post_init__(self) -> None:
@@ -65,7 +69,7 @@ class GeneratorConfig:
             raise ValueError(f"size_m={self.size_m} must be two positive lengths in metres")
         if self.n_weather < 0:
             raise ValueError(f"n_weather={self.n_weather} must be >= 0")
-        for name in ("core_radius_m", "influence_factor", "altitude_above_ground_m"):
+        for name in ("core_radius_m", "influence_factor", "altitude_above_ground_m", "drift_speed_mps"):
             lo, hi = getattr(self, name)
             if not 0 <= lo <= hi:
                 raise ValueError(f"{name}=({lo}, {hi}) must satisfy 0 <= low <= high")
@@ -124,6 +128,19 @@ def generate_scenario(
     )
 
 
+def _drift_towards_line(
+    rng: np.random.Generator, c: np.ndarray, a: np.ndarray, b: np.ndarray, speed: tuple[float, float]
+) -> tuple[float, float]:
+    """A drift velocity (m/s) across the line a-b: towards it from centre c, within 30 deg of its normal."""
+    d = (b - a) / max(math.dist(a, b), 1e-9)
+    normal = np.array([-d[1], d[0]])
+    side = float(np.dot(c - a, normal))
+    towards = -normal if side > 0 else normal if side < 0 else normal * rng.choice([-1.0, 1.0])
+    angle = rng.uniform(-math.pi / 6, math.pi / 6) + math.atan2(towards[1], towards[0])
+    v = rng.uniform(*speed)
+    return (float(v * math.cos(angle)), float(v * math.sin(angle)))
+
+
 def _draw(
     rng: np.random.Generator, terrain: Terrain, lim: UAVLimits, cfg: GeneratorConfig, weights: tuple[float, ...]
 ) -> Scenario | None:
@@ -152,7 +169,10 @@ def _draw(
         c = np.clip(c, 0.0, (w, h))
         if min(math.dist(c, a), math.dist(c, b)) <= r + lim.step_m:
             return None
-        cells.append(WeatherCell((float(c[0]), float(c[1])), r, big_r))
+        velocity = (0.0, 0.0)
+        if cfg.drift_speed_mps[1] > 0:
+            velocity = _drift_towards_line(rng, c, a, b, cfg.drift_speed_mps)
+        cells.append(WeatherCell((float(c[0]), float(c[1])), r, big_r, velocity=velocity))
     try:
         return Scenario(
             terrain,
