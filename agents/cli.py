@@ -1,15 +1,21 @@
-"""Console commands: ``uav-train`` (train an SB3 agent from the YAML configs) and ``uav-compare`` (the main job:
-every planner and shipped agent on a test suite, with the report table, CSV and plots)."""
+"""Console commands: ``uav-train`` (train an SB3 agent from the YAML configs; ``--seeds`` for one run per seed)
+and ``uav-compare`` (the main job: every planner and shipped agent on a test suite, with the report table, CSV
+and plots). Both run their jobs in a local process pool (``--workers N``) or as Ray tasks (``--ray ADDRESS``)."""
 
 from __future__ import annotations
 
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from tqdm import tqdm
 
+from agents.parallel import MissingExtraError
 from uav_env.cli_util import parse_key_values
+
+if TYPE_CHECKING:
+    from agents.train import TrainConfig
 
 
 def train_main(argv: list[str] | None = None) -> int:
@@ -22,7 +28,13 @@ def train_main(argv: list[str] | None = None) -> int:
     p.add_argument("--bc", metavar="PLANNER", help="pre-train by behaviour cloning on this planner's rollouts")
     p.add_argument("--bc-episodes", type=int, default=20)
     p.add_argument("--timesteps", type=int, required=True)
-    p.add_argument("--seed", type=int, default=0)
+    seeds = p.add_mutually_exclusive_group()
+    seeds.add_argument("--seed", type=int, default=0, help="the seed of a single run in --out")
+    seeds.add_argument(
+        "--seeds", metavar="SPEC", help="one run per seed into --out/seed_<k>/ (e.g. 0-9 or 0-2,5); finished runs "
+        "are skipped and interrupted ones resume",
+    )  # fmt: skip
+    _add_parallel_arguments(p, "training runs (with --seeds)")
     p.add_argument("--out", type=Path, required=True, help="run directory (config, curve, checkpoints, model)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
     p.add_argument("--eval-freq", type=int, default=10_000, help="timesteps between validation evaluations")
@@ -40,6 +52,10 @@ def train_main(argv: list[str] | None = None) -> int:
             bc_episodes=args.bc_episodes, eval_freq=args.eval_freq, eval_scenarios=args.eval_scenarios,
             checkpoint_freq=args.checkpoint_freq, hyperparams=parse_key_values(args.hyper, "--hyper"),
         )  # fmt: skip
+        if args.seeds is not None:
+            return _train_seeds(cfg, args)
+        if args.workers is not None or args.ray is not None:
+            raise ValueError("--workers and --ray run several seeds: give --seeds (e.g. --seeds 0-4)")
         if args.resume and not (args.out / "config.yaml").is_file():
             raise ValueError(f"--resume: no run to resume in {args.out} (config.yaml is missing)")
         print(f"training {cfg.algo} on {cfg.env_id}, seed {cfg.seed}, {cfg.timesteps} timesteps -> {args.out}")
@@ -47,11 +63,65 @@ def train_main(argv: list[str] | None = None) -> int:
         if args.export:
             export_run(args.out, args.export)
             print(f"exported the model, config and learning curve to {args.export}")
-    except (ValueError, FileNotFoundError) as exc:
+    except (ValueError, FileNotFoundError, MissingExtraError) as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except ConnectionError as exc:  # no Ray cluster at --ray
+        print(f"error: --ray {args.ray}: {exc}", file=sys.stderr)
         return 2
     print(f"wrote {final}")
     return 0
+
+
+def _train_seeds(cfg: TrainConfig, args: argparse.Namespace) -> int:
+    """``uav-train --seeds``: one run per seed (errors propagate to ``train_main``)."""
+    from agents.parallel import default_workers, parse_seeds, seed_dir, train_seeds
+
+    try:
+        seeds = parse_seeds(args.seeds)
+    except ValueError as exc:
+        raise ValueError(f"--seeds: {exc}") from None
+    if args.export:
+        raise ValueError("--export copies one run: use it with --seed, or export_run() a seed_<k> directory")
+    where = f"Ray at {args.ray}" if args.ray else f"{args.workers or default_workers(len(seeds))} worker(s)"
+    print(f"training {cfg.algo} on {cfg.env_id}, seeds {seeds}, {cfg.timesteps} timesteps each, on {where}")
+    bar = tqdm(total=len(seeds), desc="runs", unit="run", disable=args.no_progress)
+
+    def done(seed: int, path: Path) -> None:
+        bar.update(1)
+        bar.set_postfix_str(f"seed {seed}")
+
+    try:
+        finals = train_seeds(cfg, seeds, args.out, workers=args.workers, ray_address=args.ray, on_done=done)
+    finally:
+        bar.close()
+    for seed, final in zip(seeds, finals, strict=True):
+        print(f"seed {seed}: {final}")
+    print(f"wrote {len(finals)} runs under {args.out} ({seed_dir(args.out, seeds[0]).name}, ...)")
+    return 0
+
+
+def _add_parallel_arguments(p: argparse.ArgumentParser, what: str) -> None:
+    g = p.add_mutually_exclusive_group()
+    g.add_argument(
+        "--workers", type=_positive_int, metavar="N",
+        help=f"local processes running the {what} (default: one per usable CPU, at most one per job; 1: in this "
+        "process)",
+    )  # fmt: skip
+    g.add_argument(
+        "--ray", metavar="ADDRESS", help=f"run the {what} as Ray tasks on ray.init(address=ADDRESS): 'auto' (a "
+        "running cluster), 'local' (start one here) or host:port; needs the ray extra",
+    )  # fmt: skip
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer >= 1")
+    return value
 
 
 def compare_main(argv: list[str] | None = None) -> int:
@@ -69,6 +139,7 @@ def compare_main(argv: list[str] | None = None) -> int:
     p.add_argument("--no-agents", action="store_true", help="planners and random only")
     p.add_argument("--policies", nargs="+", help="only these policies (names as in the table)")
     p.add_argument("--fresh", action="store_true", help="ignore cached records in --out")
+    _add_parallel_arguments(p, "(policy, scenario) episodes")
     args = p.parse_args(argv)
     name = "quick" if args.quick else args.suite
     out = args.out or Path(f"compare-{name}")
@@ -85,15 +156,29 @@ def compare_main(argv: list[str] | None = None) -> int:
         return 2
     if args.fresh:
         clear_cache(out)
-    bar = tqdm(total=len(specs), desc="policies", unit="policy")
+    bar: tqdm | None = None
     paths: dict = {}
 
-    def progress(policy: str) -> None:
+    def progress(done: int, total: int, policy: str) -> None:
+        nonlocal bar
+        if bar is None:
+            bar = tqdm(total=total, desc="episodes", unit="episode")
         bar.set_postfix_str(policy)
+        bar.update(done - bar.n)
 
-    records = run_comparison(entries, specs, out, progress=progress, paths=paths)
-    bar.update(len(specs))
-    bar.close()
+    try:
+        records = run_comparison(
+            entries, specs, out, progress=progress, paths=paths, workers=args.workers, ray_address=args.ray
+        )
+    except MissingExtraError as exc:  # --ray without the extra
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except ConnectionError as exc:  # no Ray cluster at --ray
+        print(f"error: --ray {args.ray}: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if bar is not None:
+            bar.close()
     summaries = write_report(records, out)
     print(f"suite {name}: {len(entries)} scenarios over {args.dem}")
     print(to_markdown(summaries))

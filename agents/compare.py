@@ -3,6 +3,10 @@ scenario), aggregated into the report. Records are appended to ``records.jsonl``
 interrupted run resumes where it stopped; ``manifest.json`` keeps the suite and each policy's fingerprint, so
 that records of a changed suite or a retrained model are recomputed, not reused. The tables and plots are
 written atomically at the end.
+
+Each (policy, scenario) episode is one job with a fresh policy, seeded by the scenario's position in the suite,
+so a record does not depend on which other episodes ran before it, in which process, or on which backend
+(``agents.parallel``: this process, a local process pool, or Ray).
 """
 
 from __future__ import annotations
@@ -13,6 +17,7 @@ import json
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import lru_cache, partial
 from pathlib import Path
 from typing import Any
 
@@ -21,6 +26,7 @@ import yaml
 
 import uav_env
 from agents.evaluate import RandomPolicy, evaluate_policy_on_suite, isaa_costs
+from agents.parallel import JobRunner, check_workers, default_workers
 from agents.records import EpisodeRecord
 from agents.reference import PlannerPolicy
 from agents.report import PolicySummary, aggregate, write_tables
@@ -34,7 +40,9 @@ DISCRETE, CONTINUOUS = "UAVTerrainDiscrete-v0", "UAVTerrain-v0"
 @dataclass(frozen=True)
 class PolicySpec:
     """A policy of the comparison: its name, the env it flies in, how to build it, and a fingerprint (what its
-    cached records are valid for: the code version for planners, the model file's hash for agents)."""
+    cached records are valid for: the code version for planners, the model file's hash for agents). ``build`` is
+    a picklable callable (a class or a ``functools.partial`` of a module-level function), so that the policy can
+    be built inside a worker process."""
 
     name: str
     env_id: str
@@ -44,29 +52,41 @@ class PolicySpec:
 
 def planner_specs() -> list[PolicySpec]:
     """The planners (lattice planners replay in the discrete env, the others are tracked in the continuous
-    one) and the random baseline (the score's zero)."""
+    one), the OMPL planners that are installed (``ompl-*`` in ``planners.available()``), and the random baseline
+    (the score's zero)."""
+    import planners
+
     version = f"uav-terrain-gym {uav_env.__version__}"
+    ompl = sorted(n for n in planners.available() if n.startswith("ompl-"))
     return [
-        PolicySpec("isaa", DISCRETE, lambda: PlannerPolicy("isaa"), version),
-        PolicySpec("astar", DISCRETE, lambda: PlannerPolicy("astar"), version),
-        PolicySpec("isaa-pursuit", CONTINUOUS, lambda: PlannerPolicy("isaa"), version),
-        PolicySpec("eaco-csi", CONTINUOUS, lambda: PlannerPolicy("eaco-csi"), version),
-        PolicySpec("fluid", CONTINUOUS, lambda: PlannerPolicy("fluid"), version),
-        PolicySpec("random", CONTINUOUS, lambda: RandomPolicy(seed=0), version),
+        PolicySpec("isaa", DISCRETE, partial(PlannerPolicy, "isaa"), version),
+        PolicySpec("astar", DISCRETE, partial(PlannerPolicy, "astar"), version),
+        PolicySpec("isaa-pursuit", CONTINUOUS, partial(PlannerPolicy, "isaa"), version),
+        PolicySpec("eaco-csi", CONTINUOUS, partial(PlannerPolicy, "eaco-csi"), version),
+        PolicySpec("fluid", CONTINUOUS, partial(PlannerPolicy, "fluid"), version),
+        *(PolicySpec(n, CONTINUOUS, partial(PlannerPolicy, n), version) for n in ompl),
+        PolicySpec("random", CONTINUOUS, partial(RandomPolicy, seed=0), version),
     ]
 
 
-def load_model(model_dir: Path) -> tuple[Any, dict[str, Any]]:
-    """An SB3 model and its run config from ``model_dir`` (``model.zip`` + ``config.yaml``); a missing or corrupt
-    file raises ValueError naming it. SB3 model files are pickles: load only files you trust."""
+def read_model_config(model_dir: Path) -> dict[str, Any]:
+    """The run config of the model in ``model_dir`` (``config.yaml``, beside ``model.zip``); a missing file or a
+    corrupt config raises ValueError naming it."""
     cfg_file, zip_file = model_dir / "config.yaml", model_dir / "model.zip"
     for f in (cfg_file, zip_file):
         if not f.is_file():
             raise ValueError(f"missing model file {f}")
     try:
-        cfg = yaml.safe_load(cfg_file.read_text())["config"]
+        return yaml.safe_load(cfg_file.read_text())["config"]
     except (yaml.YAMLError, KeyError, TypeError) as exc:
         raise ValueError(f"corrupt model config {cfg_file}: {exc}") from exc
+
+
+def load_model(model_dir: Path) -> tuple[Any, dict[str, Any]]:
+    """An SB3 model and its run config from ``model_dir`` (``model.zip`` + ``config.yaml``); a missing or corrupt
+    file raises ValueError naming it. SB3 model files are pickles: load only files you trust."""
+    cfg = read_model_config(model_dir)
+    zip_file = model_dir / "model.zip"
     from agents.train import algorithms
 
     try:
@@ -76,13 +96,30 @@ def load_model(model_dir: Path) -> tuple[Any, dict[str, Any]]:
     return model, cfg
 
 
+def model_fingerprint(model_dir: Path) -> str:
+    """``sha256:<16 hex>`` of ``model_dir/model.zip``: what the cached records of the model are valid for."""
+    return "sha256:" + hashlib.sha256((Path(model_dir) / "model.zip").read_bytes()).hexdigest()[:16]
+
+
+@lru_cache(maxsize=16)
+def shipped_model(model_dir: str, fingerprint: str) -> Any:
+    """The SB3 model in ``model_dir``, loaded once per process; ValueError when its file is no longer the one
+    with ``fingerprint`` (it was replaced after the comparison started)."""
+    found = model_fingerprint(Path(model_dir))
+    if found != fingerprint:
+        raise ValueError(f"model file {Path(model_dir) / 'model.zip'} changed: {found}, expected {fingerprint}")
+    return load_model(Path(model_dir))[0]
+
+
 def model_specs(models_dir: Path = MODELS_DIR) -> list[PolicySpec]:
-    """One spec per shipped model directory (sorted by name)."""
+    """One spec per shipped model directory (sorted by name); each model is loaded here once, so that a missing
+    or corrupt file fails before anything runs, and again in each worker process that flies it."""
     specs = []
     for d in sorted(p for p in models_dir.glob("*") if p.is_dir()):
-        model, cfg = load_model(d)
-        digest = hashlib.sha256((d / "model.zip").read_bytes()).hexdigest()[:16]
-        specs.append(PolicySpec(d.name, cfg["env_id"], lambda m=model: m, f"sha256:{digest}"))
+        cfg = read_model_config(d)
+        fp = model_fingerprint(d)
+        shipped_model(str(d), fp)
+        specs.append(PolicySpec(d.name, cfg["env_id"], partial(shipped_model, str(d), fp), fp))
     return specs
 
 
@@ -108,14 +145,51 @@ def _append(path: Path, record: EpisodeRecord) -> None:
         os.fsync(f.fileno())
 
 
+@dataclass(frozen=True)
+class EpisodeJob:
+    """One (policy, scenario) episode of the comparison: the scenario's position in the suite seeds its episode,
+    and ``reference_cost`` is ISAA's cost there (for the cost ratio)."""
+
+    spec: PolicySpec
+    entry: SuiteEntry
+    index: int
+    reference_cost: float
+
+
+def run_episode_job(job: EpisodeJob) -> tuple[EpisodeRecord, np.ndarray | None]:
+    """The record of one episode (a fresh policy from ``job.spec.build``) and the flown (N, 3) path."""
+    name, sid = job.spec.name, job.entry.id
+    flown: dict[tuple[str, str], np.ndarray] = {}
+    [record] = evaluate_policy_on_suite(
+        job.spec.build(), name, [job.entry], job.spec.env_id, reference_costs={sid: job.reference_cost},
+        seed=job.index, paths=flown,
+    )  # fmt: skip
+    return record, flown.get((name, sid))
+
+
+def isaa_cost_job(entry: SuiteEntry) -> float:
+    """ISAA's plan cost on one scenario (inf where it fails): the reference of ``cost_ratio_isaa``."""
+    return isaa_costs([entry])[entry.id]
+
+
 def run_comparison(
     entries: Sequence[SuiteEntry],
     specs: Sequence[PolicySpec],
     out_dir: Path,
-    progress: Callable[[str], None] | None = None,
+    progress: Callable[[int, int, str], None] | None = None,
     paths: dict[tuple[str, str], np.ndarray] | None = None,
+    workers: int | None = 1,
+    ray_address: str | None = None,
 ) -> list[EpisodeRecord]:
-    """Run every spec on every scenario (skipping pairs already in ``out_dir/records.jsonl``)."""
+    """Run every spec on every scenario (skipping pairs already in ``out_dir/records.jsonl``), one job per
+    (policy, scenario): in this process (``workers=1``), in a local pool of ``workers`` processes (None: one
+    per usable CPU, at most one per job) or as Ray tasks (``ray_address``, see ``agents.parallel.JobRunner``).
+
+    Each record is appended to ``records.jsonl`` here as its job completes; at the end the file is rewritten
+    in the canonical order (specs, then scenarios: the order of the returned records), so that the records
+    and the file are the same on every backend, timings aside. ``progress(done, total, policy)`` is called as
+    episodes complete; ``paths`` receives each flown path under (policy, scenario id)."""
+    check_workers(workers)
     out_dir.mkdir(parents=True, exist_ok=True)
     cache = out_dir / "records.jsonl"
     records = _read_cache(cache)
@@ -134,22 +208,45 @@ def run_comparison(
     with atomic_path(cache) as tmp:  # rewrite what is kept (drops a torn last line too)
         tmp.write_text("".join(r.to_json() + "\n" for r in records))
     done = {(r.policy, r.scenario) for r in records}
-    refs: dict[str, float] | None = None  # ISAA's costs, planned only when something is left to run
-    for spec in specs:
-        todo = [e for e in entries if (spec.name, e.id) not in done]
-        if not todo:
-            continue
-        if refs is None:
-            refs = isaa_costs(entries)
-        if progress:
-            progress(spec.name)
-        policy = spec.build()
-        new = evaluate_policy_on_suite(
-            policy, spec.name, todo, spec.env_id, reference_costs=refs, paths=paths,
-            on_record=lambda r: _append(cache, r),
-        )  # fmt: skip
-        records += new
+    todo = [(spec, k, e) for spec in specs for k, e in enumerate(entries) if (spec.name, e.id) not in done]
+    if todo:
+        n_workers = workers if workers is not None else default_workers(len(todo))
+        with JobRunner(workers=n_workers, ray_address=ray_address) as runner:
+            # ISAA's costs, planned only where something is left to run
+            needed = sorted({k for _, k, _ in todo})
+            costs = dict(zip(needed, runner.map(isaa_cost_job, [entries[k] for k in needed]), strict=True))
+            jobs = [EpisodeJob(spec, e, k, costs[k]) for spec, k, e in todo]
+            finished: list[int] = []
+            if progress:
+                progress(0, len(jobs), jobs[0].spec.name)
+
+            def keep(i: int, result: tuple[EpisodeRecord, np.ndarray | None]) -> None:
+                record, flown = result
+                finished.append(i)
+                _append(cache, record)
+                records.append(record)
+                if paths is not None and flown is not None:
+                    paths[(record.policy, record.scenario)] = flown
+                if progress:
+                    progress(len(finished), len(jobs), record.policy)
+
+            runner.map(run_episode_job, jobs, on_result=keep)
+    records = canonical_order(records, specs, entries)
+    with atomic_path(cache) as tmp:
+        tmp.write_text("".join(r.to_json() + "\n" for r in records))
     return records
+
+
+def canonical_order(
+    records: Sequence[EpisodeRecord], specs: Sequence[PolicySpec], entries: Sequence[SuiteEntry]
+) -> list[EpisodeRecord]:
+    """The records by spec, then by scenario in suite order (cached records of policies not in ``specs`` last,
+    in the order they were found)."""
+    rank = {s.name: k for k, s in enumerate(specs)}
+    for r in records:
+        rank.setdefault(r.policy, len(rank))
+    where = {e.id: k for k, e in enumerate(entries)}
+    return sorted(records, key=lambda r: (rank[r.policy], where.get(r.scenario, len(where))))
 
 
 def write_report(records: Sequence[EpisodeRecord], out_dir: Path, seed: int = 0) -> list[PolicySummary]:

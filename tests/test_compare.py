@@ -10,7 +10,8 @@ from agents.compare import load_model, model_specs
 
 def test_compare_quick_end_to_end_and_resume(tmp_path, capsys):
     out = tmp_path / "cmp"
-    argv = ["--quick", "--n", "2", "--out", str(out), "--no-agents", "--policies", "isaa", "astar", "fluid", "random"]
+    policies = ["--policies", "isaa", "astar", "fluid", "random"]  # in this process (pools: test_parallel.py)
+    argv = ["--quick", "--n", "2", "--out", str(out), "--no-agents", *policies, "--workers", "1"]
     assert compare_main(argv) == 0
     text = capsys.readouterr().out
     assert "| policy | episodes | success (95 % CI)" in text and "| isaa | 2 | 1.00 [1.00, 1.00] | 1.00" in text
@@ -24,12 +25,16 @@ def test_compare_quick_end_to_end_and_resume(tmp_path, capsys):
     again = (out / "records.jsonl").read_text().splitlines()
     assert len(again) == 8 and again[:7] == lines[:7]
     # a policy whose fingerprint changed (a retrained model, another version) is recomputed, not reused
+    # (the records are marked, so that the recomputed ones show; the file is kept in the table's order)
     manifest = json.loads((out / "manifest.json").read_text())
     manifest["policies"]["astar"] = "sha256:stale"
     (out / "manifest.json").write_text(json.dumps(manifest))
+    marked = [json.dumps({**json.loads(x), "steps": -1}) for x in again]
+    (out / "records.jsonl").write_text("\n".join(marked) + "\n")
     assert compare_main(argv) == 0
-    third = [json.loads(x)["policy"] for x in (out / "records.jsonl").read_text().splitlines()]
-    assert len(third) == 8 and third[-2:] == ["astar", "astar"] and "astar" not in third[:6]
+    third = [json.loads(x) for x in (out / "records.jsonl").read_text().splitlines()]
+    assert [r["policy"] for r in third] == ["isaa", "isaa", "astar", "astar", "fluid", "fluid", "random", "random"]
+    assert [r["policy"] for r in third if r["steps"] != -1] == ["astar", "astar"]
 
 
 def test_missing_or_corrupt_model_files_are_named(tmp_path, capsys):
