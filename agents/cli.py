@@ -26,7 +26,8 @@ def train_main(argv: list[str] | None = None) -> int:
     p.add_argument("--env", required=True, choices=ENV_IDS)
     p.add_argument("--shaping", choices=SHAPINGS, help="potential-based reward shaping from a planner")
     p.add_argument("--bc", metavar="PLANNER", help="pre-train by behaviour cloning on this planner's rollouts")
-    p.add_argument("--bc-episodes", type=int, default=20)
+    p.add_argument("--bc-episodes", type=int, default=20, help="demonstration episodes (and per DAgger round)")
+    p.add_argument("--dagger-rounds", type=int, default=0, help="rounds of DAgger after cloning (needs --bc)")
     p.add_argument("--timesteps", type=int, required=True)
     seeds = p.add_mutually_exclusive_group()
     seeds.add_argument("--seed", type=int, default=0, help="the seed of a single run in --out")
@@ -49,8 +50,9 @@ def train_main(argv: list[str] | None = None) -> int:
         cfg = TrainConfig(
             algo=args.algo, env_id=args.env, timesteps=args.timesteps, seed=args.seed,
             env_kwargs=parse_key_values(args.env_kwarg, "--env-kwarg"), shaping=args.shaping, bc=args.bc,
-            bc_episodes=args.bc_episodes, eval_freq=args.eval_freq, eval_scenarios=args.eval_scenarios,
-            checkpoint_freq=args.checkpoint_freq, hyperparams=parse_key_values(args.hyper, "--hyper"),
+            bc_episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds, eval_freq=args.eval_freq,
+            eval_scenarios=args.eval_scenarios, checkpoint_freq=args.checkpoint_freq,
+            hyperparams=parse_key_values(args.hyper, "--hyper"),
         )  # fmt: skip
         if args.seeds is not None:
             return _train_seeds(cfg, args)
@@ -127,11 +129,11 @@ def _positive_int(text: str) -> int:
 def compare_main(argv: list[str] | None = None) -> int:
     from agents.compare import MODELS_DIR, clear_cache, model_specs, planner_specs, run_comparison, write_report
     from agents.report import to_markdown
-    from agents.suites import suite
+    from agents.suites import SUITES, suite
 
     p = argparse.ArgumentParser(prog="uav-compare", description=__doc__)
     p.add_argument("--quick", action="store_true", help="the 6-scenario quick suite (about two minutes)")
-    p.add_argument("--suite", default="test", choices=["test", "validation", "quick", "presets"])
+    p.add_argument("--suite", default="test", choices=["test", "validation", "quick", "drift", "presets"])
     p.add_argument("--n", type=int, help="only the first n scenarios of the suite")
     p.add_argument("--dem", default="jacksboro", help="DEM of the suite's windows (a sample name or a file)")
     p.add_argument("--out", type=Path, help="output directory (default: compare-<suite>)")
@@ -145,7 +147,8 @@ def compare_main(argv: list[str] | None = None) -> int:
     out = args.out or Path(f"compare-{name}")
     try:
         entries = suite(name, dem=args.dem, n=args.n)
-        specs = planner_specs() + ([] if args.no_agents else model_specs(args.models))
+        drifting = name in SUITES and SUITES[name].drift_speed_mps[1] > 0
+        specs = planner_specs(drifting) + ([] if args.no_agents else model_specs(args.models))
         if args.policies:
             unknown = sorted(set(args.policies) - {s.name for s in specs})
             if unknown:

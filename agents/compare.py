@@ -16,7 +16,7 @@ import hashlib
 import json
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache, partial
 from pathlib import Path
 from typing import Any
@@ -42,18 +42,28 @@ class PolicySpec:
     """A policy of the comparison: its name, the env it flies in, how to build it, and a fingerprint (what its
     cached records are valid for: the code version for planners, the model file's hash for agents). ``build`` is
     a picklable callable (a class or a ``functools.partial`` of a module-level function), so that the policy can
-    be built inside a worker process."""
+    be built inside a worker process. ``env_kwargs`` are the env options it needs (an agent's observation
+    options, as it was trained with them); everything else about the env is the same for every policy."""
 
     name: str
     env_id: str
     build: Callable[[], Any]
     fingerprint: str = ""
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
 
 
-def planner_specs() -> list[PolicySpec]:
+# The env options that change what an agent observes: a shipped agent flies with the values it was trained with.
+# The episode's length and reward stay the benchmark's, the same for every policy.
+OBSERVATION_KEYS = ("patch_size", "alt_scale_m", "dist_scale_m")
+REPLAN_DRIFT_M = 300.0  # how far a cell may drift before the replanning planners plan again
+
+
+def planner_specs(drifting: bool = False) -> list[PolicySpec]:
     """The planners (lattice planners replay in the discrete env, the others are tracked in the continuous
     one), the OMPL planners that are installed (``ompl-*`` in ``planners.available()``), and the random baseline
-    (the score's zero)."""
+    (the score's zero). With ``drifting`` (a suite whose weather drifts), also ISAA and fluid planners that plan
+    again from where the UAV is whenever a cell has drifted ``REPLAN_DRIFT_M`` (``isaa-replan``, ``fluid-replan``,
+    pursued in the continuous env; the others plan once, at take-off)."""
     import planners
 
     version = f"uav-terrain-gym {uav_env.__version__}"
@@ -65,6 +75,10 @@ def planner_specs() -> list[PolicySpec]:
         PolicySpec("eaco-csi", CONTINUOUS, partial(PlannerPolicy, "eaco-csi"), version),
         PolicySpec("fluid", CONTINUOUS, partial(PlannerPolicy, "fluid"), version),
         *(PolicySpec(n, CONTINUOUS, partial(PlannerPolicy, n), version) for n in ompl),
+        *(
+            PolicySpec(f"{n}-replan", CONTINUOUS, partial(PlannerPolicy, n, replan_drift_m=REPLAN_DRIFT_M), version)
+            for n in (("isaa", "fluid") if drifting else ())
+        ),
         PolicySpec("random", CONTINUOUS, partial(RandomPolicy, seed=0), version),
     ]
 
@@ -119,7 +133,8 @@ def model_specs(models_dir: Path = MODELS_DIR) -> list[PolicySpec]:
         cfg = read_model_config(d)
         fp = model_fingerprint(d)
         shipped_model(str(d), fp)
-        specs.append(PolicySpec(d.name, cfg["env_id"], partial(shipped_model, str(d), fp), fp))
+        obs = {k: v for k, v in (cfg.get("env_kwargs") or {}).items() if k in OBSERVATION_KEYS}
+        specs.append(PolicySpec(d.name, cfg["env_id"], partial(shipped_model, str(d), fp), fp, obs))
     return specs
 
 
@@ -161,8 +176,8 @@ def run_episode_job(job: EpisodeJob) -> tuple[EpisodeRecord, np.ndarray | None]:
     name, sid = job.spec.name, job.entry.id
     flown: dict[tuple[str, str], np.ndarray] = {}
     [record] = evaluate_policy_on_suite(
-        job.spec.build(), name, [job.entry], job.spec.env_id, reference_costs={sid: job.reference_cost},
-        seed=job.index, paths=flown,
+        job.spec.build(), name, [job.entry], job.spec.env_id, env_kwargs=job.spec.env_kwargs,
+        reference_costs={sid: job.reference_cost}, seed=job.index, paths=flown,
     )  # fmt: skip
     return record, flown.get((name, sid))
 
