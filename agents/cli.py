@@ -61,7 +61,10 @@ def train_main(argv: list[str] | None = None) -> int:
         if args.resume and not (args.out / "config.yaml").is_file():
             raise ValueError(f"--resume: no run to resume in {args.out} (config.yaml is missing)")
         print(f"training {cfg.algo} on {cfg.env_id}, seed {cfg.seed}, {cfg.timesteps} timesteps -> {args.out}")
-        final = train(cfg, args.out, resume=args.resume, progress_bar=not args.no_progress)
+        from agents.parallel import single_threaded
+
+        with single_threaded():  # one torch thread, as in --seeds runs: the same seed gives the same weights
+            final = train(cfg, args.out, resume=args.resume, progress_bar=not args.no_progress)
         if args.export:
             export_run(args.out, args.export)
             print(f"exported the model, config and learning curve to {args.export}")

@@ -311,7 +311,8 @@ def run_status(cfg: Any, run_dir: Path) -> str:
     return "resume" if state is not None else "fresh"
 
 
-def _train_job(job: TrainJob) -> Path:
+def train_job(job: TrainJob) -> Path:
+    """Run one training job (in whatever process the runner gives it); returns its ``model.zip``."""
     from agents.train import train
 
     return train(job.cfg, job.out_dir, resume=job.resume, progress_bar=False)
@@ -348,5 +349,5 @@ def train_seeds(
         if on_done is not None:
             on_done(jobs[i].cfg.seed, path)
 
-    run_jobs(_train_job, jobs, workers=workers, ray_address=ray_address, on_result=finished)
+    run_jobs(train_job, jobs, workers=workers, ray_address=ray_address, on_result=finished)
     return [p for p in finals if p is not None]

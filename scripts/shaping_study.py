@@ -12,62 +12,42 @@ from __future__ import annotations
 
 import argparse
 import sys
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from tqdm import tqdm
 
 
-def _run(condition: str, seed: int, timesteps: int, out: str) -> str:
-    import torch
-
-    torch.set_num_threads(1)
-    from agents.study import condition_config
-    from agents.train import train
-
-    run_dir = Path(out) / condition / f"seed_{seed}"
-    resume = (run_dir / "state.json").is_file()
-    train(condition_config(condition, seed, timesteps), run_dir, resume=resume)
-    return f"{condition}/seed_{seed}"
-
-
-def parse_seeds(spec: str) -> list[int]:
-    """``"0-2,5"`` -> [0, 1, 2, 5]."""
-    seeds: list[int] = []
-    try:
-        for part in spec.split(","):
-            a, _, b = part.partition("-")
-            seeds += list(range(int(a), int(b) + 1)) if b else [int(a)]
-    except ValueError:
-        raise ValueError(f"--seeds {spec!r}: expected integers and ranges like 0-2,5") from None
-    return seeds
-
-
 def main(argv: list[str] | None = None) -> int:
-    from agents.study import CONDITIONS
+    from agents.parallel import TrainJob, parse_seeds, run_jobs, run_status, seed_dir, train_job
+    from agents.study import CONDITIONS, condition_config
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", type=Path, default=Path("runs/study"))
-    p.add_argument("--seeds", default="0-2")
+    p.add_argument("--seeds", default="0-2", help="e.g. 0-2 or 0,3,5")
     p.add_argument("--timesteps", type=int, default=150_000)
     p.add_argument("--conditions", nargs="+", default=list(CONDITIONS), choices=list(CONDITIONS))
-    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--workers", type=int, default=2, help="training runs at a time (local processes)")
+    p.add_argument("--ray", metavar="ADDRESS", help="run the training runs as Ray tasks instead")
     p.add_argument("--threshold", type=float, default=0.8, help="validation success rate to reach")
     p.add_argument("--report", action="store_true", help="only summarise the runs already in --out")
     args = p.parse_args(argv)
     try:
         seeds = parse_seeds(args.seeds)
+        jobs = []
+        for seed in seeds:  # seed-major: every condition gets its first seed before any gets its second
+            for cond in args.conditions:
+                cfg = condition_config(cond, seed, args.timesteps)
+                run_dir = seed_dir(args.out / cond, seed)
+                status = run_status(cfg, run_dir)
+                if status != "done":
+                    jobs.append(TrainJob(cfg, run_dir, resume=status == "resume"))
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    if not args.report:
-        jobs = [
-            (c, s) for s in seeds for c in args.conditions if not (args.out / c / f"seed_{s}" / "model.zip").is_file()
-        ]
-        with ProcessPoolExecutor(max_workers=args.workers) as pool:
-            futures = [pool.submit(_run, c, s, args.timesteps, str(args.out)) for c, s in jobs]
-            for f in tqdm(as_completed(futures), total=len(futures), desc="runs", unit="run"):
-                f.result()
+    if not args.report and jobs:
+        bar = tqdm(total=len(jobs), desc="runs", unit="run")
+        run_jobs(train_job, jobs, workers=args.workers, ray_address=args.ray, on_result=lambda i, _: bar.update())
+        bar.close()
     report(args.out, args.threshold)
     return 0
 
