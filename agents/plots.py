@@ -85,7 +85,7 @@ def study_curves_figure(study_dir: Path) -> Figure:
 
     fig, ax = plt.subplots(figsize=(9, 5))
     for k, cond in enumerate(c for c in CONDITIONS if (Path(study_dir) / c).is_dir()):
-        curves = [read_curve(p.parent) for p in sorted((Path(study_dir) / cond).glob("seed_*/learning_curve.csv"))]
+        curves = [read_curve(p.parent) for p in sorted((Path(study_dir) / cond).glob("seed_*/model.zip"))]
         if not curves:
             continue
         n = min(len(c) for c in curves)  # the steps every seed has evaluated

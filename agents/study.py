@@ -90,11 +90,12 @@ class ConditionSummary:
 
 
 def summarise(study_dir: str | Path, threshold: float = 0.8, seed: int = 0) -> list[ConditionSummary]:
-    """Per condition found under ``study_dir``, the steps to ``threshold`` validation success over seeds."""
+    """Per condition found under ``study_dir``, the steps to ``threshold`` validation success over its finished
+    seeds (runs with a ``model.zip``; runs still training are left out)."""
     out = []
     root = Path(study_dir)
     for cond in [c for c in CONDITIONS if (root / c).is_dir()]:
-        runs = sorted((root / cond).glob("seed_*/learning_curve.csv"), key=lambda p: int(p.parent.name[5:]))
+        runs = sorted((root / cond).glob("seed_*/model.zip"), key=lambda p: int(p.parent.name[5:]))  # finished
         if not runs:
             continue
         curves = [read_curve(p.parent) for p in runs]

@@ -122,6 +122,7 @@ def _write_curve(d, successes, step=10_000):
     d.mkdir(parents=True)
     rows = ["timesteps,mean_return,success_rate"] + [f"{k * step}.0,-1.0,{s}" for k, s in enumerate(successes)]
     (d / "learning_curve.csv").write_text("\n".join(rows) + "\n")
+    (d / "model.zip").write_bytes(b"")  # a finished run
 
 
 def test_steps_to_threshold_and_the_study_summary(tmp_path):
@@ -131,6 +132,8 @@ def test_steps_to_threshold_and_the_study_summary(tmp_path):
     _write_curve(tmp_path / "ppo" / "seed_1", [0.0, 0.9, 0.7, 0.7])
     _write_curve(tmp_path / "ppo" / "seed_2", [0.0, 0.1, 0.2, 0.3])  # censored at 30k
     _write_curve(tmp_path / "ppo+bc" / "seed_0", [0.6, 0.8, 0.8, 0.8])
+    _write_curve(tmp_path / "ppo+bc" / "seed_1", [0.0])
+    (tmp_path / "ppo+bc" / "seed_1" / "model.zip").unlink()  # still training: left out
     (s_ppo, s_bc) = summarise(tmp_path)
     assert s_ppo.condition == "ppo" and s_ppo.seeds == (0, 1, 2)
     assert s_ppo.steps == (20_000.0, 10_000.0, math.inf) and s_ppo.reached == 2
