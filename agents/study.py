@@ -31,6 +31,8 @@ CONDITIONS: dict[str, dict[str, Any]] = {
     "ppo+isaa-path": {"shaping": "isaa-path"},
     "ppo+bc": {"bc": "isaa", "bc_episodes": 60},
     "ppo+dagger": {"bc": "isaa", "bc_episodes": 30, "dagger_rounds": 3},
+    # the shipped continuous agent's recipe: both helps together
+    "ppo+dagger+bestcost-field": {"bc": "isaa", "bc_episodes": 30, "dagger_rounds": 3, "shaping": "bestcost-field"},
 }
 
 
