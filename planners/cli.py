@@ -1,6 +1,14 @@
-"""``uav-plan``: run one registered planner on a scenario, print the path metrics and draw the plan.
+"""``uav-plan``: run one or more registered planners on a scenario, print the path metrics, draw the plans and
+export them.
 
-Example: ``uav-plan --scenario jacksboro --planner isaa --out plan.png``.
+Examples: ``uav-plan --scenario jacksboro --planner isaa --out plan.png``;
+``uav-plan --scenario jacksboro --planner isaa eaco-csi fluid --html view.html --export mission.plan``.
+
+With several planners, every file option that holds one plan (``--out``, ``--json``, ``--export``) writes one
+file per planner, named with the planner inserted before the extension (``mission.plan`` -> ``mission-isaa.plan``,
+``mission-eaco-csi.plan``, ...); ``--html`` draws every planner's path in one page and ``--convergence`` every
+planner that records a history in one figure. ``--param KEY=VALUE`` applies to every planner, and
+``--param PLANNER:KEY=VALUE`` to that planner only.
 """
 
 from __future__ import annotations
@@ -9,6 +17,7 @@ import argparse
 import dataclasses
 import json
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +27,7 @@ from planners.base import PlanResult, available, parameters, plan
 from uav_env.cli_util import parse_key_values
 from uav_env.io import atomic_path
 from uav_env.presets import available_scenarios, load_scenario
+from uav_env.scenario import Scenario
 
 
 def parse_params(pairs: list[str], planner: str) -> dict[str, Any]:
@@ -27,6 +37,34 @@ def parse_params(pairs: list[str], planner: str) -> dict[str, Any]:
         return parse_key_values(pairs, "--param")
     except ValueError as exc:
         raise ValueError(f"{exc}; parameters of {planner}: {valid}") from None
+
+
+def params_for(pairs: list[str], planner: str, planners: list[str]) -> dict[str, Any]:
+    """The ``--param`` pairs that apply to ``planner``: unprefixed ones, and ``planner:key=value`` ones with the
+    prefix removed; a prefix that names none of ``planners`` is an error."""
+    mine = []
+    for pair in pairs:
+        head = pair.partition("=")[0]
+        if ":" in head:
+            name, _, rest = pair.partition(":")
+            if name not in planners:
+                raise ValueError(f"--param {pair!r}: planner {name!r} is not one of the planners run: {planners}")
+            if name == planner:
+                mine.append(rest)
+        else:
+            mine.append(pair)
+    params = parse_params(mine, planner)
+    valid = [f.name for f in dataclasses.fields(parameters(planner))]
+    unknown = sorted(set(params) - set(valid))
+    if unknown:
+        hint = " (use --param PLANNER:KEY=VALUE for one planner)" if len(planners) > 1 else ""
+        raise ValueError(f"unknown parameter(s) {unknown} for planner {planner!r}; valid parameters: {valid}{hint}")
+    return params
+
+
+def per_planner(path: Path, planner: str, several: bool) -> Path:
+    """``path`` itself for a single planner, else ``path`` with ``-planner`` inserted before the extension."""
+    return path.with_name(f"{path.stem}-{planner}{path.suffix}") if several else path
 
 
 def metrics_table(result: PlanResult) -> str:
@@ -40,8 +78,9 @@ def metrics_table(result: PlanResult) -> str:
             v = result.stats[key]
             rows.append((key, f"{v:.4f}" if isinstance(v, float) else str(v)))
     if "smoothing" in result.stats:
-        s = result.stats["smoothing"]
-        rows.append(("smoothing", f"{s['method']}, ok={s['ok']}, refinements={s['refinements']} {s['reason']}"))
+        s = result.stats["smoothing"]  # planners report different keys (ACO has no "method")
+        head = f"{s['method']}, " if "method" in s else ""
+        rows.append(("smoothing", f"{head}ok={s.get('ok')}, refinements={s.get('refinements')} {s.get('reason', '')}"))
     if result.metrics is not None:
         for key, value in result.metrics.as_dict().items():
             if key == "violations":
@@ -51,57 +90,134 @@ def metrics_table(result: PlanResult) -> str:
     return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
 
 
+def _check_outputs(args: argparse.Namespace, scenario: Scenario) -> None:
+    """Fail before planning when an output cannot be written: export extensions, geo-reference, plotly."""
+    if args.export:
+        from uav_env.export import export_format, require_georef
+
+        for dest in args.export:
+            export_format(dest)
+        require_georef(scenario)
+    if args.html:
+        from uav_env.html_view import plotly_go
+
+        plotly_go()
+
+
+def _write_figures(args: argparse.Namespace, scenario: Scenario, results: dict[str, PlanResult]) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from planners.render import convergence_figure, plan_figure
+
+    several = len(results) > 1
+    if args.out:
+        for name, result in results.items():
+            dest = per_planner(args.out, name, several)
+            with atomic_path(dest) as tmp:
+                plan_figure(scenario, result, name).savefig(tmp, dpi=110, format="png")
+            print(f"wrote {dest}")
+    if args.convergence:
+        histories = {n: [r.stats["history"]] for n, r in results.items() if "history" in r.stats}
+        if not histories:
+            names = ", ".join(repr(n) for n in results)
+            if len(results) == 1:
+                msg = f"planner {names} records no convergence history"
+            else:
+                msg = f"planners {names}: none records a convergence history"
+            print(f"error: {msg}", file=sys.stderr)
+            return 2
+        with atomic_path(args.convergence) as tmp:
+            convergence_figure(histories).savefig(tmp, dpi=110, format="png")
+        print(f"wrote {args.convergence}")
+    return 0
+
+
+def _write_json(dest: Path, name: str, scenario: Scenario, seed: int, params: dict, result: PlanResult) -> None:
+    record = {
+        "planner": name, "scenario": scenario.name, "seed": seed, "params": params,
+        "success": result.success, "reason": result.reason, "cost": result.cost,
+        "metrics": None if result.metrics is None else result.metrics.as_dict(),
+        "stats": {k: v for k, v in result.stats.items() if isinstance(v, (int, float, str, bool, dict, tuple))},
+        "path": np.asarray(result.path).tolist(),
+    }  # fmt: skip
+    with atomic_path(dest) as tmp:
+        tmp.write_text(json.dumps(record, indent=1, default=str))
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="uav-plan", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--scenario", default="jacksboro", choices=available_scenarios())
     parser.add_argument("--dem", help="DEM file for scenarios that take one (isaa-paper)")
-    parser.add_argument("--planner", default="isaa", choices=available())
+    parser.add_argument(
+        "--planner", nargs="+", default=["isaa"], choices=available(), metavar="NAME",
+        help=f"one or more planners, run in order (default isaa); any of {', '.join(available())}",
+    )  # fmt: skip
     parser.add_argument("--seed", type=int, default=0, help="seed of the planner's random generator")
-    parser.add_argument("--param", action="append", default=[], metavar="KEY=VALUE", help="planner parameter")
+    parser.add_argument(
+        "--param", action="append", default=[], metavar="[PLANNER:]KEY=VALUE",
+        help="planner parameter, for every planner or, with a prefix, for one",
+    )  # fmt: skip
     parser.add_argument("--out", type=Path, help="write the plan figure (contour map + 3D view) as PNG")
     parser.add_argument("--convergence", type=Path, help="write the convergence curve (planners with a history)")
     parser.add_argument("--json", type=Path, help="write the metrics, stats and path as JSON")
+    parser.add_argument(
+        "--export", type=Path, action="append", default=[], metavar="FILE",
+        help="export the path (repeatable); format from the extension: .plan (QGroundControl), .waypoints or .txt "
+        "(QGC WPL 110), .geojson, .kml; needs a geo-referenced scenario",
+    )  # fmt: skip
+    parser.add_argument("--html", type=Path, help="write an interactive 3D view (plotly, the 'html' extra)")
     args = parser.parse_args(argv)
+    names = list(dict.fromkeys(args.planner))  # in order, each once
     try:
         scenario = load_scenario(args.scenario, **({"dem": args.dem} if args.dem else {}))
-        params = parse_params(args.param, args.planner)
-        result = plan(args.planner, scenario, seed=args.seed, **params)
-    except (ValueError, FileNotFoundError) as exc:
+        params = {name: params_for(args.param, name, names) for name in names}
+        _check_outputs(args, scenario)
+    except (ValueError, FileNotFoundError, ImportError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    print(f"{args.planner} on {scenario.name} (seed {args.seed})")
-    print(metrics_table(result))
-    if args.out or args.convergence:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        from planners.render import convergence_figure, plan_figure
-
-        if args.out:
-            with atomic_path(args.out) as tmp:
-                plan_figure(scenario, result, args.planner).savefig(tmp, dpi=110, format="png")
-            print(f"wrote {args.out}")
-        if args.convergence:
-            if "history" not in result.stats:
-                print(f"error: planner {args.planner!r} records no convergence history", file=sys.stderr)
-                return 2
-            with atomic_path(args.convergence) as tmp:
-                convergence_figure({args.planner: [result.stats["history"]]}).savefig(tmp, dpi=110, format="png")
-            print(f"wrote {args.convergence}")
+    results: dict[str, PlanResult] = {}
+    for name in names:
+        t0 = time.perf_counter()
+        try:
+            results[name] = plan(name, scenario, seed=args.seed, **params[name])
+        except ValueError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        print(f"{name} on {scenario.name} (seed {args.seed})")
+        print(metrics_table(results[name]))
+        if len(names) > 1:
+            print(f"({name}: {time.perf_counter() - t0:.1f} s)\n")
+    rc = _write_figures(args, scenario, results) if args.out or args.convergence else 0
+    if rc:
+        return rc
+    several = len(results) > 1
     if args.json:
-        record = {
-            "planner": args.planner, "scenario": scenario.name, "seed": args.seed, "params": params,
-            "success": result.success, "reason": result.reason, "cost": result.cost,
-            "metrics": None if result.metrics is None else result.metrics.as_dict(),
-            "stats": {k: v for k, v in result.stats.items() if isinstance(v, (int, float, str, bool, dict, tuple))},
-            "path": np.asarray(result.path).tolist(),
-        }  # fmt: skip
-        with atomic_path(args.json) as tmp:
-            tmp.write_text(json.dumps(record, indent=1, default=str))
-        print(f"wrote {args.json}")
-    return 0 if result.success else 1
+        for name, result in results.items():
+            dest = per_planner(args.json, name, several)
+            _write_json(dest, name, scenario, args.seed, params[name], result)
+            print(f"wrote {dest}")
+    ok = {n: r for n, r in results.items() if r.success}
+    if args.export:
+        from uav_env.export import export_path
+
+        for name in results:
+            if name not in ok:
+                print(f"error: {name} found no path ({results[name].reason}); nothing exported", file=sys.stderr)
+                continue
+            for dest in args.export:
+                written = export_path(ok[name], scenario, per_planner(dest, name, several), name=name)
+                print(f"wrote {written}")
+    if args.html:
+        from uav_env.html_view import write_html
+
+        failed = [n for n in results if n not in ok]
+        title = f"{', '.join(results)} on {scenario.name}" + (f" (no path: {', '.join(failed)})" if failed else "")
+        write_html(scenario, args.html, paths={n: r.path for n, r in ok.items()}, title=title)
+        print(f"wrote {args.html}")
+    return 0 if len(ok) == len(results) else 1
 
 
 if __name__ == "__main__":
