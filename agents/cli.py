@@ -144,6 +144,7 @@ def compare_main(argv: list[str] | None = None) -> int:
     p.add_argument("--no-agents", action="store_true", help="planners and random only")
     p.add_argument("--policies", nargs="+", help="only these policies (names as in the table)")
     p.add_argument("--fresh", action="store_true", help="ignore cached records in --out")
+    p.add_argument("--html", type=Path, metavar="FILE", help="also write an interactive 3D page (extra html)")
     _add_parallel_arguments(p, "(policy, scenario) episodes")
     args = p.parse_args(argv)
     name = "quick" if args.quick else args.suite
@@ -160,6 +161,12 @@ def compare_main(argv: list[str] | None = None) -> int:
     except (ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    if args.html is not None:
+        try:
+            import plotly  # noqa: F401
+        except ImportError:
+            print('error: --html needs plotly: pip install -e ".[html]"', file=sys.stderr)
+            return 2
     if args.fresh:
         clear_cache(out)
     bar: tqdm | None = None
@@ -190,6 +197,10 @@ def compare_main(argv: list[str] | None = None) -> int:
     print(to_markdown(summaries))
     _plots(out, summaries, entries, paths, args.models if not args.no_agents else None)
     print(f"wrote {out / 'report.md'}, {out / 'report.csv'} and the plots in {out}")
+    if args.html is not None:
+        from agents.html_report import write_compare_html
+
+        print(f"wrote {write_compare_html(args.html, entries, summaries, paths)}")
     return 0
 
 

@@ -274,3 +274,14 @@ def test_page_renders_in_headless_chromium(tmp_path, jacksboro):
     r, g, b = img[..., 0], img[..., 1], img[..., 2]
     path_blue = (np.abs(r - 0x1F / 255) < 0.12) & (np.abs(g - 0x77 / 255) < 0.12) & (np.abs(b - 0xB4 / 255) < 0.12)
     assert path_blue[:, :1000].sum() > 100, int(path_blue[:, :1000].sum())  # the path's line, left of the legend
+
+
+def test_uav_compare_writes_the_html_page_of_its_flown_paths(tmp_path):
+    from agents.cli import compare_main
+
+    page = tmp_path / "report.html"
+    argv = ["--suite", "quick", "--n", "1", "--no-agents", "--policies", "isaa", "random", "--workers", "1",
+            "--out", str(tmp_path / "out"), "--html", str(page)]  # fmt: skip
+    assert compare_main(argv) == 0
+    names = {t.get("name") for t in figure_from_html(page.read_text())}
+    assert {"isaa", "random"} <= names
