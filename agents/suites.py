@@ -31,7 +31,7 @@ class SuiteSpec:
 
 SUITES: dict[str, SuiteSpec] = {
     "train": SuiteSpec(n=0, seed=0),  # training draws a new random scenario at every reset (n = 0: unbounded)
-    "validation": SuiteSpec(n=10, seed=1_000),
+    "validation": SuiteSpec(n=30, seed=1_000),  # training evaluates the first 10; selection may use all 30
     "test": SuiteSpec(n=50, seed=2_000),
     "quick": SuiteSpec(n=6, seed=3_000),
     # drifting weather: each cell crosses the route at 4-8 m/s (a third of the UAV's 25 m/s or less), so a plan
