@@ -1,16 +1,18 @@
 config:
   algo: maskable_ppo
   env_id: UAVTerrainDiscrete-v0
-  timesteps: 400000
+  timesteps: 300000
   seed: 0
   env_kwargs:
     max_steps: 300
-  shaping: isaa-path
+    alt_scale_m: 200.0
+  shaping: bestcost-field
   bc: isaa
-  bc_episodes: 60
+  bc_episodes: 30
+  dagger_rounds: 3
   eval_freq: 10000
-  eval_scenarios: 5
-  checkpoint_freq: 10000
+  eval_scenarios: 10
+  checkpoint_freq: 20000
   hyperparams: {}
 resolved_hyperparams:
   n_envs: 8
