@@ -11,8 +11,9 @@ Edges. An edge joins a node of layer g to a node of layer g + 1 when its lateral
 ``max_heading_offset_deg`` of the axis, it respects the climb and dive limits, and its segment clears the terrain:
 the ground is sampled (``Terrain.height_at``, at half the scenario's dense-check spacing) once per pair of columns,
 and the segment must stay ``clearance + margin_m`` above every sample (exact in the altitudes, so no segment is
-sampled twice). Weather cores, no-fly zones and spheres, when the scenario has any, are tested by
-``Scenario.violation_codes`` on the samples of the edges that passed. Nodes from which no chain of edges reaches
+sampled twice). Weather cores, no-fly zones and spheres, when the scenario has any, are tested on the samples of
+the edges that passed, with the scenario's own tests (``Scenario.violation_codes``, the obstacles' predicates),
+only where a sample can meet an obstacle (``_obstacle_filter``). Nodes from which no chain of edges reaches
 the goal are pruned (backward pass), and a second backward pass over binned headings (the turn lookahead) marks
 the edges after which the goal stays reachable within the turn limit. The planner re-checks every new best path
 with ``Scenario.first_violation`` and bans, for the rest of that plan, any leg the scenario rejects.
@@ -129,11 +130,11 @@ def _edges(
     start_xy = scenario.start[:2]
     pa = start_xy + a.s * axis + (cols[:, None] * lateral_step)[..., None] * normal  # (n_cols, 1, 2)
     pb = start_xy + b.s * axis + ((cols[:, None] + offsets[None, :]) * lateral_step)[..., None] * normal
-    xy = pa[:, :, None, :] + t[None, None, :, None] * (pb - pa)[:, :, None, :]  # (n_cols, n_o, nt, 2)
-    xy[..., 0] = np.clip(xy[..., 0], 0.0, scenario.terrain.extent[0])
-    xy[..., 1] = np.clip(xy[..., 1], 0.0, scenario.terrain.extent[1])
-    ground = scenario.terrain.height_at(xy[..., 0], xy[..., 1])
     b_kmin, b_colptr = _columns(b.k)
+    cb = cols[:, None] + offsets[None, :] - b_kmin
+    need = (cb >= 0) & (cb < len(b_colptr) - 1)
+    need[need] = np.diff(b_colptr)[cb[need]] > 0  # the kernel skips the empty target columns unread
+    ground = _ground_profiles(scenario, pa, pb, t, need)
     indptr, target = kernel.clear_edges(
         a_col.astype(np.int64), a.k.astype(np.int64), a.points[:, 2].copy(), np.ascontiguousarray(ground), t,
         b_kmin, b_colptr, b.points[:, 2].copy(), float(ds), float(lateral_step), int(k_off),
@@ -144,20 +145,170 @@ def _edges(
     return indptr, target
 
 
+def _ground_profiles(scenario: Scenario, pa: np.ndarray, pb: np.ndarray, t: np.ndarray, need: np.ndarray) -> np.ndarray:
+    """Terrain height (n_cols, n_o, nt) at the samples pa + t (pb - pa), clipped into the area, of the horizontal
+    segments from the source columns pa (n_cols, 1, 2) to the target columns pb (n_cols, n_o, 2) where ``need``
+    (n_cols, n_o) (+inf elsewhere)."""
+    ground = np.full((*need.shape, len(t)), np.inf)
+    c, o = np.nonzero(need)
+    d = pb[c, o] - pa[c, 0]
+    xy = []
+    for k in (0, 1):  # one contiguous (n_need, nt) array per coordinate
+        v = pa[c, 0, k, None] + t[None, :] * d[:, k, None]
+        xy.append(np.clip(v, 0.0, scenario.terrain.extent[k], out=v))
+    ground[c, o] = scenario.terrain.height_at(*xy)
+    return ground
+
+
+# Margin (m) of the geometric culls of ``_obstacle_filter``, far above the rounding of a sample (~1e-10 m at 100 km).
+_TOL_M = 0.01
+
+
 def _obstacle_filter(
-    scenario: Scenario, a: Layer, b: Layer, indptr: np.ndarray, target: np.ndarray, t: np.ndarray, chunk: int = 20_000
+    scenario: Scenario, a: Layer, b: Layer, indptr: np.ndarray, target: np.ndarray, t: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Drop the edges whose samples meet a weather core, no-fly zone or sphere (the terrain is already checked:
-    the scenario's own test runs with the ground at -inf)."""
+    """Drop the edges p -> q with a sample p + t (q - p) (``t`` as for the terrain) that the scenario rejects for
+    anything but the terrain (checked already): ``Scenario.violation_codes`` with the ground at -inf, non-zero
+    outside the area, above the ceiling, in a weather core, a no-fly zone or a sphere.
+
+    The answer of testing every sample of every edge, for a fraction of the work. Nodes of a column share their
+    x, y, so the edges between two columns share their horizontal samples (a line, ``_line_hits``): the tests that
+    depend on x, y only (inside the area; the cores of cells without a top; no-fly zones without floor and top)
+    run once per line, with the scenario's own predicates, on the samples that can lie within ``_TOL_M`` of the
+    obstacle's disc (the others provably miss it). The tests that depend on z too (the ceiling; cells with a top,
+    bounded no-fly zones, spheres) can only fail on edges that reach within ``_TOL_M`` of the ceiling (all their
+    samples) or cross the obstacle's disc within its altitude band (the samples in the disc): those samples go to
+    ``Scenario.violation_codes``."""
+    if len(target) == 0:
+        return indptr, target
     src = np.repeat(np.arange(len(a.points)), np.diff(indptr))
-    keep = np.ones(len(target), dtype=bool)
-    for lo in range(0, len(target), chunk):
-        p = a.points[src[lo : lo + chunk]]
-        q = b.points[target[lo : lo + chunk]]
-        pts = p[:, None, :] + t[None, :, None] * (q - p)[:, None, :]
-        codes = scenario.violation_codes(pts[..., 0], pts[..., 1], pts[..., 2], ground=np.full(pts.shape[:2], -np.inf))
-        keep[lo : lo + chunk] = ~np.any(codes != 0, axis=1)
-    return _filter(indptr, target, keep)
+    # The lines: distinct (source x, y, target x, y), compared bitwise.
+    ua, inv_a = _unique_xy(a.points)
+    ub, inv_b = _unique_xy(b.points)
+    key = inv_a[src] * len(ub) + inv_b[target]
+    line_of = np.full(len(ua) * len(ub), -1, dtype=np.int64)
+    line_of[key] = 0
+    lines = np.flatnonzero(line_of == 0)
+    line_of[lines] = np.arange(len(lines))
+    eline = line_of[key]  # the line of each edge
+    p, q = ua[lines // len(ub)], ub[lines % len(ub)]
+    xy_only, z_bands = _discs(scenario)
+    bad = _line_hits(scenario, p, q, t, xy_only)[eline]
+
+    # The tests in z, on the samples of the edges where they can fail.
+    nt, ceiling = len(t), scenario.limits.ceiling_m
+    if not z_bands and max(a.points[:, 2].max(), b.points[:, 2].max()) <= ceiling - _TOL_M:
+        return _filter(indptr, target, ~bad)
+    za, zb = a.points[src, 2], b.points[target, 2]
+    z_min, z_max = np.minimum(za, zb), np.maximum(za, zb)
+    e_lo = np.full(len(target), nt, dtype=np.int64)
+    e_hi = np.full(len(target), -1, dtype=np.int64)
+    near = z_max > ceiling - _TOL_M
+    e_lo[near], e_hi[near] = 0, nt - 1
+    for cx, cy, r, z_lo, z_hi in z_bands:
+        s_lo, s_hi = _disc_window(p, q, t, cx, cy, r + _TOL_M)
+        e = np.flatnonzero((s_lo[eline] <= s_hi[eline]) & (z_max >= z_lo - _TOL_M) & (z_min <= z_hi + _TOL_M))
+        e_lo[e] = np.minimum(e_lo[e], s_lo[eline[e]])
+        e_hi[e] = np.maximum(e_hi[e], s_hi[eline[e]])
+    check = np.flatnonzero((e_lo <= e_hi) & ~bad)
+    ends = np.cumsum(e_hi[check] - e_lo[check] + 1)
+    lo = 0
+    while lo < len(check):  # about 2M samples at a time
+        hi = max(lo + 1, int(np.searchsorted(ends, (ends[lo - 1] if lo else 0) + 2_000_000, side="right")))
+        ee, ss = _window_samples(check[lo:hi], e_lo, e_hi)
+        x, y = _line_samples(p, q, t, eline[ee], ss)
+        z = za[ee] + t[ss] * (zb[ee] - za[ee])
+        codes = scenario.violation_codes(x, y, z, ground=np.full(len(z), -np.inf))
+        bad[ee[codes != 0]] = True
+        lo = hi
+    return _filter(indptr, target, ~bad)
+
+
+def _line_hits(scenario: Scenario, p: np.ndarray, q: np.ndarray, t: np.ndarray, xy_only: list) -> np.ndarray:
+    """(n_lines,) True where a sample of the horizontal line p -> q is outside the area or inside one of the
+    ``xy_only`` obstacles (``_discs``)."""
+    w, h = scenario.terrain.extent
+    hit = np.zeros(len(p), dtype=bool)
+    lo, hi = np.minimum(p, q), np.maximum(p, q)
+    # Both ends at least _TOL_M inside the area: so is every sample (convexity); test the others in full.
+    rim = np.flatnonzero(np.any(lo < _TOL_M, axis=1) | (hi[:, 0] > w - _TOL_M) | (hi[:, 1] > h - _TOL_M))
+    ii, ss = np.repeat(rim, len(t)), np.tile(np.arange(len(t)), len(rim))
+    x, y = _line_samples(p, q, t, ii, ss)
+    hit[ii[~scenario.terrain.contains(x, y)]] = True
+    for cx, cy, r, inside in xy_only:
+        s_lo, s_hi = _disc_window(p, q, t, cx, cy, r + _TOL_M)
+        ii, ss = _window_samples(np.flatnonzero(s_lo <= s_hi), s_lo, s_hi)
+        x, y = _line_samples(p, q, t, ii, ss)
+        hit[ii[inside(x, y)]] = True
+    return hit
+
+
+def _unique_xy(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct (x, y) of ``points`` (compared bitwise) and the index of each point's."""
+    xy = np.ascontiguousarray(points[:, :2])
+    _, first, inverse = np.unique(xy.view(np.dtype((np.void, 16))).ravel(), return_index=True, return_inverse=True)
+    return xy[first], inverse.ravel()
+
+
+def _discs(scenario: Scenario) -> tuple[list, list]:
+    """The scenario's obstacles as horizontal discs (centre at t = 0, radius): those whose test depends on x, y
+    only, as (cx, cy, r, the scenario's test of (x, y)), and the others as (cx, cy, r, z_lo, z_hi), the altitude
+    band that they occupy."""
+    xy_only: list = []
+    z_bands: list = []
+    for cell in scenario.weather:
+        cx, cy = cell.center_at(0.0)
+        if cell.top is None:
+            xy_only.append((cx, cy, cell.core_radius, lambda x, y, c=cell: c.in_core(x, y, None, 0.0)))
+        else:
+            z_bands.append((cx, cy, cell.core_radius, -np.inf, cell.top))
+    for zone in scenario.no_fly:
+        cx, cy = zone.center
+        if zone.floor == -np.inf and zone.top == np.inf:
+            xy_only.append((cx, cy, zone.radius, lambda x, y, zn=zone: zn.contains(x, y)))
+        else:
+            z_bands.append((cx, cy, zone.radius, zone.floor, zone.top))
+    for sphere in scenario.spheres:
+        cx, cy, cz = sphere.center
+        z_bands.append((cx, cy, sphere.radius, cz - sphere.radius, cz + sphere.radius))
+    return xy_only, z_bands
+
+
+def _disc_window(
+    p: np.ndarray, q: np.ndarray, t: np.ndarray, cx: float, cy: float, radius: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per line p -> q (horizontal), the inclusive range [lo, hi] of the samples ``t`` that can lie within
+    ``radius`` of (cx, cy), one sample wider each side than the exact chord (lo > hi: none)."""
+    ax, ay = p[:, 0] - cx, p[:, 1] - cy
+    bx, by = q[:, 0] - p[:, 0], q[:, 1] - p[:, 1]
+    bb = bx * bx + by * by
+    t0 = np.divide(-(ax * bx + ay * by), bb, out=np.zeros(len(bb)), where=bb > 0)
+    d2 = (ax + t0 * bx) ** 2 + (ay + t0 * by) ** 2
+    half = np.sqrt(np.divide(np.maximum(radius * radius - d2, 0.0), bb, out=np.full(len(bb), np.inf), where=bb > 0))
+    meets = (d2 <= radius * radius) & (t0 - half <= 1.0) & (t0 + half >= 0.0)
+    lo = np.searchsorted(t, np.maximum(t0 - half, 0.0), side="left") - 1
+    hi = np.searchsorted(t, np.minimum(t0 + half, 1.0), side="right")
+    lo = np.where(meets, np.maximum(lo, 0), len(t))
+    hi = np.where(meets, np.minimum(hi, len(t) - 1), -1)
+    return lo, hi
+
+
+def _window_samples(rows: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(row, sample) index pairs of the sample ranges lo[row]..hi[row] (inclusive) of the given rows."""
+    n = hi[rows] - lo[rows] + 1
+    ii = np.repeat(rows, n)
+    starts = np.cumsum(n) - n
+    ss = np.arange(int(n.sum())) - np.repeat(starts - lo[rows], n)
+    return ii, ss
+
+
+def _line_samples(
+    p: np.ndarray, q: np.ndarray, t: np.ndarray, ii: np.ndarray, ss: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """x, y of sample ``t[ss]`` of line ``ii``: p + t (q - p), the same arithmetic as for a whole edge."""
+    x = p[ii, 0] + t[ss] * (q[ii, 0] - p[ii, 0])
+    y = p[ii, 1] + t[ss] * (q[ii, 1] - p[ii, 1])
+    return x, y
 
 
 def _filter(indptr: np.ndarray, target: np.ndarray, keep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
