@@ -161,11 +161,13 @@ def compare_main(argv: list[str] | None = None) -> int:
     except (ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    if args.html is not None:
+    if args.html is not None:  # fail before any episode runs
+        from uav_env.html_view import plotly_go
+
         try:
-            import plotly  # noqa: F401
-        except ImportError:
-            print('error: --html needs plotly: pip install -e ".[html]"', file=sys.stderr)
+            plotly_go()
+        except ImportError as exc:
+            print(f"error: --html: {exc}", file=sys.stderr)
             return 2
     if args.fresh:
         clear_cache(out)

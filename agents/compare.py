@@ -58,6 +58,11 @@ OBSERVATION_KEYS = ("patch_size", "alt_scale_m", "dist_scale_m")
 REPLAN_DRIFT_M = 300.0  # how far a cell may drift before the replanning planners plan again
 
 
+def observation_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
+    """The observation options (``OBSERVATION_KEYS``) of a run config's ``env_kwargs``, which the agent flies with."""
+    return {k: v for k, v in (cfg.get("env_kwargs") or {}).items() if k in OBSERVATION_KEYS}
+
+
 def planner_specs(drifting: bool = False) -> list[PolicySpec]:
     """The planners (lattice planners replay in the discrete env, the others are tracked in the continuous
     one), the OMPL planners that are installed (``ompl-*`` in ``planners.available()``), and the random baseline
@@ -133,8 +138,7 @@ def model_specs(models_dir: Path = MODELS_DIR) -> list[PolicySpec]:
         cfg = read_model_config(d)
         fp = model_fingerprint(d)
         shipped_model(str(d), fp)
-        obs = {k: v for k, v in (cfg.get("env_kwargs") or {}).items() if k in OBSERVATION_KEYS}
-        specs.append(PolicySpec(d.name, cfg["env_id"], partial(shipped_model, str(d), fp), fp, obs))
+        specs.append(PolicySpec(d.name, cfg["env_id"], partial(shipped_model, str(d), fp), fp, observation_kwargs(cfg)))
     return specs
 
 

@@ -46,14 +46,6 @@ class Demonstrations:
         )
 
 
-def _learner_action(learner: Any, obs: np.ndarray, env: gym.Env) -> Any:
-    if type(learner).__name__ == "MaskablePPO":
-        action, _ = learner.predict(obs, deterministic=True, action_masks=env.unwrapped.action_masks())
-    else:
-        action, _ = learner.predict(obs, deterministic=True)
-    return action
-
-
 def collect(
     expert: Any,
     make_env: Callable[[], gym.Env],
@@ -69,6 +61,8 @@ def collect(
     with ``expert``'s action (``reset(env)`` + SB3 ``predict``, e.g. a ``PlannerPolicy``). Each step the expert
     acts with probability ``beta`` (drawn from ``rng``), else ``learner`` does (deterministically). With
     ``gamma``, also the discounted return-to-go of each step under the env's reward (wrappers included)."""
+    from agents.evaluate import predict_action
+
     if episodes < 1:
         raise ValueError(f"episodes={episodes} must be >= 1")
     if not 0.0 <= beta <= 1.0:
@@ -85,7 +79,7 @@ def collect(
             done, info = False, {}
             while not done:
                 label, _ = expert.predict(obs, deterministic=True)
-                action = label if beta >= 1.0 or rng.random() < beta else _learner_action(learner, obs, env)
+                action = label if beta >= 1.0 or rng.random() < beta else predict_action(learner, obs, env)
                 ep_obs.append(obs)
                 ep_act.append(np.asarray(label))
                 if isinstance(env.action_space, gym.spaces.Discrete):

@@ -51,8 +51,13 @@ class RandomPolicy:
         return self.rng.uniform(space.low, space.high).astype(space.dtype), None
 
 
-def _is_maskable(policy: object) -> bool:
-    return type(policy).__name__ == "MaskablePPO"
+def predict_action(policy: Policy, obs: np.ndarray, env: gym.Env) -> Any:
+    """``policy``'s deterministic action for ``obs`` in ``env`` (MaskablePPO gets the env's action masks)."""
+    if type(policy).__name__ == "MaskablePPO":
+        action, _ = policy.predict(obs, deterministic=True, action_masks=env.unwrapped.action_masks())  # type: ignore[call-arg]
+    else:
+        action, _ = policy.predict(obs, deterministic=True)
+    return action
 
 
 def run_episode(
@@ -67,10 +72,7 @@ def run_episode(
     done = False
     while not done and len(rewards) < limit:
         t0 = time.perf_counter()
-        if _is_maskable(policy):
-            action, _ = policy.predict(obs, deterministic=True, action_masks=env.unwrapped.action_masks())
-        else:
-            action, _ = policy.predict(obs, deterministic=True)
+        action = predict_action(policy, obs, env)
         decide += time.perf_counter() - t0
         if isinstance(env.action_space, gym.spaces.Discrete):
             action = int(np.asarray(action).reshape(()))

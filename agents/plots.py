@@ -81,11 +81,11 @@ def study_curves_figure(study_dir: Path) -> Figure:
     seeds with a band from the lowest to the highest seed."""
     import matplotlib.pyplot as plt
 
-    from agents.study import CONDITIONS, read_curve
+    from agents.study import CONDITIONS, finished_runs, read_curve
 
     fig, ax = plt.subplots(figsize=(9, 5))
     for k, cond in enumerate(c for c in CONDITIONS if (Path(study_dir) / c).is_dir()):
-        curves = [read_curve(p.parent) for p in sorted((Path(study_dir) / cond).glob("seed_*/model.zip"))]
+        curves = [read_curve(d) for d in finished_runs(study_dir, cond)]
         if not curves:
             continue
         n = min(len(c) for c in curves)  # the steps every seed has evaluated

@@ -36,6 +36,12 @@ CONDITIONS: dict[str, dict[str, Any]] = {
 }
 
 
+def finished_runs(study_dir: str | Path, condition: str) -> list[Path]:
+    """The run directories of ``condition`` that finished (have a ``model.zip``), in seed order."""
+    found = (Path(study_dir) / condition).glob("seed_*/model.zip")
+    return sorted((p.parent for p in found), key=lambda d: int(d.name[5:]))
+
+
 def condition_config(condition: str, seed: int, timesteps: int, eval_freq: int = 10_000) -> TrainConfig:
     """The training run of ``condition`` (a key of ``CONDITIONS``) with ``seed``: PPO on ``UAVTerrain-v0``,
     evaluated on all 10 validation scenarios every ``eval_freq`` steps."""
@@ -97,11 +103,11 @@ def summarise(study_dir: str | Path, threshold: float = 0.8, seed: int = 0) -> l
     out = []
     root = Path(study_dir)
     for cond in [c for c in CONDITIONS if (root / c).is_dir()]:
-        runs = sorted((root / cond).glob("seed_*/model.zip"), key=lambda p: int(p.parent.name[5:]))  # finished
+        runs = finished_runs(root, cond)
         if not runs:
             continue
-        curves = [read_curve(p.parent) for p in runs]
-        seeds = tuple(int(p.parent.name[5:]) for p in runs)
+        curves = [read_curve(d) for d in runs]
+        seeds = tuple(int(d.name[5:]) for d in runs)
         budget = min(c[-1]["timesteps"] for c in curves)
         steps = tuple(steps_to(c, threshold) for c in curves)
         capped = np.minimum(np.array(steps, dtype=float), budget)

@@ -16,16 +16,14 @@ def time_predict(model, env_id: str, env_kwargs: dict, steps: int, seed: int = 0
     """Seconds of each ``predict`` call over ``steps`` env steps (the env resets as episodes end)."""
     import gymnasium as gym
 
+    from agents.evaluate import predict_action
+
     env = gym.make(env_id, scenario="jacksboro", **env_kwargs)
-    maskable = type(model).__name__ == "MaskablePPO"
     obs, _ = env.reset(seed=seed)
     out = np.empty(steps)
     for k in range(steps):
         t0 = time.perf_counter()
-        if maskable:
-            action, _ = model.predict(obs, deterministic=True, action_masks=env.unwrapped.action_masks())
-        else:
-            action, _ = model.predict(obs, deterministic=True)
+        action = predict_action(model, obs, env)
         out[k] = time.perf_counter() - t0
         obs, _, term, trunc, _ = env.step(action)
         if term or trunc:
@@ -37,7 +35,7 @@ def time_predict(model, env_id: str, env_kwargs: dict, steps: int, seed: int = 0
 def main(argv: list[str] | None = None) -> int:
     import torch
 
-    from agents.compare import MODELS_DIR, OBSERVATION_KEYS, load_model
+    from agents.compare import MODELS_DIR, load_model, observation_kwargs
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--steps", type=int, default=2000)
@@ -50,7 +48,7 @@ def main(argv: list[str] | None = None) -> int:
     print("|---|---|---:|---:|---:|")
     for d in sorted(q for q in Path(args.models).glob("*") if q.is_dir()):
         model, cfg = load_model(d)
-        kw = {k: v for k, v in (cfg.get("env_kwargs") or {}).items() if k in OBSERVATION_KEYS}
+        kw = observation_kwargs(cfg)
         time_predict(model, cfg["env_id"], kw, 50)  # warm up
         t = 1e3 * time_predict(model, cfg["env_id"], kw, args.steps)
         print(f"| {d.name} | {cfg['env_id']} | {t.mean():.3f} | {np.median(t):.3f} | {np.percentile(t, 99):.3f} |")

@@ -19,7 +19,7 @@ from tqdm import tqdm
 def main(argv: list[str] | None = None) -> int:
     import torch
 
-    from agents.compare import OBSERVATION_KEYS, read_model_config
+    from agents.compare import observation_kwargs, read_model_config
     from agents.evaluate import evaluate_policy_on_suite
     from agents.suites import suite
     from agents.train import algorithms, export_run
@@ -43,8 +43,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"error: {exc}", file=sys.stderr)
             return 2
         model = algorithms()[cfg["algo"]].load(f, device="cpu")
-        kw = {k: v for k, v in (cfg.get("env_kwargs") or {}).items() if k in OBSERVATION_KEYS}
-        recs = evaluate_policy_on_suite(model, str(d), entries, cfg["env_id"], env_kwargs=kw)
+        recs = evaluate_policy_on_suite(model, str(d), entries, cfg["env_id"], env_kwargs=observation_kwargs(cfg))
         rows.append((float(np.mean([r.success for r in recs])), float(np.mean([r.episode_return for r in recs])),
                      d, which))  # fmt: skip
     if not rows:

@@ -157,6 +157,16 @@ def check_scenario_spec(spec: object) -> None:
     raise ValueError(f"scenario={spec!r} must be 'random', a Scenario or one of {list(available_scenarios())}")
 
 
+def options_switch_scenario(options: dict[str, Any] | None) -> bool:
+    """Whether ``reset(options=...)`` switches the scenario; any option but ``"scenario"`` is an error."""
+    if not options:
+        return False
+    unknown = sorted(set(options) - {"scenario"})
+    if unknown:
+        raise ValueError(f"unknown reset option(s) {unknown}; valid options: ['scenario']")
+    return "scenario" in options
+
+
 def resolve_scenario(spec: str | Scenario) -> Scenario | None:
     """The fixed Scenario of a spec (None for ``"random"``)."""
     check_scenario_spec(spec)
@@ -234,12 +244,8 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
     # ------------------------------------------------------------------ gymnasium API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
-        if options:
-            unknown = sorted(set(options) - {"scenario"})
-            if unknown:
-                raise ValueError(f"unknown reset option(s) {unknown}; valid options: ['scenario']")
-            if "scenario" in options:
-                self._fixed = resolve_scenario(options["scenario"])
+        if options_switch_scenario(options):
+            self._fixed = resolve_scenario(options["scenario"])  # type: ignore[index]
         if self.scenario is not None and self._drawn:  # a random draw of ours: free its grids now (see clear_cache)
             self.scenario.clear_cache()
         self._drawn = self._fixed is None

@@ -17,7 +17,7 @@ from gymnasium.vector.utils import batch_space
 
 from uav_env import _step_kernels as S
 from uav_env.dynamics import WorldTable, reset_states, world_of
-from uav_env.env import EnvConfig, action_space, draw_scenario, resolve_scenario
+from uav_env.env import EnvConfig, action_space, draw_scenario, options_switch_scenario, resolve_scenario
 from uav_env.metrics import path_metrics
 from uav_env.scenario import Scenario
 
@@ -122,12 +122,8 @@ class UAVTerrainVectorEnv(VectorEnv):
         for i, s in enumerate(seeds):
             if s is not None:
                 self._rngs[i] = seeding.np_random(s)[0]
-        if options:
-            unknown = sorted(set(options) - {"scenario"})
-            if unknown:
-                raise ValueError(f"unknown reset option(s) {unknown}; valid options: ['scenario']")
-            if "scenario" in options:
-                self._fixed = resolve_scenario(options["scenario"])
+        if options_switch_scenario(options):
+            self._fixed = resolve_scenario(options["scenario"])  # type: ignore[index]
         if self._fixed is None or len(self.scenarios) != n or any(s is not self._fixed for s in self.scenarios):
             self.scenarios = [self._fixed] * n if self._fixed is not None else [None] * n  # type: ignore[list-item]
             self._draw(range(n))
