@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 import numba as nb
+import numpy as np
 
 from uav_env._env_kernels import (
     C_ALT,
@@ -63,6 +64,7 @@ _HEAD = HEADINGS.copy()
 # unbounded weather top stays correct); the feasibility check and the cost keep IEEE semantics, to equal the world
 # model.
 _FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
+CHUNK = 64  # envs per task of the threaded kernels (each task allocates its scratch once)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -70,9 +72,114 @@ def _clip(v, lo, hi):  # pragma: no cover - compiled
     return min(max(v, lo), hi)
 
 
+@nb.njit(cache=True, error_model="numpy")
+def scratch(cfg):  # pragma: no cover - compiled
+    """Work arrays of :func:`observe_one` for one batch (or one thread's chunk): ``wf`` (6, k*k) float64 with rows
+    0, 1 the patch row and column of each slot (constant) and rows 2-5 per-sample values, ``wi`` (k*k,) int64."""
+    k = int(cfg[C_K])
+    kk = k * k
+    wf = np.empty((6, kk))
+    for q in range(kk):
+        wf[0, q] = q // k
+        wf[1, q] = q % k
+    return wf, np.empty(kk, dtype=np.int64)
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _terrain_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, out, wf, wi):  # pragma: no cover - compiled
+    """Terrain slots of one observation, in two passes: the sample coordinates of all k*k slots (a branch-free
+    loop that LLVM vectorises), then the bilinear gathers. Walked in the DEM's index space: one step ahead moves
+    (ur, vr) samples, one to the left (uc, vc)."""
+    k = int(cfg[C_K])
+    half = k // 2
+    kk = k * k
+    inv_alt = 1.0 / cfg[C_ALT]
+    sp = fpar[w, F_STEP]
+    nx = ipar[w, I_NX]
+    ny = ipar[w, I_NY]
+    inv_dx = 1.0 / fpar[w, F_DX]
+    inv_dy = 1.0 / fpar[w, F_DY]
+    ur = sp * cf * inv_dx
+    vr = sp * sf * inv_dy
+    uc = -sp * sf * inv_dx
+    vc = sp * cf * inv_dy
+    u0 = x * inv_dx - half * (ur + uc)
+    v0 = y * inv_dy - half * (vr + vc)
+    umax = nx - 1.0
+    vmax = ny - 1.0
+    imax = nx - 2.0
+    jmax = ny - 2.0
+    bmax = (nx - 2) * ny + ny - 2  # the last cell's base: every gather stays inside this world's heights
+    for q in range(kk):
+        u = u0 + wf[0, q] * ur + wf[1, q] * uc
+        v = v0 + wf[0, q] * vr + wf[1, q] * vc
+        inside = u >= 0.0 and u <= umax and v >= 0.0 and v <= vmax
+        uu = min(max(u, 0.0), umax)
+        vv = min(max(v, 0.0), vmax)
+        fi = min(math.floor(uu), imax)
+        fj = min(math.floor(vv), jmax)
+        wf[2, q] = uu - fi
+        wf[3, q] = vv - fj
+        wf[4, q] = 1.0 if inside else 0.0
+        wi[q] = min(max(int(fi) * ny + int(fj), 0), bmax)
+    h = heights[ipar[w, I_HOFF] :]
+    one = np.uint64(1)
+    nyu = np.uint64(ny)
+    for q in range(kk):
+        b = np.uint64(wi[q])  # unsigned: no negative-index wraparound in the gathers
+        fu = wf[2, q]
+        fv = wf[3, q]
+        h0 = h[b] + fv * (h[b + one] - h[b])
+        h1 = h[b + nyu] + fv * (h[b + nyu + one] - h[b + nyu])
+        val = min(max((h0 + fu * (h1 - h0) - z) * inv_alt, -10.0), 10.0)
+        out[N_OWN + q] = val if wf[4, q] != 0.0 else 10.0
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _threat_patch(fpar, ipar, objs, cfg, w, x, y, z, cf, sf, t, out, wf):  # pragma: no cover - compiled
+    """Threat slots of one observation: W = max over the weather cells that can reach the patch (below their top
+    at the UAV's altitude), accumulated cell by cell over all samples (the arithmetic of ``threat``)."""
+    k = int(cfg[C_K])
+    half = k // 2
+    kk = k * k
+    sp = fpar[w, F_STEP]
+    width = fpar[w, F_W]
+    height = fpar[w, F_H]
+    reach = (half * 1.4142135623730951 + 1e-6) * sp
+    c0 = ipar[w, I_COFF]
+    for q in range(kk):
+        fwd = (wf[0, q] - half) * sp
+        left = (wf[1, q] - half) * sp
+        wf[2, q] = x + fwd * cf - left * sf
+        wf[3, q] = y + fwd * sf + left * cf
+        wf[5, q] = 0.0
+    for c in range(c0, c0 + ipar[w, I_CN]):
+        if z > objs[c, 4]:
+            continue
+        cx = objs[c, 0] + objs[c, 5] * t
+        cy = objs[c, 1] + objs[c, 6] * t
+        big_r = objs[c, 3]
+        if math.hypot(x - cx, y - cy) >= big_r + reach:
+            continue  # cannot reach the patch: W = 0 at every sample
+        r2 = big_r * big_r * (1.0 + 1e-12)
+        inv_band = 1.0 / (big_r - objs[c, 2])
+        for q in range(kk):
+            ex = wf[2, q] - cx
+            ey = wf[3, q] - cy
+            if ex * ex + ey * ey < r2:
+                v = min(max((big_r - math.hypot(ex, ey)) * inv_band, 0.0), 1.0)
+                wf[5, q] = max(wf[5, q], v)
+    for q in range(kk):
+        px = wf[2, q]
+        py = wf[3, q]
+        inside = px >= 0.0 and px <= width and py >= 0.0 and py <= height
+        out[N_OWN + kk + q] = wf[5, q] if inside else 0.0
+
+
 @nb.njit(cache=True, error_model="numpy", fastmath=_FAST)
-def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, out):  # pragma: no cover - compiled
-    """Write one observation (see uav_env.observation) into the float32 row ``out``."""
+def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, out, wf, wi):  # pragma: no cover
+    """Write one observation (see uav_env.observation) into the float32 row ``out`` (``wf``, ``wi``: see
+    :func:`scratch`)."""
     alt = cfg[C_ALT]
     inv_alt = 1.0 / alt
     g0 = ground(fpar, ipar, heights, w, x, y)
@@ -95,19 +202,10 @@ def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, out):
         out[6] = 0.0
         out[7] = 1.0
     out[8] = _clip(math.atan2(dz, horiz) / (0.5 * math.pi), -1.0, 1.0)
+    _terrain_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, out, wf, wi)
     k = int(cfg[C_K])
-    half = k // 2
     kk = k * k
-    sp = fpar[w, F_STEP]
-    width = fpar[w, F_W]
-    height = fpar[w, F_H]
-    nx = ipar[w, I_NX]
-    ny = ipar[w, I_NY]
-    off = ipar[w, I_HOFF]
-    inv_dx = 1.0 / fpar[w, F_DX]
-    inv_dy = 1.0 / fpar[w, F_DY]
-    # The weather cells whose influence disc can reach the patch (below their top at the UAV's altitude).
-    reach = (half * 1.4142135623730951 + 1e-6) * sp
+    reach = ((k // 2) * 1.4142135623730951 + 1e-6) * fpar[w, F_STEP]
     c0 = ipar[w, I_COFF]
     near = 0
     for c in range(c0, c0 + ipar[w, I_CN]):
@@ -115,66 +213,39 @@ def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, out):
             d = math.hypot(x - (objs[c, 0] + objs[c, 5] * t), y - (objs[c, 1] + objs[c, 6] * t))
             if d < objs[c, 3] + reach:
                 near += 1
-    # Terrain patch, walked in the DEM's index space: one step ahead moves (ur, vr) samples, one to the left (uc, vc).
-    ur = sp * cf * inv_dx
-    vr = sp * sf * inv_dy
-    uc = -sp * sf * inv_dx
-    vc = sp * cf * inv_dy
-    u0 = x * inv_dx - half * (ur + uc)
-    v0 = y * inv_dy - half * (vr + vc)
-    umax = nx - 1.0
-    vmax = ny - 1.0
-    for r in range(k):
-        ua = u0 + r * ur
-        va = v0 + r * vr
-        for c in range(k):
-            u = ua + c * uc
-            v = va + c * vc
-            q = N_OWN + r * k + c
-            if u >= 0.0 and u <= umax and v >= 0.0 and v <= vmax:
-                i0 = min(int(u), nx - 2)
-                j0 = min(int(v), ny - 2)
-                fu = u - i0
-                fv = v - j0
-                b = off + i0 * ny + j0
-                h0 = heights[b] + fv * (heights[b + 1] - heights[b])
-                h1 = heights[b + ny] + fv * (heights[b + ny + 1] - heights[b + ny])
-                out[q] = min(max((h0 + fu * (h1 - h0) - z) * inv_alt, -10.0), 10.0)
-            else:
-                out[q] = 10.0
-            out[q + kk] = 0.0
     if near > 0:
-        for r in range(k):
-            fwd = (r - half) * sp
-            for c in range(k):
-                left = (c - half) * sp
-                px = x + fwd * cf - left * sf
-                py = y + fwd * sf + left * cf
-                if px >= 0.0 and px <= width and py >= 0.0 and py <= height:
-                    out[N_OWN + kk + r * k + c] = threat(fpar, ipar, objs, w, px, py, z, t)
+        _threat_patch(fpar, ipar, objs, cfg, w, x, y, z, cf, sf, t, out, wf)
+    else:
+        for q in range(kk):
+            out[N_OWN + kk + q] = 0.0
 
 
-@nb.njit(cache=True, error_model="numpy")
-def _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e):  # pragma: no cover - compiled
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e, wf, wi):  # pragma: no cover - compiled
     w = ist[e, 5]
     t = ist[e, 4] * fpar[w, F_STEP] / fpar[w, F_SPEED]
-    observe_one(fpar, ipar, heights, objs, cfg, w, fst[e, 0], fst[e, 1], fst[e, 2], fst[e, 3], fst[e, 4], t, obs[e])
+    x, y, z, psi, gamma = fst[e, 0], fst[e, 1], fst[e, 2], fst[e, 3], fst[e, 4]
+    observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, obs[e], wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")
 def observe(fpar, ipar, heights, objs, cfg, fst, ist, active, obs):  # pragma: no cover - compiled
     """Observations of the active envs at their current time (steps * step_m / speed_mps)."""
+    wf, wi = scratch(cfg)
     for e in range(fst.shape[0]):
         if active[e]:
-            _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e)
+            _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e, wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy", parallel=True)
 def observe_par(fpar, ipar, heights, objs, cfg, fst, ist, active, obs):  # pragma: no cover - compiled
-    """:func:`observe` with the envs spread over threads (for large batches)."""
-    for e in nb.prange(fst.shape[0]):
-        if active[e]:
-            _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e)
+    """:func:`observe` with the envs spread over threads (for large batches), in chunks of ``CHUNK`` envs."""
+    n = fst.shape[0]
+    for ch in nb.prange((n + CHUNK - 1) // CHUNK):
+        wf, wi = scratch(cfg)
+        for e in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
+            if active[e]:
+                _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e, wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -230,7 +301,7 @@ def masks(fpar, ipar, heights, objs, gbits, ist, out):  # pragma: no cover - com
 
 @nb.njit(cache=True, error_model="numpy")
 def _step_env(
-    discrete, act_f, act_i, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi, e
+    discrete, act_f, act_i, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi, e, wf, wi
 ):  # pragma: no cover - compiled
     """One leg of env e (see :func:`step`)."""
     w = ist[e, 5]
@@ -290,7 +361,7 @@ def _step_env(
     outf[e, 4] = threat(fpar, ipar, objs, w, qx, qy, qz, t1)
     outi[e, 0] = code
     outi[e, 1] = 1 if success else 0
-    observe_one(fpar, ipar, heights, objs, cfg, w, qx, qy, qz, psi, gamma, t1, obs[e])
+    observe_one(fpar, ipar, heights, objs, cfg, w, qx, qy, qz, psi, gamma, t1, obs[e], wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -302,16 +373,24 @@ def step(
     outf (n, 5): [reward, cost term, goal term, crash term, threat at the new point]; outi (n, 2): [collision
     code, success]. The leg is checked and costed with the weather at the departure time; the observation is
     at the arrival time."""
+    wf, wi = scratch(cfg)
     for e in range(fst.shape[0]):
         if active[e]:
-            _step_env(discrete, act_f, act_i, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi, e)
+            _step_env(
+                discrete, act_f, act_i, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi, e, wf, wi
+            )
 
 
 @nb.njit(cache=True, error_model="numpy", parallel=True)
 def step_par(
     discrete, act_f, act_i, active, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi
 ):  # pragma: no cover - compiled
-    """:func:`step` with the envs spread over threads (for large batches; the same result per env)."""
-    for e in nb.prange(fst.shape[0]):
-        if active[e]:
-            _step_env(discrete, act_f, act_i, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi, e)
+    """:func:`step` with the envs spread over threads in chunks of ``CHUNK`` envs (the same result per env)."""
+    n = fst.shape[0]
+    for ch in nb.prange((n + CHUNK - 1) // CHUNK):
+        wf, wi = scratch(cfg)
+        for e in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
+            if active[e]:
+                _step_env(
+                    discrete, act_f, act_i, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi, e, wf, wi
+                )
