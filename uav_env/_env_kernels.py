@@ -57,7 +57,7 @@ def ground(fpar, ipar, heights, w, x, y):  # pragma: no cover - compiled
     return (1.0 - fu) * ((1.0 - fv) * h00 + fv * h01) + fu * ((1.0 - fv) * h10 + fv * h11)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def threat(fpar, ipar, objs, w, x, y, z, t):  # pragma: no cover - compiled
     """Weather threat max_i W_i in [0, 1] at (x, y, z) and time t (uav_env.weather)."""
     out = 0.0
@@ -76,7 +76,7 @@ def threat(fpar, ipar, objs, w, x, y, z, t):  # pragma: no cover - compiled
     return out
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def point_code(fpar, ipar, heights, objs, w, x, y, z, t):  # pragma: no cover - compiled
     """Violation code of one point (0 free, 1 outside, 2 terrain, 3 ceiling, 4 weather core, 5 no-fly, 6 sphere)."""
     if not (x >= 0.0 and x <= fpar[w, F_W] and y >= 0.0 and y <= fpar[w, F_H]):
@@ -115,7 +115,7 @@ def point_code(fpar, ipar, heights, objs, w, x, y, z, t):  # pragma: no cover - 
     return 0
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _leg_surely_clear(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t):  # pragma: no cover - compiled
     """A conservative broad phase: True only when every point of the leg is free with a margin (inside the area,
     below the ceiling, above the highest DEM sample around it + clearance, away from every obstacle's bounding
@@ -170,7 +170,7 @@ def _leg_surely_clear(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t): 
     return True
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def leg_code(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t):  # pragma: no cover - compiled
     """First violation along the leg p -> q at the dense samples of Scenario.densify (0 when clear)."""
     if _leg_surely_clear(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t):
@@ -188,7 +188,7 @@ def leg_code(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t):  # pragma
     return point_code(fpar, ipar, heights, objs, w, qx, qy, qz, t)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def leg_cost(fpar, ipar, objs, w, px, py, pz, qx, qy, qz, t):  # pragma: no cover - compiled
     """move_cost = k1 L + k2 max(0, dz) + k3 L (W(p) + W(q)) / 2 with the weather at time t."""
     ex = qx - px
