@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import uav_env  # noqa: F401  (registers the ids)
+from uav_env._step_kernels import CHUNK
 from uav_env.env import COLLISIONS, UAVTerrainDiscreteEnv, UAVTerrainEnv
 from uav_env.vector import UAVTerrainDiscreteVectorEnv, UAVTerrainVectorEnv
 
@@ -91,14 +92,15 @@ def test_vector_bad_input() -> None:
 
 
 def test_threads_give_the_same_result() -> None:
-    a = UAVTerrainVectorEnv(num_envs=16, scenario="jacksboro")
-    b = UAVTerrainVectorEnv(num_envs=16, scenario="jacksboro", threads=True)
+    n = 2 * CHUNK + 5  # several threaded chunks, the last one partial
+    a = UAVTerrainVectorEnv(num_envs=n, scenario="jacksboro")
+    b = UAVTerrainVectorEnv(num_envs=n, scenario="jacksboro", threads=True)
     oa, _ = a.reset(seed=0)
     ob, _ = b.reset(seed=0)
     np.testing.assert_array_equal(oa, ob)
     rng = np.random.default_rng(0)
     for _ in range(40):
-        act = rng.uniform(-1, 1, (16, 2))
+        act = rng.uniform(-1, 1, (n, 2))
         ra, rb = a.step(act), b.step(act)
         for x, y in zip(ra[:4], rb[:4], strict=True):
             np.testing.assert_array_equal(x, y)
