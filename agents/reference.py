@@ -182,7 +182,7 @@ class PlannerPolicy:
         target = scenario
         if now or (self.replan_drift_m is not None and any(c.velocity != (0.0, 0.0) for c in scenario.weather)):
             p, psi = uav_state(env)
-            t = (len(base.path) - 1) * scenario.limits.step_m / scenario.limits.speed_mps
+            t = base.time_s
             target = None
             for grow in (self.replan_drift_m or 0.0, 0.0):  # cells move that far before the next plan: keep clear
                 cells = tuple(
@@ -238,7 +238,7 @@ class PlannerPolicy:
                     return self._plan_for(tracker.env, now=True)
         if self.replan_drift_m is None or not scenario.weather:
             return tracker
-        t = (len(tracker.env.path) - 1) * scenario.limits.step_m / scenario.limits.speed_mps
+        t = tracker.env.time_s
         speed = max(math.hypot(*c.velocity) for c in scenario.weather)
         if speed * (t - tracker.t_plan) < self.replan_drift_m:
             return tracker

@@ -91,7 +91,7 @@ def test_observation_patches_equal_world_model(busy: Scenario, k: int, alt_scale
     pts[:, 2] = busy.terrain.height_at(pts[:, 0], pts[:, 1]) + rng.uniform(0.0, 1200.0, n)
     psi = rng.uniform(-np.pi, np.pi, n)
     steps, t = 7, 7 * busy.limits.step_m / busy.limits.speed_mps
-    fst = np.column_stack([pts, psi, np.zeros(n)])
+    fst = np.column_stack([pts, psi, np.zeros(n), np.full(n, t)])
     ist = np.zeros((n, 6), dtype=np.int64)
     ist[:, 4], ist[:, 5] = steps, 1
     cfg = np.array([0.0, 0.0, alt_scale, 10_000.0, k])
@@ -135,7 +135,7 @@ def test_masks_equal_grid_move_ok() -> None:
     ist[:, :3] = pick
     ist[:, 3] = rng.integers(0, 8, 3000)
     out = np.zeros((3000, 9), dtype=np.bool_)
-    S.masks(fpar, ipar, heights, objs, gbits, ist, out)
+    S.masks(fpar, ipar, heights, objs, gbits, np.zeros((3000, K.N_FST)), ist, out)
     m = np.arange(9)
     for e in range(3000):
         h2 = (ist[e, 3] + m // 3 - 1) % 8
@@ -145,24 +145,25 @@ def test_masks_equal_grid_move_ok() -> None:
 
 
 def test_masks_follow_drifting_weather() -> None:
-    """With drifting cells the discrete moves equal PlanningGrid.from_scenario(s, t=steps * dt).move_ok (the grid of
-    the current time), for states whose own voxel is free at that time."""
+    """With drifting cells the discrete moves equal PlanningGrid.from_scenario(s, t).move_ok (the grid of the
+    current flight time fst[:, 5]), for states whose own voxel is free at that time."""
     from uav_env.grid import HEADINGS, PlanningGrid
 
     base = load_scenario("eaco-simple")
     s = base.replace(weather=(WeatherCell((3000.0, 3000.0), 700.0, 1500.0, velocity=(6.0, 4.0)),))
     world = world_of(s, discrete=True)
     fpar, ipar, heights, objs, gbits = WorldTable([world]).args()
-    dt = s.limits.step_m / s.limits.speed_mps
     rng = np.random.default_rng(5)
-    for steps in (0, 150):
-        grid_t = PlanningGrid.from_scenario(s, t=steps * dt)
+    for t in (0.0, 600.0):
+        grid_t = PlanningGrid.from_scenario(s, t=t)
         free = np.argwhere(grid_t.free)
         pick = free[rng.integers(0, len(free), 2000)]
         ist = np.zeros((2000, 6), dtype=np.int64)
-        ist[:, :3], ist[:, 3], ist[:, 4] = pick, rng.integers(0, 8, 2000), steps
+        ist[:, :3], ist[:, 3] = pick, rng.integers(0, 8, 2000)
+        fst = np.zeros((2000, K.N_FST))
+        fst[:, 5] = t
         out = np.zeros((2000, 9), dtype=np.bool_)
-        S.masks(fpar, ipar, heights, objs, gbits, ist, out)
+        S.masks(fpar, ipar, heights, objs, gbits, fst, ist, out)
         m = np.arange(9)
         for e in range(2000):
             h2 = (ist[e, 3] + m // 3 - 1) % 8

@@ -11,7 +11,8 @@ World table (one row per world w; column indices are the constants below):
     fpar (W, NF) float64, ipar (W, NI) int64, heights (flat float64), objs (rows of 7 float64: weather cells
     [cx, cy, r, R, top, vx, vy], spheres [cx, cy, cz, r, 0, 0, 0], no-fly [cx, cy, r, floor, top, 0, 0]),
     gbits (flat uint8: bit 0 free, bit 1 layer_ok of the planning grid).
-Per-env state: fst (n, 5) [x, y, z, heading psi rad, flight-path angle gamma rad]; ist (n, 6) [i, j, k voxel,
+Per-env state: fst (n, N_FST) [x, y, z, heading psi rad, flight-path angle gamma rad, flight time t s (flown
+distance / speed_mps)]; ist (n, 6) [i, j, k voxel,
 lattice heading h, steps taken, world id].
 """
 
@@ -34,6 +35,7 @@ NI = 17
 # cfg entries (env options shared by all envs of a batch)
 C_BONUS, C_PENALTY, C_ALT, C_DIST, C_K = 0, 1, 2, 3, 4
 N_OWN = 9  # observation slots before the two patches
+N_FST = 6  # float state columns per env (see the module docstring)
 GRID = 7  # collision code of a discrete move the planning grid forbids (free/layer rule) at a free point
 
 

@@ -223,14 +223,13 @@ def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, out, 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e, wf, wi):  # pragma: no cover - compiled
     w = ist[e, 5]
-    t = ist[e, 4] * fpar[w, F_STEP] / fpar[w, F_SPEED]
-    x, y, z, psi, gamma = fst[e, 0], fst[e, 1], fst[e, 2], fst[e, 3], fst[e, 4]
+    x, y, z, psi, gamma, t = fst[e, 0], fst[e, 1], fst[e, 2], fst[e, 3], fst[e, 4], fst[e, 5]
     observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, obs[e], wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")
 def observe(fpar, ipar, heights, objs, cfg, fst, ist, active, obs):  # pragma: no cover - compiled
-    """Observations of the active envs at their current time (steps * step_m / speed_mps)."""
+    """Observations of the active envs at their current flight time ``fst[:, 5]``."""
     wf, wi = scratch(cfg)
     for e in range(fst.shape[0]):
         if active[e]:
@@ -289,11 +288,12 @@ def _grid_move(fpar, ipar, heights, objs, gbits, w, i, j, k, m, h, t):  # pragma
 
 
 @nb.njit(cache=True, error_model="numpy")
-def masks(fpar, ipar, heights, objs, gbits, ist, out):  # pragma: no cover - compiled
-    """(n, 9) bool: the discrete actions whose move is allowed from each env's voxel and heading."""
+def masks(fpar, ipar, heights, objs, gbits, fst, ist, out):  # pragma: no cover - compiled
+    """(n, 9) bool: the discrete actions whose move is allowed from each env's voxel and heading, at its flight
+    time."""
     for e in range(ist.shape[0]):
         w = ist[e, 5]
-        t = ist[e, 4] * fpar[w, F_STEP] / fpar[w, F_SPEED]
+        t = fst[e, 5]
         for m in range(9):
             code = _grid_move(fpar, ipar, heights, objs, gbits, w, ist[e, 0], ist[e, 1], ist[e, 2], m, ist[e, 3], t)[0]
             out[e, m] = code == 0
@@ -305,8 +305,7 @@ def _step_env(
 ):  # pragma: no cover - compiled
     """One leg of env e (see :func:`step`)."""
     w = ist[e, 5]
-    dt = fpar[w, F_STEP] / fpar[w, F_SPEED]
-    t = ist[e, 4] * dt
+    t = fst[e, 5]
     px = fst[e, 0]
     py = fst[e, 1]
     pz = fst[e, 2]
@@ -357,7 +356,12 @@ def _step_env(
     outf[e, 1] = c_term
     outf[e, 2] = g_term
     outf[e, 3] = x_term
-    t1 = t + dt
+    # The leg takes its length / speed: step_m for every continuous leg, 1 to about 1.5 cells for a lattice move.
+    if discrete:
+        t1 = t + math.sqrt((qx - px) ** 2 + (qy - py) ** 2 + (qz - pz) ** 2) / fpar[w, F_SPEED]
+    else:
+        t1 = t + fpar[w, F_STEP] / fpar[w, F_SPEED]
+    fst[e, 5] = t1
     outf[e, 4] = threat(fpar, ipar, objs, w, qx, qy, qz, t1)
     outi[e, 0] = code
     outi[e, 1] = 1 if success else 0

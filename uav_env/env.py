@@ -198,15 +198,17 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
     (row = ahead, column = left).
 
     Reward: -move_cost(previous, new) / (k1 * step_m) (the world model's cost with the threat at the departure time
-    t = steps * step_m / speed_mps, so a return is the negative scaled planner cost of the flown path),
+    t, so a return is the negative scaled planner cost of the flown path),
     + ``goal_bonus`` on success, - ``crash_penalty`` on a collision; the terms are in ``info["reward_terms"]``.
 
     Terminated: the goal is within one leg (3D), or the leg hits something (the dense check of
     :meth:`Scenario.first_violation`: outside the area, terrain + clearance, ceiling, a weather core at the
     departure time, a no-fly zone, a sphere). Truncated: ``max_steps``. ``info``: ``is_success``, ``collision``
     ("" or what was hit), ``threat`` (at the new point, current time), ``reward_terms``, ``step``, ``time_s``
-    (simulated), and at the episode's end ``path_metrics`` (``uav_env.metrics.path_metrics(...).as_dict()`` of
-    the flown path, weather at t = 0, as a :class:`LazyPathMetrics` mapping evaluated on first access).
+    (the simulated flight time t: the flown path's length / ``speed_mps``, also ``env.unwrapped.time_s``; each
+    continuous leg takes step_m / speed_mps, a lattice move its own length / speed_mps), and at the episode's end
+    ``path_metrics`` (``uav_env.metrics.path_metrics(...).as_dict()`` of the flown path, weather at t = 0, as a
+    :class:`LazyPathMetrics` mapping evaluated on first access).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
@@ -224,7 +226,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._fixed is not None:
             world_of(self._fixed, self.discrete)  # validate (and cache) now rather than at the first reset
         self._cfg = self.obs_type.cfg(self.config.goal_bonus, self.config.crash_penalty)
-        self._fst = np.zeros((1, 5))
+        self._fst = np.zeros((1, K.N_FST))
         self._ist = np.zeros((1, 6), dtype=np.int64)
         self._obs = np.zeros((1, self.obs_type.size), dtype=np.float32)
         self._outf = np.zeros((1, 5))
@@ -284,7 +286,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
             "threat": float(outf[4]),
             "reward_terms": {"cost": float(outf[1]), "goal": float(outf[2]), "crash": float(outf[3])},
             "step": steps,
-            "time_s": float(steps * self._table.fpar[0, K.F_STEP] / self._table.fpar[0, K.F_SPEED]),
+            "time_s": self.time_s,
         }
         obs = self._obs[0].copy()
         if terminated or truncated:
@@ -324,8 +326,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
             from uav_env.env_render import FrameRenderer
 
             self._renderer = FrameRenderer(self.render_mode, self.config.render_size, self.config.render_3d)
-        steps = int(self._ist[0, 4])
-        t = steps * self.scenario.limits.step_m / self.scenario.limits.speed_mps
+        steps, t = int(self._ist[0, 4]), self.time_s
         return self._renderer.draw(self.scenario, self.path, t, f"{self.scenario.name}: step {steps}, t = {t:.0f} s")
 
     def close(self) -> None:
@@ -338,6 +339,11 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
     def path(self) -> np.ndarray:
         """(N, 3) metres: the points flown so far, the start first."""
         return np.array(self._path, dtype=float)
+
+    @property
+    def time_s(self) -> float:
+        """Simulated flight time, seconds: the flown path's length / ``speed_mps`` (the weather's clock)."""
+        return float(self._fst[0, 5])
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
@@ -365,5 +371,5 @@ class UAVTerrainDiscreteEnv(UAVTerrainEnv):
             raise gym.error.ResetNeeded("call reset() before action_masks()")
         out = np.zeros((1, 9), dtype=np.bool_)
         fpar, ipar, heights, objs, gbits = self._table.args()
-        S.masks(fpar, ipar, heights, objs, gbits, self._ist, out)
+        S.masks(fpar, ipar, heights, objs, gbits, self._fst, self._ist, out)
         return out[0]

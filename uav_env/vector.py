@@ -15,6 +15,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from uav_env import _env_kernels as K
 from uav_env import _step_kernels as S
 from uav_env.dynamics import WorldTable, reset_states, world_of
 from uav_env.env import EnvConfig, action_space, draw_scenario, options_switch_scenario, resolve_scenario
@@ -78,7 +79,7 @@ class UAVTerrainVectorEnv(VectorEnv):
         self._cfg = self.obs_type.cfg(self.config.goal_bonus, self.config.crash_penalty)
         n = self.num_envs
         self._rngs: list[np.random.Generator] = [seeding.np_random(None)[0] for _ in range(n)]
-        self._fst = np.zeros((n, 5))
+        self._fst = np.zeros((n, K.N_FST))
         self._ist = np.zeros((n, 6), dtype=np.int64)
         self._obs = np.zeros((n, self.obs_type.size), dtype=np.float32)
         self._outf = np.zeros((n, 5))
@@ -204,7 +205,7 @@ class UAVTerrainVectorEnv(VectorEnv):
         out = np.ones((self.num_envs, 9), dtype=np.bool_)
         if self.discrete and self._table is not None:
             fpar, ipar, heights, objs, gbits = self._table.args()
-            S.masks(fpar, ipar, heights, objs, gbits, self._ist, out)
+            S.masks(fpar, ipar, heights, objs, gbits, self._fst, self._ist, out)
         return out
 
     def render(self) -> tuple[np.ndarray, ...] | None:
@@ -218,7 +219,7 @@ class UAVTerrainVectorEnv(VectorEnv):
         s = self.scenarios[0]
         steps = int(self._ist[0, 4])
         path = self._paths[0, : steps + 1] if self._paths is not None else self._fst[:1, :3]
-        t = steps * s.limits.step_m / s.limits.speed_mps
+        t = float(self._fst[0, 5])
         return (self._renderer.draw(s, path, t, f"env 0 of {self.num_envs}: step {steps}"),)
 
     def close_extras(self, **kwargs: Any) -> None:
