@@ -172,6 +172,35 @@ def test_threat_patch_and_drifting_weather() -> None:
     assert threat0.max() > 0
 
 
+def test_the_clock_is_arc_length_over_speed() -> None:
+    """time_s is the flown path's length / speed_mps: step_m per continuous leg, each lattice move's own length
+    (a diagonal or climbing move takes longer), and the drifting cells follow that clock."""
+    base = load_scenario("eaco-simple")
+    cell = WeatherCell((1500.0, 500.0), 200.0, 900.0, velocity=(-5.0, 0.0))
+    s = base.replace(weather=(cell,))
+    speed = s.limits.speed_mps
+    env = UAVTerrainEnv(scenario=s)
+    env.reset(seed=0)
+    for _ in range(3):
+        _, _, _, _, info = env.step(np.array([0.3, 0.5], dtype=np.float32))
+    assert info["time_s"] == env.unwrapped.time_s == pytest.approx(3 * s.limits.step_m / speed, rel=1e-12)
+    denv = UAVTerrainDiscreteEnv(scenario=s)
+    denv.reset(seed=0)
+    times = [0.0]
+    for prefer in ((8, 2), (4,), (5, 4), (7, 4), (4,), (6, 4)):  # climbing turns, diagonals, level legs
+        allowed = np.flatnonzero(denv.action_masks())
+        action = next(int(m) for m in (*prefer, *allowed) if m in allowed)
+        _, _, terminated, _, info = denv.step(action)
+        assert not terminated
+        times.append(info["time_s"])
+    legs = np.linalg.norm(np.diff(denv.path, axis=0), axis=1)
+    np.testing.assert_allclose(times, np.concatenate([[0.0], np.cumsum(legs)]) / speed, rtol=1e-12)
+    assert len(set(np.round(legs, 6))) >= 3  # straight, diagonal and climbing legs of different lengths
+    t = denv.time_s
+    assert info["threat"] == pytest.approx(float(s.threat_at(denv.path[-1], t)[0]))
+    assert not np.isclose(t, 6 * s.limits.step_m / speed)  # not steps x step_m / speed
+
+
 @pytest.mark.parametrize("env_id", IDS)
 def test_rewards_terms_and_final_info(env_id: str) -> None:
     env = gym.make(env_id, scenario="jacksboro")
