@@ -19,7 +19,7 @@ from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import uav_env
-from uav_env import WeatherCell, load_scenario
+from uav_env import Terrain, WeatherCell, load_scenario
 from uav_env.env import EnvConfig, UAVTerrainDiscreteEnv, UAVTerrainEnv
 from uav_env.metrics import path_metrics
 from uav_env.observation import EgocentricObservation
@@ -130,6 +130,29 @@ def test_random_scenarios_are_seeded_by_np_random() -> None:
     np.testing.assert_array_equal(a.scenario.start, b.scenario.start)
     b.reset(seed=12)
     assert not np.array_equal(a.scenario.start, b.scenario.start)
+
+
+def test_random_scenarios_over_several_dems() -> None:
+    """dem= takes a sequence: each reset draws one of the DEMs from np_random (seeded, both used), and the
+    single-DEM draw is unchanged (no extra draw)."""
+    peaks = Terrain.from_array(np.full((120, 120), 2000.0) + 50.0 * np.random.default_rng(0).random((120, 120)), 90.0)
+    env = UAVTerrainEnv(dem=("jacksboro", peaks))
+    highs = []
+    for seed in range(8):
+        env.reset(seed=seed)
+        highs.append(float(env.scenario.terrain.heights.min()) >= 2000.0)
+    assert any(highs) and not all(highs)
+    again = UAVTerrainEnv(dem=["jacksboro", peaks])
+    again.reset(seed=5)
+    env.reset(seed=5)
+    np.testing.assert_array_equal(again.scenario.terrain.heights, env.scenario.terrain.heights)
+    one, plain = UAVTerrainEnv(dem=["jacksboro"]), UAVTerrainEnv()
+    one.reset(seed=2)
+    plain.reset(seed=2)
+    np.testing.assert_array_equal(one.scenario.start, plain.scenario.start)
+    for bad in ([], [3], 3):
+        with pytest.raises(ValueError, match="must be a sample name, a DEM file path, a Terrain or a non-empty"):
+            UAVTerrainEnv(dem=bad)
 
 
 def test_observation_layout() -> None:

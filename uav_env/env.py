@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import copy
 import math
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, ClassVar
@@ -77,7 +77,9 @@ class EnvConfig:
     Attributes:
         scenario: a preset name (``uav_env.available_scenarios()``), a Scenario, or ``"random"`` (a new
             ``generate_scenario`` draw from ``self.np_random`` at each reset).
-        dem: the DEM of random scenarios: a sample name, a DEM file path or a Terrain.
+        dem: the DEM of random scenarios: a sample name, a DEM file path or a Terrain, or a non-empty sequence of
+            them (each reset draws one uniformly from ``self.np_random``, then the window; with one DEM there is no
+            extra draw).
         generator: GeneratorConfig overrides of random scenarios (e.g. ``{"size_m": (8000, 8000)}``).
         patch_size, alt_scale_m, dist_scale_m: the observation (:class:`EgocentricObservation`).
         goal_bonus: reward added on reaching the goal.
@@ -88,7 +90,7 @@ class EnvConfig:
     """
 
     scenario: str | Scenario = "random"
-    dem: str | Path | Terrain = "jacksboro"
+    dem: str | Path | Terrain | Sequence[str | Path | Terrain] = "jacksboro"
     generator: Mapping[str, Any] = field(default_factory=dict)
     patch_size: int = 11
     alt_scale_m: float = 1000.0
@@ -109,6 +111,11 @@ class EnvConfig:
             raise ValueError(f"max_steps={self.max_steps!r} must be an integer >= 1")
         if len(self.render_size) != 2 or min(self.render_size) < 64:
             raise ValueError(f"render_size={self.render_size!r} must be (width, height) pixels, each >= 64")
+        dems = self.dems()
+        if not dems or not all(isinstance(d, str | Path | Terrain) for d in dems):
+            raise ValueError(
+                f"dem={self.dem!r} must be a sample name, a DEM file path, a Terrain or a non-empty sequence of them"
+            )
         if not isinstance(self.generator, Mapping):
             raise ValueError(f"generator={self.generator!r} must be a mapping of GeneratorConfig overrides")
 
@@ -120,6 +127,12 @@ class EnvConfig:
         if unknown:
             raise ValueError(f"unknown env option(s) {unknown}; valid options: {valid}")
         return cls(**config)
+
+    def dems(self) -> tuple[Any, ...]:
+        """The DEMs random scenarios are drawn over (one or more)."""
+        if isinstance(self.dem, str | Path | Terrain):
+            return (self.dem,)
+        return tuple(self.dem) if isinstance(self.dem, Sequence) else (self.dem,)
 
     def observation_type(self) -> EgocentricObservation:
         return EgocentricObservation(self.patch_size, self.alt_scale_m, self.dist_scale_m)
@@ -179,7 +192,9 @@ def draw_scenario(config: EnvConfig, fixed: Scenario | None, rng: np.random.Gene
     """The episode's scenario: the fixed one, or a random draw from ``rng``."""
     if fixed is not None:
         return fixed
-    return generate_scenario(rng, dem=config.dem, **dict(config.generator))
+    dems = config.dems()
+    dem = dems[0] if len(dems) == 1 else dems[int(rng.integers(len(dems)))]
+    return generate_scenario(rng, dem=dem, **dict(config.generator))
 
 
 class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
