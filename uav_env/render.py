@@ -15,6 +15,20 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 
+def path_styles(n: int) -> list[dict[str, object]]:
+    """Line styles of n paths that never repeat (up to 40): tab10's colours, solid, then dashed, dotted, dash-dot."""
+    import matplotlib as mpl
+
+    cmap = mpl.colormaps["tab10"]
+    dashes = ("-", "--", ":", "-.")
+    return [{"color": cmap(k % 10), "ls": dashes[(k // 10) % 4]} for k in range(n)]
+
+
+def _items(paths: Mapping[str, np.ndarray] | Sequence[np.ndarray]) -> list[tuple[str, np.ndarray]]:
+    pairs = paths.items() if isinstance(paths, Mapping) else ((f"path {k}", p) for k, p in enumerate(paths))
+    return [(label, np.asarray(p, dtype=float)) for label, p in pairs]
+
+
 def plot_map(
     scenario: Scenario,
     ax: Axes | None = None,
@@ -22,8 +36,9 @@ def plot_map(
     t: float = 0.0,
     levels: int = 20,
 ) -> Axes:
-    """Contour map of the terrain (km axes) with weather cells at time t (core filled, influence dashed),
-    spheres and no-fly zones (their horizontal outlines), start (green), goal (red) and paths."""
+    """Contour map of the terrain (km axes) with weather cells at time t (core filled, influence dashed; a drifting
+    cell has an arrow to where it is after a straight start-goal flight), spheres and no-fly zones (their horizontal
+    outlines), start (green), goal (red) and paths."""
     import matplotlib.pyplot as plt
     from matplotlib.patches import Circle
 
@@ -41,14 +56,18 @@ def plot_map(
         cx, cy = cell.center_at(t)
         ax.add_patch(Circle((cx * km, cy * km), cell.core_radius * km, color="purple", alpha=0.55, lw=0))
         ax.add_patch(Circle((cx * km, cy * km), cell.influence_radius * km, fill=False, ec="purple", ls="--"))
+        if cell.velocity != (0.0, 0.0):
+            flight_s = float(np.linalg.norm(scenario.goal - scenario.start)) / scenario.limits.speed_mps
+            ex, ey = cell.center_at(t + flight_s)
+            arrow = {"arrowstyle": "-|>", "color": "indigo", "lw": 2.0, "mutation_scale": 16}
+            ax.annotate("", (ex * km, ey * km), (cx * km, cy * km), arrowprops=arrow)
     for s in scenario.spheres:
         ax.add_patch(Circle((s.center[0] * km, s.center[1] * km), s.radius * km, color="0.3", alpha=0.7, lw=0))
     for z in scenario.no_fly:
         ax.add_patch(Circle((z.center[0] * km, z.center[1] * km), z.radius * km, fill=False, ec="red", hatch="//"))
-    items = paths.items() if isinstance(paths, Mapping) else ((f"path {k}", p) for k, p in enumerate(paths))
-    for label, path in items:
-        p = np.asarray(path, dtype=float)
-        ax.plot(p[:, 0] * km, p[:, 1] * km, lw=1.8, label=label)
+    items = _items(paths)
+    for (label, p), style in zip(items, path_styles(len(items)), strict=True):
+        ax.plot(p[:, 0] * km, p[:, 1] * km, lw=1.8, label=label, **style)
     ax.plot(*(scenario.start[:2] * km), "o", color="lime", mec="k", ms=9, label="start")
     ax.plot(*(scenario.goal[:2] * km), "*", color="red", mec="k", ms=14, label="goal")
     ax.set_xlim(0, ter.extent[0] * km)
@@ -74,10 +93,9 @@ def plot_3d(
     step = max(1, max(ter.shape) // 120)
     x, y = np.meshgrid(ter.x[::step], ter.y[::step], indexing="ij")
     ax.plot_surface(x / 1e3, y / 1e3, ter.heights[::step, ::step], cmap="terrain", alpha=0.6, lw=0)  # type: ignore[attr-defined]
-    items = paths.items() if isinstance(paths, Mapping) else ((f"path {k}", p) for k, p in enumerate(paths))
-    for label, path in items:
-        p = np.asarray(path, dtype=float)
-        ax.plot(p[:, 0] / 1e3, p[:, 1] / 1e3, p[:, 2], lw=2, label=label)
+    items = _items(paths)
+    for (label, p), style in zip(items, path_styles(len(items)), strict=True):
+        ax.plot(p[:, 0] / 1e3, p[:, 1] / 1e3, p[:, 2], lw=2, label=label, **style)
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 24), np.linspace(0, np.pi, 12))
     for sph in scenario.spheres:
         cx, cy, cz = sph.center
