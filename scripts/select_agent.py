@@ -1,6 +1,7 @@
 """Model selection on the validation suite (never the test suite): evaluate the best and the final model of each
 run directory on the first ``--n`` validation scenarios, print the table, and export the winner (highest success
-rate, then highest mean return) with ``agents.train.export_run``.
+rate, then highest mean return) with ``agents.train.export_run``. ``--dem`` pools the validation windows of several
+DEMs (for agents trained over several).
 
     python scripts/select_agent.py runs/best-ppo runs/study/ppo+dagger+bestcost-field/seed_* --n 30 \\
         --export agents/models/ppo-continuous
@@ -28,9 +29,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("runs", nargs="+", type=Path, help="run directories (config.yaml, best_model.zip, model.zip)")
     p.add_argument("--n", type=int, default=30, help="validation scenarios")
     p.add_argument("--export", type=Path, metavar="DIR", help="export the winner here")
+    p.add_argument(
+        "--dem", nargs="+", default=["jacksboro"], metavar="DEM",
+        help="DEMs of the validation windows (sample names or files): --n windows of each, pooled",
+    )  # fmt: skip
     args = p.parse_args(argv)
     torch.set_num_threads(1)
-    entries = suite("validation", n=args.n)
+    entries = [e for dem in args.dem for e in suite("validation", dem=dem, n=args.n)]
     candidates = [(d, which) for d in args.runs for which in ("best", "final")]
     rows = []
     for d, which in tqdm(candidates, desc="candidates", unit="model"):
@@ -49,7 +54,7 @@ def main(argv: list[str] | None = None) -> int:
     if not rows:
         print("error: no model files in the given run directories", file=sys.stderr)
         return 2
-    print(f"| run | model | validation success ({args.n}) | mean return |\n|---|---|---:|---:|")
+    print(f"| run | model | validation success ({len(entries)}) | mean return |\n|---|---|---:|---:|")
     for sr, ret, d, which in rows:
         print(f"| {d} | {which} | {sr:.3f} | {ret:.1f} |")
     sr, ret, d, which = max(rows, key=lambda r: (r[0], r[1]))
