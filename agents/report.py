@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import inspect
 import math
+import zlib
 from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, fields
@@ -94,16 +95,18 @@ def _mean(values: Sequence[float]) -> float:
 
 
 def aggregate(records: Sequence[EpisodeRecord], n_boot: int = 2000, seed: int = 0) -> list[PolicySummary]:
-    """One summary per policy, in order of first appearance; path metrics are means over successful episodes."""
+    """One summary per policy, in order of first appearance; path metrics are means over successful episodes.
+    Each policy's bootstrap draws from its own generator (``seed`` and the policy's name), so its intervals do not
+    depend on which other policies are in the table."""
     if not records:
         raise ValueError("records is empty: nothing to aggregate")
-    rng = np.random.default_rng(seed)
     scores = normalised_scores(records)
     by_policy: dict[str, list[int]] = defaultdict(list)
     for k, r in enumerate(records):
         by_policy[r.policy].append(k)
     out = []
     for policy, idx in by_policy.items():
+        rng = np.random.default_rng([seed, zlib.crc32(policy.encode())])
         recs = [records[k] for k in idx]
         strata: dict[str, list[float]] = defaultdict(list)
         success: dict[str, list[float]] = defaultdict(list)

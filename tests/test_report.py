@@ -43,6 +43,9 @@ def test_aggregate_success_rate_ci_and_stratified_iqm():
     # same seed, same intervals
     again = {s.policy: s for s in aggregate(records, n_boot=500, seed=1)}
     assert again["ppo"] == ppo
+    # a policy's intervals do not depend on which other policies come before it in the table
+    more = [rec("other", f"s{k}", -50.0, success=k % 3 == 0) for k in range(10)] + records
+    assert {s.policy: s for s in aggregate(more, n_boot=500, seed=1)}["ppo"] == ppo
 
 
 def test_tables_and_record_round_trip(tmp_path):
