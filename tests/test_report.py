@@ -43,9 +43,19 @@ def test_aggregate_success_rate_ci_and_stratified_iqm():
     # same seed, same intervals
     again = {s.policy: s for s in aggregate(records, n_boot=500, seed=1)}
     assert again["ppo"] == ppo
-    # a policy's intervals do not depend on which other policies come before it in the table
-    more = [rec("other", f"s{k}", -50.0, success=k % 3 == 0) for k in range(10)] + records
-    assert {s.policy: s for s in aggregate(more, n_boot=500, seed=1)}["ppo"] == ppo
+
+
+def test_a_policys_intervals_do_not_depend_on_the_other_policies():
+    u = np.random.default_rng(0).random(20)
+    base = []
+    for k in range(20):
+        base += [rec("random", f"s{k}", -100.0, success=False), rec("isaa", f"s{k}", -10.0)]
+        base.append(rec("agent", f"s{k}", -10.0 - 90.0 * u[k], success=u[k] < 0.7))
+    others = [rec("other", f"s{k}", -10.0 - 50.0 * u[-k], success=k % 3 == 0) for k in range(20)]
+    one = {s.policy: s for s in aggregate(base, n_boot=500, seed=1)}["agent"]
+    two = {s.policy: s for s in aggregate(others + base, n_boot=500, seed=1)}["agent"]
+    assert one.score_lo < one.score_iqm < one.score_hi  # a real interval, not a degenerate one
+    assert one == two
 
 
 def test_tables_and_record_round_trip(tmp_path):
