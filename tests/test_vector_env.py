@@ -44,6 +44,7 @@ def test_vector_equals_single_env_by_env(single_cls: type, vector_cls: type, sce
             assert COLLISIONS[vinfo["collision_code"][i]] == info["collision"]
             assert vinfo["is_success"][i] == info["is_success"] and vinfo["threat"][i] == info["threat"]
             assert vinfo["reward_terms"]["cost"][i] == info["reward_terms"]["cost"]
+            assert vinfo["time_s"][i] == info["time_s"] and vinfo["step"][i] == info["step"]
             if term or trunc:
                 assert vinfo["_path_metrics"][i] and vinfo["path_metrics"][i] == info["path_metrics"]
                 pending[i] = True

@@ -38,7 +38,7 @@ class UAVTerrainVectorEnv(VectorEnv):
 
     Step infos (arrays over envs, each with its ``_key`` mask of the envs that stepped): ``is_success``,
     ``collision_code`` (index into ``uav_env.env.COLLISIONS``), ``threat``, ``reward_terms`` (``cost``,
-    ``goal``, ``crash``), ``step``.
+    ``goal``, ``crash``), ``step``, ``time_s`` (each env's simulated flight time, as the single env's).
     """
 
     metadata: ClassVar[dict[str, Any]] = {
@@ -187,6 +187,8 @@ class UAVTerrainVectorEnv(VectorEnv):
             "_reward_terms": active,
             "step": steps.copy(),
             "_step": active,
+            "time_s": self._fst[:, 5].copy(),
+            "_time_s": active,
         }
         done = terminated | truncated
         if self._paths is not None:
