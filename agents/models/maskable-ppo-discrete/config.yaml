@@ -2,10 +2,13 @@ config:
   algo: maskable_ppo
   env_id: UAVTerrainDiscrete-v0
   timesteps: 300000
-  seed: 0
+  seed: 1
   env_kwargs:
     max_steps: 300
     alt_scale_m: 200.0
+    dem:
+    - jacksboro
+    - /work/shared/data/dem/N27E086.hgt
   shaping: bestcost-field
   bc: isaa
   bc_episodes: 30
