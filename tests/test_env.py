@@ -153,6 +153,8 @@ def test_random_scenarios_over_several_dems() -> None:
     for bad in ([], [3], 3):
         with pytest.raises(ValueError, match="must be a sample name, a DEM file path, a Terrain or a non-empty"):
             UAVTerrainEnv(dem=bad)
+    with pytest.raises(ValueError, match=r"dem: no such DEM file \['no/such/N00E000.hgt'\]; a DEM is a sample name"):
+        UAVTerrainEnv(dem=["jacksboro", "no/such/N00E000.hgt"])  # at construction, not at the reset that draws it
 
 
 def test_observation_layout() -> None:

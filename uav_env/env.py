@@ -116,6 +116,15 @@ class EnvConfig:
             raise ValueError(
                 f"dem={self.dem!r} must be a sample name, a DEM file path, a Terrain or a non-empty sequence of them"
             )
+        from uav_env.dem_readers import SAMPLE_NAMES
+
+        missing = [
+            str(d) for d in dems if not isinstance(d, Terrain) and d not in SAMPLE_NAMES and not Path(d).is_file()
+        ]
+        if missing:  # now, not at the reset that first draws it
+            raise ValueError(
+                f"dem: no such DEM file {missing}; a DEM is a sample name {list(SAMPLE_NAMES)}, a file or a Terrain"
+            )
         if not isinstance(self.generator, Mapping):
             raise ValueError(f"generator={self.generator!r} must be a mapping of GeneratorConfig overrides")
 
