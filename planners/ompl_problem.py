@@ -25,6 +25,7 @@ microseconds; a motion cost a few microseconds), so the cheap tests come first a
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Callable
@@ -165,6 +166,21 @@ class Stop:
         return False
 
 
+def _quiet_ompl(fn: Callable[..., dict[str, Any]]) -> Callable[..., dict[str, Any]]:
+    """``fn`` with OMPL's console output off while it runs (OMPL logs to the console; planners do not print)."""
+
+    @functools.wraps(fn)
+    def quiet(*args: Any, **kwargs: Any) -> dict[str, Any]:
+        ou.noOutputHandler()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            ou.restorePreviousOutputHandler()
+
+    return quiet
+
+
+@_quiet_ompl
 def solve(
     scenario: Scenario,
     planner_cls: str,
@@ -181,21 +197,6 @@ def solve(
     path, waypoints ((N, 3) metres) and objective_cost (OMPL's cost of it, in move_cost units less
     ``k2 (z_end - z_start) / 2``). OMPL's objects do not outlive the call (``ompl.base.PlannerData`` is not used:
     its binding keeps the space information, and with it the scenario, alive for ever)."""
-    ou.noOutputHandler()  # OMPL logs to the console; planners do not print
-    try:
-        return _solve(scenario, planner_cls, configure, time_limit_s, max_iterations, seed)
-    finally:
-        ou.restorePreviousOutputHandler()
-
-
-def _solve(
-    scenario: Scenario,
-    planner_cls: str,
-    configure: Callable[[Any], None],
-    time_limit_s: float,
-    max_iterations: int | None,
-    seed: int,
-) -> dict[str, Any]:
     t0 = time.perf_counter()
     ou.RNG.setSeed(seed)  # before the space, its samplers and the planner draw their own seeds
     space = ob.RealVectorStateSpace(3)

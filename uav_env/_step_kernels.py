@@ -136,16 +136,16 @@ def _terrain_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, out, wf, wi):  
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _threat_patch(fpar, ipar, objs, cfg, w, x, y, z, cf, sf, t, out, wf):  # pragma: no cover - compiled
+def _threat_patch(fpar, ipar, objs, cfg, w, x, y, z, cf, sf, t, reach, out, wf):  # pragma: no cover - compiled
     """Threat slots of one observation: W = max over the weather cells that can reach the patch (below their top
-    at the UAV's altitude), accumulated cell by cell over all samples (the arithmetic of ``threat``)."""
+    at the UAV's altitude, centre closer than influence radius + ``reach``, the patch's half-diagonal), accumulated
+    cell by cell over all samples (the arithmetic of ``threat``)."""
     k = int(cfg[C_K])
     half = k // 2
     kk = k * k
     sp = fpar[w, F_STEP]
     width = fpar[w, F_W]
     height = fpar[w, F_H]
-    reach = (half * 1.4142135623730951 + 1e-6) * sp
     c0 = ipar[w, I_COFF]
     for q in range(kk):
         fwd = (wf[0, q] - half) * sp
@@ -214,7 +214,7 @@ def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, out, 
             if d < objs[c, 3] + reach:
                 near += 1
     if near > 0:
-        _threat_patch(fpar, ipar, objs, cfg, w, x, y, z, cf, sf, t, out, wf)
+        _threat_patch(fpar, ipar, objs, cfg, w, x, y, z, cf, sf, t, reach, out, wf)
     else:
         for q in range(kk):
             out[N_OWN + kk + q] = 0.0

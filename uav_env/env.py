@@ -21,6 +21,7 @@ from gymnasium import spaces
 
 from uav_env import _env_kernels as K
 from uav_env import _step_kernels as S
+from uav_env.dem_readers import SAMPLE_NAMES
 from uav_env.dynamics import WorldTable, reset_states, world_of
 from uav_env.generator import generate_scenario
 from uav_env.metrics import path_metrics
@@ -116,8 +117,6 @@ class EnvConfig:
             raise ValueError(
                 f"dem={self.dem!r} must be a sample name, a DEM file path, a Terrain or a non-empty sequence of them"
             )
-        from uav_env.dem_readers import SAMPLE_NAMES
-
         missing = [
             str(d) for d in dems if not isinstance(d, Terrain) and d not in SAMPLE_NAMES and not Path(d).is_file()
         ]
