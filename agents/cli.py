@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 from tqdm import tqdm
 
 from agents.parallel import MissingExtraError
-from uav_env.cli_util import parse_key_values
+from uav_env.io.cli_args import parse_key_values
 
 if TYPE_CHECKING:
     from agents.train import TrainConfig
@@ -162,7 +162,7 @@ def compare_main(argv: list[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     if args.html is not None:  # fail before any episode runs
-        from uav_env.html_view import plotly_go
+        from uav_env.viz.html import plotly_go
 
         try:
             plotly_go()
@@ -211,7 +211,7 @@ def _plots(out: Path, summaries, entries, paths, models: Path | None) -> None:
 
     matplotlib.use("Agg")
     from agents.plots import bars_figure, learning_curves_figure, trajectories_figure
-    from uav_env.io import atomic_path
+    from uav_env.io.atomic import atomic_path
 
     figures = {"bars.png": bars_figure(summaries)}
     first = entries[0].id

@@ -31,7 +31,7 @@ from agents.records import EpisodeRecord
 from agents.reference import PlannerPolicy
 from agents.report import PolicySummary, aggregate, write_tables
 from agents.suites import SuiteEntry
-from uav_env.io import atomic_path
+from uav_env.io.atomic import atomic_path
 
 MODELS_DIR = Path(__file__).resolve().parent / "models"
 DISCRETE, CONTINUOUS = "UAVTerrainDiscrete-v0", "UAVTerrain-v0"

@@ -12,7 +12,7 @@ import numpy as np
 
 from agents.report import PolicySummary, to_markdown
 from agents.suites import SuiteEntry
-from uav_env.html_view import suite_figure, write_html
+from uav_env.viz.html import suite_figure, write_html
 
 
 def table_html(summaries: Sequence[PolicySummary]) -> str:

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from agents.report import PolicySummary
-from uav_env.scenario import Scenario
+from uav_env.world.scenario import Scenario
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -44,7 +44,7 @@ def trajectories_figure(scenario: Scenario, paths: Mapping[str, np.ndarray]) -> 
     """Every policy's flown path over the same terrain (contour map)."""
     import matplotlib.pyplot as plt
 
-    from uav_env.render import plot_map
+    from uav_env.viz.render import plot_map
 
     fig, ax = plt.subplots(figsize=(8, 7))
     plot_map(scenario, ax, dict(paths))

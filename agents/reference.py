@@ -22,9 +22,9 @@ import gymnasium as gym
 import numpy as np
 
 from planners import PlanResult, plan
-from uav_env.dynamics import world_of
-from uav_env.grid import HEADINGS, PlanningGrid, heading_index
-from uav_env.scenario import Scenario
+from uav_env.envs.world_table import world_of
+from uav_env.world.grid import HEADINGS, PlanningGrid, heading_index
+from uav_env.world.scenario import Scenario
 
 
 class PathProjection:

@@ -19,7 +19,7 @@ import numpy as np
 from scipy import stats
 
 from agents.records import EpisodeRecord
-from uav_env.io import atomic_path
+from uav_env.io.atomic import atomic_path
 
 _RNG_KW = "rng" if "rng" in inspect.signature(stats.bootstrap).parameters else "random_state"
 

@@ -2,8 +2,8 @@
 which leaves the optimal policy unchanged. Phi is in legs (the reward's scale, ``-cost / (k1 * step_m)``):
 
 - ``"isaa-field"``: -cost_to_go / (k1 * step_m) at the UAV's voxel and lattice heading (the ISAA field of
-  ``planners.cost_to_go``; states the field cannot reach get the field's worst finite value);
-- ``"bestcost-field"``: the same with ISAA's best-cost grid heuristic (``planners.heuristics``), a lower bound of
+  ``planners.search.cost_to_go``; states the field cannot reach get the field's worst finite value);
+- ``"bestcost-field"``: the same with ISAA's best-cost grid heuristic (``planners.search.heuristics``), a lower bound of
   the cost to go per column that costs milliseconds instead of the exact field's second;
 - ``"<planner>-path"`` (``isaa-path``, ``eaco-path``, ``fluid-path``): progress along that planner's path,
   -(remaining arc length + distance to the path) / step_m.
@@ -22,8 +22,8 @@ import gymnasium as gym
 import numpy as np
 
 from agents.reference import PathProjection, uav_state
-from uav_env.grid import heading_index
-from uav_env.scenario import Scenario
+from uav_env.world.grid import heading_index
+from uav_env.world.scenario import Scenario
 
 Potential = Callable[[np.ndarray, float], float]
 _PATH_PLANNERS = {"isaa-path": "isaa", "eaco-path": "eaco-csi", "fluid-path": "fluid"}
@@ -32,7 +32,7 @@ KINDS = ("isaa-field", "bestcost-field", *_PATH_PLANNERS)
 
 def field_potential(scenario: Scenario) -> Potential:
     """Phi(p, psi) from the ISAA cost-to-go field, in legs."""
-    from planners.cost_to_go import cost_to_go
+    from planners.search.cost_to_go import cost_to_go
 
     ctg = cost_to_go(scenario, "isaa")
     finite = ctg.values[np.isfinite(ctg.values)]
@@ -49,8 +49,8 @@ def field_potential(scenario: Scenario) -> Potential:
 
 def bestcost_potential(scenario: Scenario) -> Potential:
     """Phi(p, psi) = -(best-cost grid at p's column) / (k1 * step_m): ISAA's admissible heuristic as a potential."""
-    from planners.heuristics import best_cost_grid
-    from uav_env.grid import planning_grid
+    from planners.search.heuristics import best_cost_grid
+    from uav_env.world.grid import planning_grid
 
     grid = planning_grid(scenario)
     goal = grid.nearest_free(scenario.goal)

@@ -12,10 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from uav_env.generator import generate_scenario
-from uav_env.presets import load_scenario
-from uav_env.scenario import Scenario
-from uav_env.terrain import Terrain
+from uav_env.world.generator import generate_scenario
+from uav_env.world.presets import load_scenario
+from uav_env.world.scenario import Scenario
+from uav_env.world.terrain import Terrain
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,7 @@ from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 import uav_env  # registers the env ids; its version goes into config.yaml
-from uav_env.io import atomic_path
+from uav_env.io.atomic import atomic_path
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 ENV_IDS = ("UAVTerrain-v0", "UAVTerrainDiscrete-v0")

@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from uav_env.metrics import PathMetrics
-from uav_env.scenario import Scenario
+from uav_env.world.metrics import PathMetrics
+from uav_env.world.scenario import Scenario
 
 
 @dataclass(frozen=True, eq=False)
@@ -28,7 +28,7 @@ class PlanResult:
         reason: why not, when not ("" on success).
         waypoints: (N, 3) metres, the search's own nodes (start and goal snapped to their voxels).
         path: (M, 3) metres, the smoothed, checked path (the waypoints when smoothing is off or failed).
-        cost: the search's cost of ``waypoints`` under ``uav_env.metrics.move_cost`` (inf when it failed).
+        cost: the search's cost of ``waypoints`` under ``uav_env.world.metrics.move_cost`` (inf when it failed).
         metrics: ``path_metrics`` of ``path`` (None when there is no path).
         stats: at least ``expanded`` and ``time_s``; iterations or history where they apply.
     """
@@ -85,14 +85,12 @@ def plan(name: str, scenario: Scenario, *, seed: int | None = None, **params: An
 
 def _load_builtin() -> None:
     """Import the planner modules that register themselves (kept lazy so ``planners.base`` stays light)."""
-    from planners import (
-        aco,  # noqa: F401
-        astar,  # noqa: F401
-        fluid,  # noqa: F401
-    )
+    import planners.aco.colony
+    import planners.fluid.planner
+    import planners.search.astar
 
     try:  # the optional extra "ompl": its planners exist only where OMPL imports
         from ompl import base, geometric, util  # noqa: F401
     except ImportError:
         return
-    from planners import ompl_adapter  # noqa: F401
+    import planners.ompl.adapter  # noqa: F401

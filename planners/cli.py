@@ -24,10 +24,10 @@ from typing import Any
 import numpy as np
 
 from planners.base import PlanResult, available, parameters, plan
-from uav_env.cli_util import parse_key_values
-from uav_env.io import atomic_path
-from uav_env.presets import available_scenarios, load_scenario
-from uav_env.scenario import Scenario
+from uav_env.io.atomic import atomic_path
+from uav_env.io.cli_args import parse_key_values
+from uav_env.world.presets import available_scenarios, load_scenario
+from uav_env.world.scenario import Scenario
 
 
 def parse_params(pairs: list[str], planner: str) -> dict[str, Any]:
@@ -93,13 +93,13 @@ def metrics_table(result: PlanResult) -> str:
 def _check_outputs(args: argparse.Namespace, scenario: Scenario) -> None:
     """Fail before planning when an output cannot be written: export extensions, geo-reference, plotly."""
     if args.export:
-        from uav_env.export import export_format, require_georef
+        from uav_env.io.export import export_format, require_georef
 
         for dest in args.export:
             export_format(dest)
         require_georef(scenario)
     if args.html:
-        from uav_env.html_view import plotly_go
+        from uav_env.viz.html import plotly_go
 
         plotly_go()
 
@@ -201,7 +201,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"wrote {dest}")
     ok = {n: r for n, r in results.items() if r.success}
     if args.export:
-        from uav_env.export import export_path
+        from uav_env.io.export import export_path
 
         for name in results:
             if name not in ok:
@@ -211,7 +211,7 @@ def main(argv: list[str] | None = None) -> int:
                 written = export_path(ok[name], scenario, per_planner(dest, name, several), name=name)
                 print(f"wrote {written}")
     if args.html:
-        from uav_env.html_view import write_html
+        from uav_env.viz.html import write_html
 
         failed = [n for n in results if n not in ok]
         title = f"{', '.join(results)} on {scenario.name}" + (f" (no path: {', '.join(failed)})" if failed else "")

@@ -9,8 +9,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from planners.base import PlanResult
-from uav_env.render import plot_3d, plot_map
-from uav_env.scenario import Scenario
+from uav_env.viz.render import plot_3d, plot_map
+from uav_env.world.scenario import Scenario
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -18,7 +18,8 @@ if TYPE_CHECKING:
 
 def plan_figure(scenario: Scenario, result: PlanResult, label: str = "plan") -> Figure:
     """Two panels: contour map with weather, obstacles, the waypoints (thin) and the path (thick), and a 3D view.
-    A result whose stats hold a streamline ``bundle`` gets it drawn by grade (``planners.fluid.plot_bundle``)."""
+    A result whose stats hold a streamline ``bundle`` gets it drawn by grade
+    (``planners.fluid.planner.plot_bundle``)."""
     import matplotlib.pyplot as plt
 
     fig = plt.figure(figsize=(14, 6.2))
@@ -30,7 +31,7 @@ def plan_figure(scenario: Scenario, result: PlanResult, label: str = "plan") -> 
         paths[label] = result.path
     plot_map(scenario, ax, paths)
     if "bundle" in result.stats:
-        from planners.fluid import plot_bundle
+        from planners.fluid.planner import plot_bundle
 
         plot_bundle(ax, result, scale=1e-3)  # plot_map draws in km
     lines = ax.get_lines()

@@ -10,7 +10,7 @@ densely against the scenario and the UAV's limits, and refined until clear or fa
 - Natural cubic spline over chord length (``scipy.interpolate.CubicSpline(bc_type="natural")``).
 
 ``smooth`` first drops waypoints that a straight chord can skip without a collision, without breaking the climb
-and dive limits and without raising the cost (``uav_env.metrics.path_cost`` over the densified chord), fits the
+and dive limits and without raising the cost (``uav_env.world.metrics.path_cost`` over the densified chord), fits the
 spline through what is left, resamples it at equal arc length of about one leg (``limits.step_m``), clamps the
 residual slope overshoot near corners that climb at the limit (:func:`limit_slopes`), and checks the polyline:
 dense samples with ``Scenario.violations`` (the one feasibility check), the turn limit at every vertex, the
@@ -28,8 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
-from uav_env.metrics import curvatures, leg_angles, move_cost, path_cost, turn_angles
-from uav_env.scenario import Scenario, as_points
+from uav_env.world.metrics import curvatures, leg_angles, move_cost, path_cost, turn_angles
+from uav_env.world.scenario import Scenario, as_points
 
 METHODS = ("cardinal", "natural")
 _TOL_DEG = 1e-6

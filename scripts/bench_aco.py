@@ -1,6 +1,6 @@
 """The EACO paper's experiments, redone: (a) timing of 100 ants x 100 iterations per ACO variant, (b) the comparison
 of Tables 3-4 (TACO, IHACO, IHVCACO, EACO-CSI, classic A*) over seeds, (c) the Table 2 sensitivity sweep and
-(d) the convergence plot. Computations live in ``planners.aco_study``; this script parses, prints and writes
+(d) the convergence plot. Computations live in ``planners.aco.study``; this script parses, prints and writes
 (atomically) JSON with the records, the seeds and the configuration, and the PNG, under --out.
 
 Examples:
@@ -24,10 +24,10 @@ from typing import Any
 
 from tqdm import tqdm
 
-from planners import aco_study as study
-from uav_env.cli_util import parse_key_values
-from uav_env.io import atomic_path
-from uav_env.presets import load_scenario
+from planners.aco import study
+from uav_env.io.atomic import atomic_path
+from uav_env.io.cli_args import parse_key_values
+from uav_env.world.presets import load_scenario
 
 SCENARIOS = ("eaco-simple", "eaco-complex")
 
@@ -43,7 +43,7 @@ def _pct(v: float | None) -> str:
 
 
 def parse_params(pairs: list[str]) -> dict[str, Any]:
-    """``["key=value", ...]`` -> a dict of ACO parameters (``uav_env.cli_util.parse_key_values``)."""
+    """``["key=value", ...]`` -> a dict of ACO parameters (``uav_env.io.cli_args.parse_key_values``)."""
     try:
         return parse_key_values(pairs, "--aco-param")
     except ValueError as exc:

@@ -35,10 +35,10 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
 
     from planners import plan
-    from planners.fluid import FluidParams
-    from planners.fluid_bundle import integrate, start_points
-    from planners.fluid_obstacles import build_flow_world
-    from uav_env.presets import load_scenario
+    from planners.fluid.bundle import integrate, start_points
+    from planners.fluid.obstacles import build_flow_world
+    from planners.fluid.planner import FluidParams
+    from uav_env.world.presets import load_scenario
 
     rows = []
     s = load_scenario("fluid-paper")

@@ -17,7 +17,7 @@ OMPL_PLANNERS = ("ompl-rrtconnect", "ompl-rrtstar", "ompl-informedrrtstar", "omp
 
 def main(argv: list[str] | None = None) -> int:
     from planners import available, plan
-    from uav_env.presets import available_scenarios, load_scenario
+    from uav_env.world.presets import available_scenarios, load_scenario
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--scenario", default="jacksboro", choices=available_scenarios())

@@ -19,8 +19,8 @@ from pathlib import Path
 from tqdm import tqdm
 
 from planners import PlanResult, plan
-from uav_env.presets import load_scenario
-from uav_env.scenario import Scenario
+from uav_env.world.presets import load_scenario
+from uav_env.world.scenario import Scenario
 
 VARIANTS = (
     ("astar", {"heuristic": "euclidean"}),
@@ -76,7 +76,7 @@ def table3(scn: Scenario, repeat: int) -> None:
             if not (a.success and i.success):
                 print(f"| {heuristic} | {close_on} | failed: {a.reason or i.reason} |")
                 continue
-            from uav_env.metrics import path_metrics
+            from uav_env.world.metrics import path_metrics
 
             la, li = path_metrics(scn, a.waypoints).length_m, path_metrics(scn, i.waypoints).length_m
             print(f"| {heuristic} | close_on={close_on} | {ta:.3f} | {ti:.3f} | {ta / ti:.2f} | {a.cost / i.cost:.4f} "

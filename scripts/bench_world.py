@@ -15,10 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
-from uav_env.generator import generate_scenario, load_dem
-from uav_env.grid import PlanningGrid
-from uav_env.presets import load_scenario
-from uav_env.terrain import Terrain
+from uav_env.world.generator import generate_scenario, load_dem
+from uav_env.world.grid import PlanningGrid
+from uav_env.world.presets import load_scenario
+from uav_env.world.terrain import Terrain
 
 
 def median_time(fn: Callable[[], object], repeat: int) -> float:

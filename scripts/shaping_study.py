@@ -58,7 +58,7 @@ def report(out: Path, threshold: float) -> None:
     matplotlib.use("Agg")
     from agents.plots import study_curves_figure
     from agents.study import summarise, to_markdown
-    from uav_env.io import atomic_path
+    from uav_env.io.atomic import atomic_path
 
     summaries = summarise(out, threshold)
     table = to_markdown(summaries, threshold)

@@ -1,7 +1,7 @@
-"""Train the G-FCNN path evaluator and write its weights (default: the shipped ``planners/models/gfcnn.pt``).
+"""Train the G-FCNN path evaluator and write its weights (default: the shipped ``planners/fluid/models/gfcnn.pt``).
 
 Data: bundles on fluid-paper variants and random Jacksboro windows graded by the labeller
-(``planners.gfcnn_labels``), or your own grades (``--csv``, columns f1,f2,f3,f4,grade). Every ``--holdout``-th
+(``planners.fluid.labels``), or your own grades (``--csv``, columns f1,f2,f3,f4,grade). Every ``--holdout``-th
 bundle (or CSV row) is held out; the script prints the training accuracy and the held-out agreement with the
 labels. The weights are written atomically with the seed and the configuration beside them (``.json``).
 
@@ -41,9 +41,9 @@ def main(argv: list[str] | None = None) -> int:
     import torch
     from tqdm import tqdm
 
-    from planners.gfcnn import GFCNN, TrainConfig, accuracy, save_model, train
-    from planners.gfcnn_labels import generate_training_data, load_csv
-    from uav_env.io import atomic_path
+    from planners.fluid.gfcnn import GFCNN, TrainConfig, accuracy, save_model, train
+    from planners.fluid.labels import generate_training_data, load_csv
+    from uav_env.io.atomic import atomic_path
 
     torch.set_num_threads(args.threads)
     t0 = time.perf_counter()

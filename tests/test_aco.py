@@ -10,14 +10,14 @@ import pytest
 from worlds import scen
 
 from planners import parameters, plan
-from planners.aco import PRESETS, ACOParams, preset_flags
-from planners.aco_layers import build_layers
-from uav_env.limits import UAVLimits
-from uav_env.metrics import path_cost
-from uav_env.obstacles import Sphere
-from uav_env.presets import load_scenario
-from uav_env.scenario import Scenario
-from uav_env.terrain import Terrain
+from planners.aco.colony import PRESETS, ACOParams, preset_flags
+from planners.aco.layers import build_layers
+from uav_env.world.limits import UAVLimits
+from uav_env.world.metrics import path_cost
+from uav_env.world.obstacles import Sphere
+from uav_env.world.presets import load_scenario
+from uav_env.world.scenario import Scenario
+from uav_env.world.terrain import Terrain
 
 FAST = {"n_ants": 30, "n_iterations": 15}
 VARIANTS = tuple(PRESETS)

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from planners import aco_layers
-from planners.aco_heuristic import (
+from planners.aco import layers as aco_layers
+from planners.aco.heuristic import (
     alpha_schedule,
     angle_coefficient,
     angle_factor,
@@ -19,18 +19,18 @@ from planners.aco_heuristic import (
     target_distance,
     transition_probabilities,
 )
-from planners.aco_pheromone import (
+from planners.aco.pheromone import (
     best_path_distance,
     deposits,
     global_update,
     local_update,
     normal_volatilisation,
 )
-from uav_env.limits import UAVLimits
-from uav_env.obstacles import NoFlyZone, Sphere
-from uav_env.scenario import Scenario
-from uav_env.terrain import Terrain
-from uav_env.weather import WeatherCell
+from uav_env.world.limits import UAVLimits
+from uav_env.world.obstacles import NoFlyZone, Sphere
+from uav_env.world.scenario import Scenario
+from uav_env.world.terrain import Terrain
+from uav_env.world.weather import WeatherCell
 
 E = math.e
 

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from planners import aco_study as study
-from uav_env.presets import load_scenario
+from planners.aco import study
+from uav_env.world.presets import load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 

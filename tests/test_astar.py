@@ -8,10 +8,10 @@ from scipy import sparse
 from scipy.sparse.csgraph import dijkstra
 
 from planners import available, plan
-from planners.astar import VOXEL_MOVES, grid_search, heading_index
+from planners.search.astar import VOXEL_MOVES, grid_search, heading_index
 from uav_env import Scenario, Terrain, UAVLimits, WeatherCell, load_scenario, move_cost, path_cost, path_metrics
-from uav_env.grid import HEADINGS
-from uav_env.metrics import turn_angles
+from uav_env.world.grid import HEADINGS
+from uav_env.world.metrics import turn_angles
 
 
 def small_scenario(seed: int = 0, weights=(0.6, 0.2, 0.2), start_xy=(150.0, 150.0)) -> Scenario:
@@ -24,7 +24,7 @@ def small_scenario(seed: int = 0, weights=(0.6, 0.2, 0.2), start_xy=(150.0, 150.
 
 
 def _graph(scn, isaa, heading0=0):
-    """Independent graph over free voxels (or voxel x heading), priced by uav_env.metrics.move_cost."""
+    """Independent graph over free voxels (or voxel x heading), priced by uav_env.world.metrics.move_cost."""
     grid = grid_search(scn).grid
     free = np.argwhere(grid.free)
     nh = 8 if isaa else 1

@@ -10,8 +10,8 @@ import numpy as np
 
 import uav_env  # noqa: F401
 from planners import plan
-from uav_env.generator import generate_scenario
-from uav_env.grid import planning_grid
+from uav_env.world.generator import generate_scenario
+from uav_env.world.grid import planning_grid
 
 
 def test_scenarios_and_their_grids_are_freed():

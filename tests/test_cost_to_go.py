@@ -8,7 +8,7 @@ from scipy.sparse.csgraph import dijkstra
 from test_astar import _graph, small_scenario
 
 from planners import plan
-from planners.cost_to_go import cost_to_go
+from planners.search.cost_to_go import cost_to_go
 
 
 @pytest.mark.parametrize("planner", ["astar", "isaa"])
@@ -34,7 +34,7 @@ def test_field_matches_the_forward_plans_and_is_consistent():
         v = ctg.at(r.waypoints[:1], math.atan2(d[1], d[0]) if planner == "isaa" else None)[0]
         assert v == pytest.approx(r.cost, rel=1e-9)
         # along the optimal path the field falls by exactly each move's cost
-        from uav_env.metrics import move_cost
+        from uav_env.world.metrics import move_cost
 
         heads = np.arctan2(*np.diff(r.waypoints[:, :2], axis=0).T[::-1])
         here = ctg.at(r.waypoints[1:], heads) if planner == "isaa" else ctg.at(r.waypoints[1:])

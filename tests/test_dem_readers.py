@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from geographiclib.geodesic import Geodesic
 
-from uav_env.dem_readers import SAMPLE_NAMES, _jacksboro_raw, parse_tile_name, read_dem, read_sample
-from uav_env.geo import ProjCRS, TransverseMercator
-from uav_env.terrain import Terrain
+from uav_env.io.dem_readers import SAMPLE_NAMES, _jacksboro_raw, parse_tile_name, read_dem, read_sample
+from uav_env.world.geo import ProjCRS, TransverseMercator
+from uav_env.world.terrain import Terrain
 
 N3 = 1201
 SRTM3_BYTES = 2 * N3**2

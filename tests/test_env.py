@@ -20,9 +20,9 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import uav_env
 from uav_env import Terrain, WeatherCell, load_scenario
-from uav_env.env import EnvConfig, UAVTerrainDiscreteEnv, UAVTerrainEnv
-from uav_env.metrics import path_metrics
-from uav_env.observation import EgocentricObservation
+from uav_env.envs.env import EnvConfig, UAVTerrainDiscreteEnv, UAVTerrainEnv
+from uav_env.envs.observation import EgocentricObservation
+from uav_env.world.metrics import path_metrics
 
 IDS = ("UAVTerrain-v0", "UAVTerrainDiscrete-v0")
 CLASSES = {"UAVTerrain-v0": UAVTerrainEnv, "UAVTerrainDiscrete-v0": UAVTerrainDiscreteEnv}
@@ -47,7 +47,7 @@ def test_three_make_forms_in_a_fresh_interpreter() -> None:
         "assert e.spec.max_episode_steps == 1000\n"
         "v = gym.make_vec('UAVTerrain-v0', num_envs=3, vectorization_mode='vector_entry_point',\n"
         "                 scenario='eaco-simple')\n"
-        "from uav_env.vector import UAVTerrainVectorEnv\n"
+        "from uav_env.envs.vector import UAVTerrainVectorEnv\n"
         "assert isinstance(v.unwrapped, UAVTerrainVectorEnv), type(v)\n"
         "o, _ = v.reset(seed=0); assert o.shape == (3, 251)\n"
         "print('ok')\n"
@@ -375,8 +375,8 @@ def test_render_modes_and_close_twice(env_id: str, monkeypatch: pytest.MonkeyPat
 def test_isaa_plan_replayed_as_discrete_actions() -> None:
     """ISAA's waypoints replayed as the 9 moves reach the goal voxel with return -(cost)/(k1 step_m) + bonus."""
     from planners import plan
-    from planners.astar import heading_index
-    from uav_env.grid import HEADINGS
+    from planners.search.astar import heading_index
+    from uav_env.world.grid import HEADINGS
 
     for name in ("jacksboro", "eaco-complex"):
         s = load_scenario(name)

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 from uav_env import NoFlyZone, Sphere, WeatherCell, load_scenario
-from uav_env import _env_kernels as K
-from uav_env import _step_kernels as S
-from uav_env.dynamics import WorldTable, world_of
-from uav_env.metrics import move_cost
-from uav_env.scenario import Scenario
+from uav_env.envs import _env_kernels as K
+from uav_env.envs import _step_kernels as S
+from uav_env.envs.world_table import WorldTable, world_of
+from uav_env.world.metrics import move_cost
+from uav_env.world.scenario import Scenario
 
 
 @pytest.fixture(scope="module")
@@ -120,7 +120,7 @@ def test_observation_patches_equal_world_model(busy: Scenario, k: int, alt_scale
 
 def test_masks_equal_grid_move_ok() -> None:
     """The discrete kernel's allowed moves are PlanningGrid.move_ok of ISAA's 9 successors."""
-    from uav_env.grid import HEADINGS
+    from uav_env.world.grid import HEADINGS
 
     s = load_scenario("eaco-complex")
     world = world_of(s, discrete=True)
@@ -147,7 +147,7 @@ def test_masks_equal_grid_move_ok() -> None:
 def test_masks_follow_drifting_weather() -> None:
     """With drifting cells the discrete moves equal PlanningGrid.from_scenario(s, t).move_ok (the grid of the
     current flight time fst[:, 5]), for states whose own voxel is free at that time."""
-    from uav_env.grid import HEADINGS, PlanningGrid
+    from uav_env.world.grid import HEADINGS, PlanningGrid
 
     base = load_scenario("eaco-simple")
     s = base.replace(weather=(WeatherCell((3000.0, 3000.0), 700.0, 1500.0, velocity=(6.0, 4.0)),))

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from planners.base import PlanResult
-from uav_env.export import (
+from uav_env.io.export import (
     EXTENSIONS,
     KML_NS,
     MAV_CMD_DO_CHANGE_SPEED,
@@ -18,8 +18,8 @@ from uav_env.export import (
     export_format,
     export_path,
 )
-from uav_env.obstacles import NoFlyZone
-from uav_env.presets import load_scenario
+from uav_env.world.obstacles import NoFlyZone
+from uav_env.world.presets import load_scenario
 
 
 @pytest.fixture(scope="module")

@@ -7,16 +7,16 @@ import numpy as np
 import pytest
 from worlds import flat, scen
 
-from planners import _fluid_kernel as kernel
 from planners import plan
-from planners.fluid import FluidParams, compute_bundle, flow_velocity, obstacle_weights, sphere_velocity
-from planners.fluid_bundle import integrate, integrate_ivp, normalise, resample
-from planners.fluid_obstacles import FlowWorld, merge_overlaps, stagnation_offset
-from uav_env.limits import UAVLimits
-from uav_env.metrics import path_metrics
-from uav_env.presets import load_scenario
-from uav_env.scenario import Scenario
-from uav_env.terrain import Terrain
+from planners.fluid import _kernel as kernel
+from planners.fluid.bundle import integrate, integrate_ivp, normalise, resample
+from planners.fluid.obstacles import FlowWorld, merge_overlaps, stagnation_offset
+from planners.fluid.planner import FluidParams, compute_bundle, flow_velocity, obstacle_weights, sphere_velocity
+from uav_env.world.limits import UAVLimits
+from uav_env.world.metrics import path_metrics
+from uav_env.world.presets import load_scenario
+from uav_env.world.scenario import Scenario
+from uav_env.world.terrain import Terrain
 
 
 def _on_sphere(rng: np.random.Generator, n: int, center: np.ndarray, a: float) -> np.ndarray:
@@ -232,7 +232,7 @@ def test_plot_bundle_draws_every_streamline() -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from planners.fluid import plot_bundle
+    from planners.fluid.planner import plot_bundle
 
     r = plan("fluid", load_scenario("fluid-paper"), seed=0, evaluator="labeller")
     fig, ax = plt.subplots()

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from uav_env.generator import GeneratorConfig, generate_scenario
-from uav_env.grid import PlanningGrid
-from uav_env.limits import UAVLimits
-from uav_env.terrain import Terrain
+from uav_env.world.generator import GeneratorConfig, generate_scenario
+from uav_env.world.grid import PlanningGrid
+from uav_env.world.limits import UAVLimits
+from uav_env.world.terrain import Terrain
 
 
 def test_same_seed_same_scenario_other_seed_other_scenario():

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from geographiclib.geodesic import Geodesic
 
-from uav_env.geo import GeoReference, ProjCRS, TransverseMercator, inscribed_rectangle, utm_projection
+from uav_env.world.geo import GeoReference, ProjCRS, TransverseMercator, inscribed_rectangle, utm_projection
 
 # a grid over a UTM zone's width (+-3 deg of the central meridian) and latitudes -80..84 deg, for several meridians
 _LON0S = (-117.0, 0.0, 15.0, 87.0, 177.0)

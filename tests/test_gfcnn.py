@@ -9,9 +9,18 @@ import numpy as np
 import pytest
 import torch
 
-from planners.gfcnn import DEFAULT_MODEL, GFCNN, TrainConfig, accuracy, gfcnn_loss, load_model, read_model, save_model
-from planners.gfcnn import train as train_gfcnn
-from planners.gfcnn_labels import generate_training_data, label_bundle, load_csv
+from planners.fluid.gfcnn import (
+    DEFAULT_MODEL,
+    GFCNN,
+    TrainConfig,
+    accuracy,
+    gfcnn_loss,
+    load_model,
+    read_model,
+    save_model,
+)
+from planners.fluid.gfcnn import train as train_gfcnn
+from planners.fluid.labels import generate_training_data, label_bundle, load_csv
 
 
 @pytest.fixture(autouse=True, scope="module")

@@ -1,4 +1,4 @@
-"""uav_env.grid: the shared planning grid against hand-computed shapes, the scenario's own feasibility answer,
+"""uav_env.world.grid: the shared planning grid against hand-computed shapes, the scenario's own feasibility answer,
 a brute-force footprint maximum, dense segment checks of grid moves, and connectivity on built maps."""
 
 from __future__ import annotations
@@ -11,12 +11,12 @@ import pytest
 from scipy import ndimage
 from worlds import flat, scen
 
-from uav_env.grid import PlanningGrid, footprint_max_height
-from uav_env.limits import UAVLimits
-from uav_env.obstacles import NoFlyZone, Sphere
-from uav_env.scenario import Scenario
-from uav_env.terrain import Terrain
-from uav_env.weather import WeatherCell
+from uav_env.world.grid import PlanningGrid, footprint_max_height
+from uav_env.world.limits import UAVLimits
+from uav_env.world.obstacles import NoFlyZone, Sphere
+from uav_env.world.scenario import Scenario
+from uav_env.world.terrain import Terrain
+from uav_env.world.weather import WeatherCell
 
 
 def centres(grid: PlanningGrid) -> np.ndarray:

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from test_astar import small_scenario
 
-from planners.astar import grid_search
-from planners.cost_to_go import cost_to_go
-from planners.heuristics import best_cost_grid, best_cost_grid_csgraph
+from planners.search.astar import grid_search
+from planners.search.cost_to_go import cost_to_go
+from planners.search.heuristics import best_cost_grid, best_cost_grid_csgraph
 
 
 @pytest.mark.parametrize("seed", [0, 2])

@@ -18,10 +18,10 @@ pytest.importorskip("plotly")
 from agents.html_report import table_html, write_compare_html
 from agents.report import PolicySummary, to_markdown
 from agents.suites import SuiteEntry
-from uav_env.html_view import INSTALL_HINT, scenario_figure, write_html
-from uav_env.obstacles import NoFlyZone, Sphere
-from uav_env.presets import load_scenario
-from uav_env.weather import WeatherCell
+from uav_env.viz.html import INSTALL_HINT, scenario_figure, write_html
+from uav_env.world.obstacles import NoFlyZone, Sphere
+from uav_env.world.presets import load_scenario
+from uav_env.world.weather import WeatherCell
 
 
 @pytest.fixture(scope="module")

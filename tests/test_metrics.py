@@ -1,4 +1,4 @@
-"""uav_env.metrics against hand-computed cases: the move cost (ISAA eq. 4), the path metrics, the energy model
+"""uav_env.world.metrics against hand-computed cases: the move cost (ISAA eq. 4), the path metrics, the energy model
 (fluid paper eqs. 15-17), feasibility with its ``violations`` messages, and a few invariants (hypothesis).
 
 Every expected number is worked out in the comment next to it; none is obtained by calling the code under test
@@ -15,8 +15,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from worlds import flat, scen
 
-from uav_env.limits import UAVLimits
-from uav_env.metrics import (
+from uav_env.world.limits import UAVLimits
+from uav_env.world.metrics import (
     EnergyModel,
     PathMetrics,
     curvatures,
@@ -26,9 +26,9 @@ from uav_env.metrics import (
     path_metrics,
     turn_angles,
 )
-from uav_env.obstacles import NoFlyZone, Sphere
-from uav_env.terrain import Terrain
-from uav_env.weather import WeatherCell
+from uav_env.world.obstacles import NoFlyZone, Sphere
+from uav_env.world.terrain import Terrain
+from uav_env.world.weather import WeatherCell
 
 SQ3 = math.sqrt(3.0)
 SQ2 = math.sqrt(2.0)

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from uav_env.limits import UAVLimits
-from uav_env.obstacles import NoFlyZone, Sphere
+from uav_env.world.limits import UAVLimits
+from uav_env.world.obstacles import NoFlyZone, Sphere
 
 
 def test_sphere_signed_distance_and_containment():

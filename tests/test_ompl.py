@@ -15,11 +15,10 @@ from worlds import flat
 
 pytest.importorskip("ompl")
 
-import planners
 from planners import available, parameters, plan
 from uav_env import Scenario, Terrain, UAVLimits, WeatherCell, path_cost, path_metrics
-from uav_env.metrics import leg_angles, move_cost, turn_angles
-from uav_env.obstacles import NoFlyZone
+from uav_env.world.metrics import leg_angles, move_cost, turn_angles
+from uav_env.world.obstacles import NoFlyZone
 
 NAMES = ("ompl-rrtstar", "ompl-informedrrtstar", "ompl-bitstar", "ompl-rrtconnect")
 
@@ -54,7 +53,7 @@ def _within_climb_and_dive(s: Scenario, path: np.ndarray) -> bool:
 def test_registered_with_their_parameters() -> None:
     names = available()
     assert set(NAMES) <= set(names)
-    from planners.ompl_adapter import BITstarParams, RRTConnectParams, RRTstarParams
+    from planners.ompl.adapter import BITstarParams, RRTConnectParams, RRTstarParams
 
     assert parameters("ompl-rrtstar") is RRTstarParams and parameters("ompl-informedrrtstar") is RRTstarParams
     assert parameters("ompl-bitstar") is BITstarParams and parameters("ompl-rrtconnect") is RRTConnectParams
@@ -82,7 +81,7 @@ def test_finds_a_feasible_path_checked_by_our_metrics(world: Scenario, name: str
 def test_objective_is_the_symmetric_move_cost(world: Scenario) -> None:
     from ompl import base as ob
 
-    from planners.ompl_problem import PATH_LENGTH_OBJECTIVE, PLAIN_OBJECTIVE, Counts, state_bounds, symmetric_cost
+    from planners.ompl.problem import PATH_LENGTH_OBJECTIVE, PLAIN_OBJECTIVE, Counts, state_bounds, symmetric_cost
 
     rng = np.random.default_rng(3)
     low, high = state_bounds(world)
@@ -115,7 +114,7 @@ def test_objective_is_the_symmetric_move_cost(world: Scenario) -> None:
 def test_motion_validator_is_segment_clear_plus_climb_limits(world: Scenario) -> None:
     from ompl import base as ob
 
-    from planners.ompl_problem import Counts, MotionValidator, state_bounds
+    from planners.ompl.problem import Counts, MotionValidator, state_bounds
 
     rng = np.random.default_rng(4)
     low, high = state_bounds(world)
@@ -209,7 +208,7 @@ def test_bad_parameters_are_clear_errors(world: Scenario, name: str, params: dic
 
 
 def test_smoothing_only_where_the_polyline_breaks_a_limit() -> None:
-    from planners.ompl_adapter import OMPLParams, post_process
+    from planners.ompl.adapter import OMPLParams, post_process
 
     s = Scenario(flat(), (100.0, 100.0, 200.0), (900.0, 900.0, 200.0), UAVLimits(ceiling_m=400.0))
     corner = np.array([[100.0, 100.0, 200.0], [850.0, 100.0, 200.0], [900.0, 900.0, 200.0]])  # ~86 deg turn
@@ -224,7 +223,7 @@ def test_smoothing_only_where_the_polyline_breaks_a_limit() -> None:
 
 
 def test_cut_corners_halves_sharp_turns_with_checked_chords() -> None:
-    from planners.ompl_adapter import cut_corners
+    from planners.ompl.adapter import cut_corners
 
     s = Scenario(flat(), (100.0, 100.0, 200.0), (900.0, 900.0, 200.0), UAVLimits(ceiling_m=400.0))
     zigzag = np.array([[100.0, 100.0, 200.0], [800.0, 150.0, 220.0], [300.0, 500.0, 240.0], [900.0, 900.0, 200.0]])
@@ -243,7 +242,7 @@ def test_cut_corners_halves_sharp_turns_with_checked_chords() -> None:
 
 
 def test_state_box_top_is_lowered_only_to_what_can_matter(world: Scenario) -> None:
-    from planners.ompl_problem import state_bounds
+    from planners.ompl.problem import state_bounds
 
     low, high = state_bounds(world)
     w, h = world.terrain.extent
@@ -257,7 +256,7 @@ def test_state_box_top_is_lowered_only_to_what_can_matter(world: Scenario) -> No
 
 
 def test_defaults_on_jacksboro_compare_with_isaa() -> None:
-    from uav_env.presets import load_scenario
+    from uav_env.world.presets import load_scenario
 
     s = load_scenario("jacksboro")
     r = plan("ompl-rrtstar", s, seed=0)
@@ -274,8 +273,8 @@ def test_availability_follows_the_import(monkeypatch: pytest.MonkeyPatch) -> Non
     without = {k: v for k, v in base._REGISTRY.items() if not k.startswith("ompl-")}
     monkeypatch.setattr(base, "_REGISTRY", dict(without))
     monkeypatch.setitem(sys.modules, "ompl", None)  # "import ompl" now raises ImportError
-    monkeypatch.delitem(sys.modules, "planners.ompl_adapter", raising=False)
-    monkeypatch.delattr(planners, "ompl_adapter", raising=False)
+    monkeypatch.delitem(sys.modules, "planners.ompl.adapter", raising=False)
+    monkeypatch.delattr(sys.modules["planners.ompl"], "adapter", raising=False)
     names = available()
     assert "isaa" in names and not any(n.startswith("ompl-") for n in names)
     with pytest.raises(ValueError, match="unknown planner 'ompl-rrtstar'"):

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from uav_env.grid import PlanningGrid
-from uav_env.presets import FLUID_PAPER_SPHERES, available_scenarios, load_scenario
+from uav_env.world.grid import PlanningGrid
+from uav_env.world.presets import FLUID_PAPER_SPHERES, available_scenarios, load_scenario
 
 
 @pytest.mark.parametrize("name", ["jacksboro", "eaco-simple", "eaco-complex", "fluid-paper"])

@@ -10,7 +10,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from uav_env import WeatherCell, load_scenario
-from uav_env.render import path_styles, plot_map
+from uav_env.viz.render import path_styles, plot_map
 
 
 def test_path_styles_never_repeat() -> None:

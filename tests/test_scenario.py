@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from uav_env.limits import UAVLimits
-from uav_env.obstacles import NoFlyZone, Sphere
-from uav_env.scenario import Scenario, Violation
-from uav_env.terrain import Terrain
-from uav_env.weather import WeatherCell
+from uav_env.world.limits import UAVLimits
+from uav_env.world.obstacles import NoFlyZone, Sphere
+from uav_env.world.scenario import Scenario, Violation
+from uav_env.world.terrain import Terrain
+from uav_env.world.weather import WeatherCell
 
 
 def flat(height=100.0, n=101, cell=10.0):

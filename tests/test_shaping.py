@@ -77,7 +77,7 @@ def test_bestcost_potential_bounds_the_exact_field(scenario):
 
     exact, bound = potential_for(scenario, "isaa-field"), potential_for(scenario, "bestcost-field")
     rng = np.random.default_rng(0)
-    from uav_env.grid import planning_grid
+    from uav_env.world.grid import planning_grid
 
     g = planning_grid(scenario)
     free = np.argwhere(g.free)

@@ -18,7 +18,7 @@ from planners.smoothing import (
     smooth,
 )
 from uav_env import Sphere, UAVLimits, load_scenario, path_cost, path_metrics
-from uav_env.metrics import turn_angles
+from uav_env.world.metrics import turn_angles
 
 ZIGZAG = np.array([[0, 0, 0], [100, 0, 10], [200, 100, 20], [300, 100, 20], [400, 0, 0]], dtype=float)
 

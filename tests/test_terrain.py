@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from uav_env.geo import GeoReference
-from uav_env.terrain import Terrain, peak_heights
-from uav_env.voids import fill_voids
+from uav_env.world.geo import GeoReference
+from uav_env.world.terrain import Terrain, peak_heights
+from uav_env.world.voids import fill_voids
 
 
 def plane(nx=21, ny=11, cell=(10.0, 20.0)):

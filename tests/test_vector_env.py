@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import uav_env  # noqa: F401  (registers the ids)
-from uav_env._step_kernels import CHUNK
-from uav_env.env import COLLISIONS, UAVTerrainDiscreteEnv, UAVTerrainEnv
-from uav_env.vector import UAVTerrainDiscreteVectorEnv, UAVTerrainVectorEnv
+from uav_env.envs._step_kernels import CHUNK
+from uav_env.envs.env import COLLISIONS, UAVTerrainDiscreteEnv, UAVTerrainEnv
+from uav_env.envs.vector import UAVTerrainDiscreteVectorEnv, UAVTerrainVectorEnv
 
 PAIRS = ((UAVTerrainEnv, UAVTerrainVectorEnv), (UAVTerrainDiscreteEnv, UAVTerrainDiscreteVectorEnv))
 

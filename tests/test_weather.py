@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from uav_env.weather import WeatherCell, in_any_core, threat_at
+from uav_env.world.weather import WeatherCell, in_any_core, threat_at
 
 
 def test_profile_falls_linearly_from_core_to_influence_radius():

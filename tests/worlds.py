@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from uav_env.scenario import Scenario
-from uav_env.terrain import Terrain
+from uav_env.world.scenario import Scenario
+from uav_env.world.terrain import Terrain
 
 
 def flat(h0: float = 0.0) -> Terrain:

@@ -2,20 +2,20 @@
 
 Terrain (real DEMs and peak terrain), weather threat cells, obstacles, UAV limits, validated scenarios (presets and
 a seeded generator), the shared planning grid, the cost of a move and the path metrics; the Gymnasium envs
-``UAVTerrain-v0`` and ``UAVTerrainDiscrete-v0`` (registered on import; classes in ``uav_env.env`` and
-``uav_env.vector``, imported lazily).
+``UAVTerrain-v0`` and ``UAVTerrainDiscrete-v0`` (registered on import; classes in ``uav_env.envs.env`` and
+``uav_env.envs.vector``, imported lazily).
 """
 
-from uav_env.generator import GeneratorConfig, generate_scenario
-from uav_env.grid import PlanningGrid
-from uav_env.limits import UAVLimits
-from uav_env.metrics import EnergyModel, PathMetrics, move_cost, path_cost, path_metrics
-from uav_env.obstacles import NoFlyZone, Sphere
-from uav_env.presets import available_scenarios, load_scenario
-from uav_env.registration import ENV_IDS, register_envs
-from uav_env.scenario import Scenario, Violation
-from uav_env.terrain import Terrain
-from uav_env.weather import WeatherCell, threat_at
+from uav_env.envs.registration import ENV_IDS, register_envs
+from uav_env.world.generator import GeneratorConfig, generate_scenario
+from uav_env.world.grid import PlanningGrid
+from uav_env.world.limits import UAVLimits
+from uav_env.world.metrics import EnergyModel, PathMetrics, move_cost, path_cost, path_metrics
+from uav_env.world.obstacles import NoFlyZone, Sphere
+from uav_env.world.presets import available_scenarios, load_scenario
+from uav_env.world.scenario import Scenario, Violation
+from uav_env.world.terrain import Terrain
+from uav_env.world.weather import WeatherCell, threat_at
 
 __version__ = "0.1.0"
 

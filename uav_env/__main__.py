@@ -7,9 +7,9 @@ import sys
 import time
 from pathlib import Path
 
-from uav_env.grid import PlanningGrid
-from uav_env.io import atomic_path
-from uav_env.presets import available_scenarios, load_scenario
+from uav_env.io.atomic import atomic_path
+from uav_env.world.grid import PlanningGrid
+from uav_env.world.presets import available_scenarios, load_scenario
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -35,7 +35,7 @@ def main(argv: list[str] | None = None) -> int:
         import matplotlib
 
         matplotlib.use("Agg")
-        from uav_env.render import scenario_figure
+        from uav_env.viz.render import scenario_figure
 
         fig = scenario_figure(scenario)
         with atomic_path(args.out) as tmp:

@@ -1,0 +1,130 @@
+"""Labels for the G-FCNN: there are no expert grades here, so a labeller grades paths from the energy model
+(eqs. 15-17, the paper's own check of its network, Table 2) and the safe distance f2, and training data come
+from bundles on generated scenarios. Users may train on their own grades from a CSV (``load_csv``).
+
+Labeller: over the feasible paths of one bundle, e = (E_max - E) / (E_max - E_min) (0 = least energy spent,
+E from ``uav_env.world.metrics.EnergyModel``) and s = f2 normalised (eq. 9; 0 = safest); the score
+``w_energy * e + (1 - w_energy) * s`` in [0, 1] is cut into five equal intervals, grade 1 (best) ... 5.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from uav_env.world.obstacles import Sphere
+from uav_env.world.presets import load_scenario
+from uav_env.world.scenario import Scenario
+
+CSV_COLUMNS = ("f1", "f2", "f3", "f4", "grade")
+
+
+def label_bundle(energy_j: np.ndarray, f2_norm: np.ndarray, w_energy: float = 0.7) -> np.ndarray:
+    """(n,) grades 1..5 of one bundle's feasible paths from their energies (J) and normalised f2."""
+    e = np.asarray(energy_j, dtype=float)
+    span = e.max() - e.min() if len(e) else 0.0
+    spent = (e.max() - e) / span if span > 0 else np.zeros_like(e)
+    score = w_energy * spent + (1.0 - w_energy) * np.nan_to_num(np.asarray(f2_norm, dtype=float))
+    return (1 + np.minimum(4, np.floor(5.0 * score))).astype(np.int64)
+
+
+def fluid_paper_variant(rng: np.random.Generator) -> Scenario:
+    """The fluid-paper scenario with its spheres moved (sigma 100 m horizontally, 30 m vertically) and
+    resized (x 0.8 ... 1.2); spheres that would hold the start or the goal are dropped."""
+    base = load_scenario("fluid-paper")
+    spheres = []
+    for s in base.spheres:
+        c = np.array(s.center) + rng.normal(0.0, (100.0, 100.0, 30.0))
+        r = s.radius * rng.uniform(0.8, 1.2)
+        if min(np.linalg.norm(c - base.start), np.linalg.norm(c - base.goal)) > r + 300.0:
+            spheres.append(Sphere(tuple(c), r))
+    return base.replace(spheres=tuple(spheres), name="fluid-paper variant")
+
+
+def bundle_samples(
+    scenario: Scenario, rng: np.random.Generator, n_streamlines: int = 34
+) -> tuple[np.ndarray, np.ndarray]:
+    """((k, 4) normalised objectives, (k,) labeller grades) of the feasible streamlines of one bundle."""
+    from planners.fluid.planner import FluidParams, compute_bundle
+
+    params = FluidParams(n_streamlines=n_streamlines, evaluator="labeller")
+    _, bundle = compute_bundle(scenario, params, rng)
+    ok = bundle.feasible
+    if ok.sum() < 2:
+        return np.zeros((0, 4)), np.zeros(0, dtype=np.int64)
+    f = bundle.normalised()[ok]
+    return f, label_bundle(bundle.energy_j[ok], f[:, 1])
+
+
+def generate_training_data(
+    rng: np.random.Generator,
+    n_bundles: int,
+    n_streamlines: int = 34,
+    progress: Callable[[int], None] | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Samples from ``n_bundles`` bundles, alternately on fluid-paper variants and on random Jacksboro windows
+    (``uav_env.world.generator.generate_scenario``). Returns ((N, 4) objectives, (N,) grades, (N,) bundle index)."""
+    from uav_env.world.generator import generate_scenario
+    from uav_env.world.limits import UAVLimits
+
+    xs, ys, gs = [], [], []
+    for b in range(n_bundles):
+        if b % 2 == 0:
+            scen = fluid_paper_variant(rng)
+        else:
+            lim = UAVLimits(step_m=100.0, max_turn_deg=45.0, max_climb_deg=20.0, max_dive_deg=20.0, ceiling_m=5000.0)
+            scen = generate_scenario(rng, size_m=(8000.0, 8000.0), n_weather=int(rng.integers(1, 4)), limits=lim)
+            scen = replace(scen, limits=replace(lim, ceiling_m=float(np.ceil(scen.terrain.max_height + 400.0))))
+        f, g = bundle_samples(scen, rng, n_streamlines)
+        xs.append(f)
+        ys.append(g)
+        gs.append(np.full(len(g), b))
+        if progress is not None:
+            progress(b)
+    return np.vstack(xs), np.concatenate(ys), np.concatenate(gs)
+
+
+def load_csv(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray]:
+    """Read user grades: a CSV with the header f1,f2,f3,f4,grade (any column order, extra columns ignored),
+    f values normalised to [0, 1] (eq. 9), grade an integer 1..5. Returns ((N, 4), (N,)). Raises ValueError
+    naming the file, row and column of the first bad value."""
+    p = Path(path)
+    if not p.is_file():
+        raise ValueError(f"CSV file {p} not found")
+    with p.open(newline="") as fh:
+        reader = csv.DictReader(fh)
+        header = [h.strip() for h in (reader.fieldnames or [])]
+        missing = [c for c in CSV_COLUMNS if c not in header]
+        if missing:
+            raise ValueError(
+                f"{p}: missing column(s) {missing}; the header must hold {list(CSV_COLUMNS)}, got {header}"
+            )
+        f_rows, g_rows = [], []
+        for row_no, row in enumerate(reader, start=2):
+            row = {(k or "").strip(): v for k, v in row.items()}
+            vals = []
+            for col in CSV_COLUMNS[:4]:
+                vals.append(_number(p, row_no, col, row.get(col), 0.0, 1.0))
+            g = _number(p, row_no, "grade", row.get("grade"), 1, 5)
+            if g != int(g):
+                raise ValueError(f"{p}: row {row_no}, column 'grade': {row.get('grade')!r} is not an integer 1..5")
+            f_rows.append(vals)
+            g_rows.append(int(g))
+    if not f_rows:
+        raise ValueError(f"{p}: no data rows after the header")
+    return np.array(f_rows, dtype=float), np.array(g_rows, dtype=np.int64)
+
+
+def _number(p: Path, row_no: int, col: str, text: str | None, lo: float, hi: float) -> float:
+    try:
+        v = float((text or "").strip())
+    except ValueError:
+        raise ValueError(f"{p}: row {row_no}, column {col!r}: {text!r} is not a number") from None
+    if not (np.isfinite(v) and lo <= v <= hi):
+        raise ValueError(f"{p}: row {row_no}, column {col!r}: {v} is outside [{lo}, {hi}]")
+    return v

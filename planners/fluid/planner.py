@@ -1,0 +1,222 @@
+"""The fluid-flow streamline planner ``fluid`` (Liang, Wang, Li, Liu: "Three-dimensional Path Planning for UAVs
+Based on Fluid Flow"): ideal flow past spheres (seed eq. 4), blended over several obstacles (eqs. 5-6, weights
+normalised to sum 1), virtual obstacles (``planners.fluid.obstacles``), a bundle of streamlines from a small
+start disc (``planners.fluid.bundle``) graded by the G-FCNN (``planners.fluid.gfcnn``).
+
+The free stream at a point is the unit vector towards the goal (the paper's "sink flow"), so every streamline
+that avoids the obstacles ends at the goal. Streamlines are integrated by a compiled fixed-step RK4 in arc
+length (``planners.fluid._kernel``). The planner returns the best-graded feasible streamline (ties broken by
+the shared ``path_cost``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from planners.base import PlanResult, register
+from planners.fluid.bundle import Bundle, make_bundle, start_points
+from planners.fluid.obstacles import FlowWorld, build_flow_world
+from uav_env.world.metrics import path_cost
+from uav_env.world.scenario import Scenario
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+EVALUATORS = ("gfcnn", "labeller")
+GRADE_COLOURS = {1: "red", 2: "gold", 3: "green", 4: "blue", 5: "black"}  # the paper's Fig. 12
+
+
+@dataclass(frozen=True)
+class FluidParams:
+    """Parameters of ``fluid`` (metres, seconds, m/s^2).
+
+    n_streamlines: bundle size (the paper shows 34). disc_radius_m: radius of the start disc (default
+    min(5 % of the start-goal distance, 4 legs)); lead_frac: the disc lies lead_frac * radius ahead of the start.
+    ds_m: integration step (default step_m / 5); max_steps: step budget per streamline (default 4 x distance / ds).
+    lat_accel_mps2 / lon_accel_mps2: lateral / longitudinal accelerations for R = v0^2 / a (None: from the limits);
+    with lat_accel_mps2 a path turning tighter than v0^2 / a_lat is rejected too.
+    sphere_margin_m, cylinder_margin_frac, floor_margin_m, floor_slope_frac, ceiling_margin_m, r0_frac: the
+    virtual obstacles (``planners.fluid.obstacles``). safe_distance_m: Ds of f2. manoeuvre_deg: alpha_s of
+    f3/f4. evaluator: "gfcnn" (the network, weights ``model_path`` or the shipped ones) or "labeller".
+    integrator: "rk4" (compiled fixed step, the default) or "solve_ivp" (scipy RK45 with a terminal goal event).
+    """
+
+    n_streamlines: int = 34
+    disc_radius_m: float | None = None
+    lead_frac: float = 2.0
+    ds_m: float | None = None
+    max_steps: int | None = None
+    lat_accel_mps2: float | None = None
+    lon_accel_mps2: float | None = None
+    sphere_margin_m: float = 15.0
+    cylinder_margin_frac: float = 0.03
+    floor_margin_m: float = 20.0
+    floor_slope_frac: float = 0.5
+    ceiling_margin_m: float = 30.0
+    r0_frac: float = 0.1
+    safe_distance_m: float = 200.0
+    manoeuvre_deg: float = 1.0
+    evaluator: str = "gfcnn"
+    model_path: str | None = None
+    integrator: str = "rk4"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.n_streamlines, int) or self.n_streamlines < 1:
+            raise ValueError(f"n_streamlines={self.n_streamlines!r} must be a positive integer")
+        if self.max_steps is not None and (not isinstance(self.max_steps, int) or self.max_steps < 1):
+            raise ValueError(f"max_steps={self.max_steps!r} must be a positive integer or None")
+        if self.integrator not in ("rk4", "solve_ivp"):
+            raise ValueError(f"integrator={self.integrator!r} is not one of ['rk4', 'solve_ivp']")
+        if self.evaluator not in EVALUATORS:
+            raise ValueError(f"evaluator={self.evaluator!r} is not one of {list(EVALUATORS)}")
+        for name in ("disc_radius_m", "ds_m", "lat_accel_mps2", "lon_accel_mps2"):
+            v = getattr(self, name)
+            if v is not None and not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name}={v!r} must be > 0 or None")
+        for name in ("lead_frac", "safe_distance_m", "floor_slope_frac"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name}={getattr(self, name)!r} must be > 0")
+        if not self.floor_slope_frac <= 1.0:
+            raise ValueError(f"floor_slope_frac={self.floor_slope_frac} must lie in (0, 1]")
+        for name in ("sphere_margin_m", "cylinder_margin_frac", "floor_margin_m", "ceiling_margin_m", "r0_frac"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"{name}={getattr(self, name)!r} must be >= 0")
+        if self.manoeuvre_deg < 0:
+            raise ValueError(f"manoeuvre_deg={self.manoeuvre_deg} must be >= 0 degrees")
+
+    def resolved(self, scenario: Scenario) -> FluidParams:
+        """A copy with the None defaults filled in for ``scenario``."""
+        from dataclasses import replace
+
+        dist = float(np.linalg.norm(scenario.goal - scenario.start))
+        ds = self.ds_m or scenario.limits.step_m / 5.0
+        disc = self.disc_radius_m or min(0.05 * dist, 4.0 * scenario.limits.step_m)
+        steps = self.max_steps or math.ceil(4.0 * dist / ds) + 100
+        return replace(self, ds_m=ds, disc_radius_m=disc, max_steps=steps)
+
+
+def sphere_velocity(points: np.ndarray, center: np.ndarray, radius: float, stream: np.ndarray) -> np.ndarray:
+    """Eq. 4: ideal-flow velocity (N, 3) at points (N, 3) past one sphere in the uniform stream ``stream`` (3,)
+    (its norm is V), frame-free: u = V [d (1 + a^3 / 2r^3) - 3 a^3 (r.d) r / 2r^5]."""
+    r = np.atleast_2d(points) - np.asarray(center, dtype=float)
+    v = np.asarray(stream, dtype=float)
+    big_v = float(np.linalg.norm(v))
+    d = v / big_v
+    rn = np.linalg.norm(r, axis=1, keepdims=True)
+    a3 = radius**3
+    return big_v * (d * (1.0 + a3 / (2.0 * rn**3)) - 3.0 * a3 * (r @ d)[:, None] * r / (2.0 * rn**5))
+
+
+def obstacle_weights(distances: np.ndarray) -> np.ndarray:
+    """Eq. 6 normalised: alpha_i = prod_{j != i} b_j / (b_i + b_j) / sum_k (...), from surface distances b (m)."""
+    from planners.fluid._kernel import blend_weights
+
+    b = np.asarray(distances, dtype=float)
+    out = np.empty_like(b)
+    blend_weights(b, out)
+    return out
+
+
+def flow_velocity(world: FlowWorld, p: np.ndarray) -> np.ndarray:
+    """The blended field (3,) at a flow-frame point p (3,) with the unit stream towards ``world.goal``."""
+    from planners.fluid._kernel import velocity
+
+    n = len(world.sphere_radii) + len(world.cyl_radii)
+    out = np.empty(3)
+    velocity(np.asarray(p, dtype=float), world.goal, world.sphere_centers, world.sphere_radii, world.cyl_centers,
+             world.cyl_radii, np.empty(n), np.empty(n), out)  # fmt: skip
+    return out
+
+
+def compute_bundle(scenario: Scenario, params: FluidParams, rng: np.random.Generator) -> tuple[FlowWorld, Bundle]:
+    """The virtual obstacles and the checked, scored bundle of a scenario (``params`` resolved here)."""
+    p = params.resolved(scenario)
+    world = build_flow_world(scenario, p)
+    starts = start_points(world, p.n_streamlines, p.disc_radius_m, p.lead_frac * p.disc_radius_m, rng)
+    r_acc = scenario.limits.speed_mps**2 / p.lat_accel_mps2 if p.lat_accel_mps2 else 0.0
+    bundle = make_bundle(
+        scenario, world, starts, p.ds_m, p.max_steps, p.safe_distance_m, p.manoeuvre_deg, p.integrator, r_acc
+    )
+    return world, bundle
+
+
+def grade_bundle(bundle: Bundle, params: FluidParams) -> np.ndarray:
+    """(n,) grades 1 (best) ... 5 of the feasible streamlines, -1 for the rejected ones."""
+    grades = np.full(len(bundle.feasible), -1, dtype=np.int64)
+    ok = bundle.feasible
+    if not ok.any():
+        return grades
+    f = bundle.normalised()[ok]
+    if params.evaluator == "labeller":
+        from planners.fluid.labels import label_bundle
+
+        grades[ok] = label_bundle(bundle.energy_j[ok], f[:, 1])
+    else:
+        from planners.fluid.gfcnn import load_model
+
+        grades[ok] = load_model(params.model_path).grade(f)
+    return grades
+
+
+@register("fluid", FluidParams)
+def plan_fluid(scenario: Scenario, params: FluidParams, rng: np.random.Generator) -> PlanResult:
+    """Streamline bundle -> reject by ``path_metrics`` -> grade (G-FCNN) -> best-graded, cheapest path."""
+    t0 = time.perf_counter()
+    world, bundle = compute_bundle(scenario, params, rng)
+    grades = grade_bundle(bundle, params)
+    stats: dict[str, Any] = {
+        "expanded": bundle.steps,
+        "bundle": bundle.streamlines,
+        "paths": bundle.paths,
+        "feasible": [bool(v) for v in bundle.feasible],
+        "reasons": bundle.reasons,
+        "grades": grades,
+        "objectives": bundle.normalised(),
+        "objectives_raw": bundle.raw,
+        "energy_j": bundle.energy_j,
+        "integrate_s": bundle.integrate_s,
+        "world": world.notes,
+        "chosen": -1,
+    }
+    ok = np.flatnonzero(bundle.feasible)
+    if ok.size == 0:
+        counts: dict[str, int] = {}
+        for r in bundle.reasons:
+            key = r.split(" first at")[0].split(" exceeds")[0]
+            counts[key] = counts.get(key, 0) + 1
+        why = ", ".join(f"{v} x {k}" for k, v in sorted(counts.items(), key=lambda kv: -kv[1]))
+        stats["time_s"] = time.perf_counter() - t0
+        return PlanResult(False, f"no feasible streamline out of {len(bundle.reasons)}: {why}", stats=stats)
+    costs = np.array([path_cost(scenario, bundle.paths[i]) for i in ok])
+    chosen = int(ok[np.lexsort((costs, grades[ok]))[0]])
+    path = bundle.paths[chosen]
+    stats["chosen"] = chosen
+    stats["time_s"] = time.perf_counter() - t0
+    return PlanResult(
+        True, "", bundle.streamlines[chosen], path, path_cost(scenario, path), bundle.metrics[chosen], stats
+    )
+
+
+def plot_bundle(ax: Axes, result: PlanResult, scale: float = 1.0) -> Axes:
+    """Draw ``result.stats["bundle"]`` on a 2D axes (x, y in metres times ``scale``; 1e-3 for the km axes of
+    ``uav_env.viz.render.plot_map``): feasible streamlines coloured by grade (I red, II yellow, III green, IV blue,
+    V black, as the paper's Fig. 12), rejected ones thin grey, the chosen path thick."""
+    stats = result.stats
+    grades = np.asarray(stats.get("grades", []))
+    seen: set[int] = set()
+    for i, line in enumerate(stats.get("bundle", [])):
+        g = int(grades[i]) if i < len(grades) else -1
+        if g < 1:
+            ax.plot(line[:, 0] * scale, line[:, 1] * scale, color="0.6", lw=0.5, alpha=0.7)
+            continue
+        label = None if g in seen else f"grade {'I II III IV V'.split()[g - 1]}"
+        seen.add(g)
+        ax.plot(line[:, 0] * scale, line[:, 1] * scale, color=GRADE_COLOURS[g], lw=1.0, label=label)
+    if result.success and len(result.path):
+        ax.plot(result.path[:, 0] * scale, result.path[:, 1] * scale, color="magenta", lw=3.0, label="chosen")
+    return ax

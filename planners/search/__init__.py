@@ -1,0 +1,1 @@
+"""Graph search on the planning grid: A*, Dijkstra, ISAA, their heuristics, the cost-to-go table and the kernel."""

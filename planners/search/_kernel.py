@@ -1,0 +1,264 @@
+"""Compiled A* / ISAA search over a PlanningGrid (numba).
+
+States: a voxel ``v = (i * ny + j) * nz + k`` for voxel A* and voxel-closing ISAA, or ``v * 8 + h`` for exact ISAA, with
+h one of the eight horizontal headings (``uav_env.world.grid.HEADINGS``, counter-clockwise from east in 45 deg steps).
+The edge cost is the world model's ``move_cost`` between voxel centres (k1 L + k2 max(0, dz) + k3 L (W_p + W_q) / 2,
+with W the grid's threat at the centres), so the returned cost equals ``uav_env.world.metrics.path_cost`` of the
+waypoints.
+
+The work arrays (g, parent, closed, head) are allocated once per grid by the caller and reset here, after each query,
+only where the query touched them.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+import numba as nb
+import numpy as np
+
+from uav_env.world.grid import HEADINGS
+
+FOUND, EXHAUSTED, BUDGET = 0, 1, 2
+
+
+@nb.njit(cache=True)
+def _edge_cost(i, j, k, ni, nj, nk, dx, dy, dz, threat, k1, k2, k3):  # pragma: no cover - compiled
+    ex = (ni - i) * dx
+    ey = (nj - j) * dy
+    ez = (nk - k) * dz
+    length = math.sqrt(ex * ex + ey * ey + ez * ez)
+    c = k1 * length
+    if nk > k:
+        c += k2 * ez
+    if k3 > 0.0:
+        c += k3 * length * 0.5 * (threat[i, j, k] + threat[ni, nj, nk])
+    return c
+
+
+@nb.njit(cache=True)
+def _heuristic(i, j, k, goal, dx, dy, dz, h_weight, hgrid, use_hgrid):  # pragma: no cover - compiled
+    if use_hgrid:
+        return hgrid[i, j]
+    ex = (goal[0] - i) * dx
+    ey = (goal[1] - j) * dy
+    ez = (goal[2] - k) * dz
+    return h_weight * math.sqrt(ex * ex + ey * ey + ez * ez)
+
+
+@nb.njit(cache=True)
+def search(
+    free,
+    layer_ok,
+    threat,
+    cell,
+    weights,
+    start,
+    start_heading,
+    goal,
+    isaa,
+    close_on_voxel,
+    turn_steps,
+    moves,
+    h_weight,
+    hgrid,
+    use_hgrid,
+    max_expanded,
+    g,
+    parent,
+    closed,
+    head,
+):  # pragma: no cover - compiled
+    """Run one query; returns (status, path keys from start to goal, expanded count, cost).
+
+    A key is a voxel for A*, ``voxel * 8 + heading`` for exact ISAA, and a voxel for voxel-closing ISAA, which
+    keeps one g, parent and arrival heading (``head``) per voxel, as the paper's sparse A* does: a voxel is
+    expanded once, with the heading of its best arrival."""
+    nx, ny, nz = free.shape
+    dx, dy, dz = cell[0], cell[1], cell[2]
+    k1, k2, k3 = weights[0], weights[1], weights[2]
+    nh = 8 if (isaa and not close_on_voxel) else 1
+    v0 = (start[0] * ny + start[1]) * nz + start[2]
+    s0 = v0 * nh + (start_heading if nh == 8 else 0)
+    if isaa and close_on_voxel:
+        head[v0] = start_heading
+    touched = [s0]
+    g[s0] = 0.0
+    h0 = _heuristic(start[0], start[1], start[2], goal, dx, dy, dz, h_weight, hgrid, use_hgrid)
+    heap = [(h0, 0.0, s0)]
+    status = EXHAUSTED
+    goal_state = -1
+    expanded = 0
+    n_moves = (2 * turn_steps + 1) * 3 if isaa else moves.shape[0]
+    while len(heap) > 0:
+        _f, gs, s = heapq.heappop(heap)
+        if gs > g[s] or closed[s]:
+            continue
+        closed[s] = True
+        v = s // nh
+        k = v % nz
+        j = (v // nz) % ny
+        i = v // (nz * ny)
+        if i == goal[0] and j == goal[1] and k == goal[2]:
+            status = FOUND
+            goal_state = s
+            break
+        expanded += 1
+        if expanded > max_expanded:
+            status = BUDGET
+            break
+        h = (s % 8 if nh == 8 else head[v]) if isaa else 0
+        for m in range(n_moves):
+            if isaa:
+                nh_ = (h + (m // 3) - turn_steps) % 8
+                di = HEADINGS[nh_, 0]
+                dj = HEADINGS[nh_, 1]
+                dk = (m % 3) - 1
+            else:
+                nh_ = 0
+                di = moves[m, 0]
+                dj = moves[m, 1]
+                dk = moves[m, 2]
+            ni = i + di
+            nj = j + dj
+            nk = k + dk
+            if ni < 0 or nj < 0 or nk < 0 or ni >= nx or nj >= ny or nk >= nz:
+                continue
+            if not free[ni, nj, nk]:
+                continue
+            if dk > 0 and not layer_ok[ni, nj, nk]:
+                continue
+            if dk < 0 and not layer_ok[i, j, k]:
+                continue
+            nv = (ni * ny + nj) * nz + nk
+            ns = nv * nh + (nh_ if nh == 8 else 0)
+            if closed[ns]:
+                continue
+            ng = gs + _edge_cost(i, j, k, ni, nj, nk, dx, dy, dz, threat, k1, k2, k3)
+            if ng < g[ns]:
+                if g[ns] == np.inf:
+                    touched.append(ns)
+                g[ns] = ng
+                parent[ns] = s
+                if isaa and close_on_voxel:
+                    head[nv] = nh_
+                hv = _heuristic(ni, nj, nk, goal, dx, dy, dz, h_weight, hgrid, use_hgrid)
+                heapq.heappush(heap, (ng + hv, ng, ns))
+    cost = np.inf
+    path = np.empty(0, dtype=np.int64)
+    if status == FOUND:
+        cost = g[goal_state]
+        n = 1
+        s = goal_state
+        while s != s0:
+            s = parent[s]
+            n += 1
+        path = np.empty(n, dtype=np.int64)
+        s = goal_state
+        for q in range(n - 1, -1, -1):
+            path[q] = s
+            if q > 0:
+                s = parent[s]
+    for s in touched:
+        g[s] = np.inf
+        parent[s] = -1
+        closed[s] = False
+    return status, path, expanded, cost
+
+
+@nb.njit(cache=True)
+def backward_dijkstra(
+    free, layer_ok, threat, cell, weights, goal, isaa, turn_steps, moves, max_cost, out
+):  # pragma: no cover - compiled
+    """Cost to reach the goal voxel from every state, over the same moves and costs as ``search`` (reversed).
+
+    ``out`` is (n_voxels * nh,) float64, filled in place (inf where the goal is unreachable or the cost exceeds
+    ``max_cost``); nh = 8 for ISAA's (voxel, heading) states, whose heading is that of the move that reached the
+    voxel, else 1. Returns the number of states settled."""
+    nx, ny, nz = free.shape
+    dx, dy, dz = cell[0], cell[1], cell[2]
+    k1, k2, k3 = weights[0], weights[1], weights[2]
+    nh = 8 if isaa else 1
+    out[:] = np.inf
+    vg = (goal[0] * ny + goal[1]) * nz + goal[2]
+    heap = [(0.0, vg * nh)]
+    for h in range(nh):
+        out[vg * nh + h] = 0.0
+        if h > 0:
+            heap.append((0.0, vg * nh + h))
+    heapq.heapify(heap)
+    n_moves = 3 if isaa else moves.shape[0]
+    settled = 0
+    while len(heap) > 0:
+        gs, s = heapq.heappop(heap)
+        if gs > out[s]:
+            continue
+        if gs > max_cost:
+            break
+        settled += 1
+        v = s // nh
+        h2 = s % nh
+        k = v % nz
+        j = (v // nz) % ny
+        i = v // (nz * ny)
+        for m in range(n_moves):
+            if isaa:  # the move into (i, j, k) went along heading h2, one layer down, level or up
+                di = HEADINGS[h2, 0]
+                dj = HEADINGS[h2, 1]
+                dk = m - 1
+            else:
+                di = moves[m, 0]
+                dj = moves[m, 1]
+                dk = moves[m, 2]
+            pi = i - di
+            pj = j - dj
+            pk = k - dk
+            if pi < 0 or pj < 0 or pk < 0 or pi >= nx or pj >= ny or pk >= nz:
+                continue
+            if not free[pi, pj, pk]:
+                continue
+            if dk > 0 and not layer_ok[i, j, k]:
+                continue
+            if dk < 0 and not layer_ok[pi, pj, pk]:
+                continue
+            ng = gs + _edge_cost(pi, pj, pk, i, j, k, dx, dy, dz, threat, k1, k2, k3)
+            pv = (pi * ny + pj) * nz + pk
+            for dh in range(-turn_steps if isaa else 0, (turn_steps if isaa else 0) + 1):
+                ps = pv * nh + ((h2 - dh) % 8 if isaa else 0)
+                if ng < out[ps]:
+                    out[ps] = ng
+                    heapq.heappush(heap, (ng, ps))
+    for s in range(out.shape[0]):  # tentative values beyond max_cost are not final
+        if out[s] > max_cost:
+            out[s] = np.inf
+    return settled
+
+
+@nb.njit(cache=True)
+def best_cost_field(open_col, w_min, dx, dy, k1, k3, gi, gj):  # pragma: no cover - compiled
+    """2D Dijkstra from column (gi, gj) over the eight horizontal moves, each priced k1 L + k3 L (w_p + w_q) / 2
+    with w the column's lowest free threat; (nx, ny) float64, inf where cut off (see ``planners.search.heuristics``)."""
+    nx, ny = open_col.shape
+    dist = np.full((nx, ny), np.inf)
+    done = np.zeros((nx, ny), dtype=np.bool_)
+    dist[gi, gj] = 0.0
+    heap = [(0.0, gi * ny + gj)]
+    while len(heap) > 0:
+        d, c = heapq.heappop(heap)
+        i = c // ny
+        j = c % ny
+        if done[i, j]:
+            continue
+        done[i, j] = True
+        for h in range(8):
+            ni = i + HEADINGS[h, 0]
+            nj = j + HEADINGS[h, 1]
+            if ni < 0 or nj < 0 or ni >= nx or nj >= ny or done[ni, nj] or not open_col[ni, nj]:
+                continue
+            length = math.hypot(HEADINGS[h, 0] * dx, HEADINGS[h, 1] * dy)
+            nd = d + k1 * length + k3 * length * 0.5 * (w_min[i, j] + w_min[ni, nj])
+            if nd < dist[ni, nj]:
+                dist[ni, nj] = nd
+                heapq.heappush(heap, (nd, ni * ny + nj))
+    return dist

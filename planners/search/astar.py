@@ -1,0 +1,190 @@
+"""Classic 3D A* (and Dijkstra) and ISAA, the improved sparse A* of the ISAA paper, on the shared PlanningGrid.
+
+- ``astar`` / ``dijkstra``: voxel search over the 26 neighbours less the two pure vertical moves (no UAV with a
+  climb limit below 90 deg flies them), h = k1 * Euclidean distance (admissible: every move costs >= k1 * L) or 0.
+- ``isaa``: search over (voxel, heading) states with the UAV's pruning: the heading changes by at most
+  ``max_turn_deg`` (h - 1, h, h + 1 at 45 deg), the altitude by one layer up, none or one down (one layer per
+  step respects the climb and dive limits by the grid's layer rule), so at most 9 successors. Useless nodes are
+  closed before the search through the grid's ``free`` mask. ``close_on="state"`` (default) is exact;
+  ``close_on="voxel"`` closes a voxel at its first expansion whatever the heading (the fast paper-style variant,
+  not optimal once the turn limit binds).
+
+The edge cost is ``uav_env.world.metrics.move_cost`` between voxel centres, so ``PlanResult.cost`` equals
+``path_cost(scenario, waypoints)``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from planners.base import PlanResult, register
+from planners.search import _kernel as kernel
+from planners.search.heuristics import best_cost_grid
+from planners.smoothing import METHODS, check_tension, smooth
+from uav_env.world.grid import PlanningGrid, heading_index, planning_grid
+from uav_env.world.metrics import path_metrics
+from uav_env.world.scenario import Scenario
+
+VOXEL_MOVES = np.array(
+    [(di, dj, dk) for di in (-1, 0, 1) for dj in (-1, 0, 1) for dk in (-1, 0, 1) if (di, dj) != (0, 0)],
+    dtype=np.int64,
+)  # 24 moves: the 26-neighbourhood without straight up and straight down
+
+HEURISTICS = ("bestcost", "euclidean", "zero")
+_STATUS = {kernel.EXHAUSTED: "no path: the goal is unreachable on the planning grid", kernel.BUDGET: "budget"}
+
+
+@dataclass(frozen=True)
+class AStarParams:
+    """Parameters of ``astar`` and ``dijkstra``: ``heuristic`` "bestcost" (the best-cost grid,
+    ``planners.search.heuristics``), "euclidean" (k1 * distance) or "zero" (dijkstra ignores it);
+    ``max_expanded`` node budget; ``cell_m`` horizontal grid cell (default: the UAV's leg); ``smoothing``
+    "cardinal" (with ``tension``), "natural" or "none" (``planners.smoothing``)."""
+
+    heuristic: str = "bestcost"
+    max_expanded: int = 20_000_000
+    cell_m: float | None = None
+    smoothing: str = "cardinal"
+    tension: float = 0.0
+
+    def __post_init__(self) -> None:
+        _check_choice("heuristic", self.heuristic, HEURISTICS)
+        _check_budget(self.max_expanded)
+        _check_smoothing(self.smoothing, self.tension)
+
+
+@dataclass(frozen=True)
+class ISAAParams:
+    """Parameters of ``isaa``: ``heuristic`` "bestcost", "euclidean" or "zero"; ``close_on`` "state" (exact) or "voxel"
+    (fast, paper-style); ``start_heading_deg`` (default: the bearing to the goal, counter-clockwise from east);
+    ``max_expanded`` state budget; ``cell_m`` horizontal grid cell; ``smoothing`` "cardinal" (ISAA's, with
+    ``tension``), "natural" or "none"."""
+
+    heuristic: str = "bestcost"
+    close_on: str = "state"
+    start_heading_deg: float | None = None
+    max_expanded: int = 50_000_000
+    cell_m: float | None = None
+    smoothing: str = "cardinal"
+    tension: float = 0.0
+
+    def __post_init__(self) -> None:
+        _check_choice("heuristic", self.heuristic, HEURISTICS)
+        _check_choice("close_on", self.close_on, ("state", "voxel"))
+        _check_budget(self.max_expanded)
+        _check_smoothing(self.smoothing, self.tension)
+        if self.start_heading_deg is not None and not math.isfinite(self.start_heading_deg):
+            raise ValueError(f"start_heading_deg={self.start_heading_deg} must be a finite angle in degrees")
+
+
+def _check_choice(name: str, value: str, allowed: tuple[str, ...]) -> None:
+    if value not in allowed:
+        raise ValueError(f"{name}={value!r} is not one of {list(allowed)}")
+
+
+def _check_smoothing(method: str, tension: float) -> None:
+    _check_choice("smoothing", method, (*METHODS, "none"))
+    check_tension(tension)
+
+
+def _check_budget(n: int) -> None:
+    if not isinstance(n, int) or n < 1:
+        raise ValueError(f"max_expanded={n!r} must be a positive integer")
+
+
+class GridSearch:
+    """A PlanningGrid with its search work arrays, allocated once and reused by every query on it."""
+
+    def __init__(self, grid: PlanningGrid) -> None:
+        self.grid = grid
+        self._arrays: dict[bool, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+
+    def arrays(self, per_heading: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(g, parent, closed, head) per voxel, or per (voxel, heading) state for exact ISAA; head (the arrival
+        heading of voxel-closing ISAA) is per voxel."""
+        if per_heading not in self._arrays:
+            n = self.grid.free.size * (8 if per_heading else 1)
+            head = np.zeros(self.grid.free.size if not per_heading else 1, dtype=np.int8)
+            self._arrays[per_heading] = (
+                np.full(n, np.inf), np.full(n, -1, dtype=np.int64), np.zeros(n, dtype=np.bool_), head,
+            )  # fmt: skip
+        return self._arrays[per_heading]
+
+
+def grid_search(scenario: Scenario, cell_m: float | None = None) -> GridSearch:
+    """The GridSearch of a scenario at a cell size (built on first use, cached on the scenario, freed with it)."""
+    return scenario.cached(("grid_search", cell_m), lambda: GridSearch(planning_grid(scenario, cell_m=cell_m)))
+
+
+def _search(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool, dijkstra: bool) -> PlanResult:
+    t0 = time.perf_counter()
+    gs = grid_search(scenario, params.cell_m)
+    grid = gs.grid
+    start, goal = grid.nearest_free(scenario.start), grid.nearest_free(scenario.goal)
+    if start is None or goal is None:
+        which = "start" if start is None else "goal"
+        return PlanResult(False, f"no free voxel near the {which}", stats={"expanded": 0, "time_s": 0.0})
+    heading, turn_steps, close_voxel = 0, 0, False
+    if isinstance(params, ISAAParams):
+        d = scenario.goal - scenario.start
+        bearing = math.atan2(d[1], d[0]) if params.start_heading_deg is None else math.radians(params.start_heading_deg)
+        heading = heading_index(bearing)
+        turn_steps = math.floor(scenario.limits.max_turn_deg / 45.0 + 1e-9)
+        close_voxel = params.close_on == "voxel"
+    h_weight = 0.0 if (dijkstra or params.heuristic == "zero") else scenario.weights[0]
+    use_hgrid = not dijkstra and params.heuristic == "bestcost"
+    t_h = time.perf_counter()
+    hgrid = best_cost_grid(grid, goal, scenario.weights) if use_hgrid else np.zeros((1, 1))
+    t_h = time.perf_counter() - t_h
+    per_heading = isaa and not close_voxel
+    g, parent, closed, head = gs.arrays(per_heading)
+    t_s = time.perf_counter()
+    status, states, expanded, cost = kernel.search(
+        grid.free, grid.layer_ok, grid.threat, np.asarray(grid.cell), np.asarray(scenario.weights), np.asarray(start),
+        heading, np.asarray(goal), isaa, close_voxel, turn_steps, VOXEL_MOVES, h_weight,
+        hgrid, use_hgrid, params.max_expanded, g, parent, closed, head,
+    )  # fmt: skip
+    elapsed = time.perf_counter() - t0
+    stats = {
+        "expanded": int(expanded), "time_s": elapsed, "heuristic_s": t_h, "search_s": elapsed - (t_s - t0),
+        "grid_shape": grid.shape,
+    }  # fmt: skip
+    if status != kernel.FOUND:
+        reason = _STATUS[status]
+        if status == kernel.BUDGET:
+            reason = f"budget: expanded {expanded} states, max_expanded={params.max_expanded}"
+        return PlanResult(False, reason, stats=stats)
+    voxels = states // 8 if per_heading else states
+    waypoints = grid.to_point(np.column_stack(np.unravel_index(voxels, grid.shape)))
+    path = waypoints.copy()
+    if params.smoothing != "none":
+        t_sm = time.perf_counter()
+        smoothed = smooth(scenario, waypoints, params.smoothing, params.tension, t=grid.t)
+        path = smoothed.path
+        stats["smoothing"] = smoothed.as_stats()
+        stats["smoothing_s"] = time.perf_counter() - t_sm
+    metrics = path_metrics(scenario, path, t=grid.t)
+    stats["time_s"] = time.perf_counter() - t0
+    return PlanResult(True, "", waypoints, path, float(cost), metrics, stats)
+
+
+@register("astar", AStarParams)
+def plan_astar(scenario: Scenario, params: AStarParams, rng: np.random.Generator) -> PlanResult:
+    """Classic 3D A* over voxels."""
+    return _search(scenario, params, isaa=False, dijkstra=False)
+
+
+@register("dijkstra", AStarParams)
+def plan_dijkstra(scenario: Scenario, params: AStarParams, rng: np.random.Generator) -> PlanResult:
+    """Dijkstra over voxels (A* with h = 0)."""
+    return _search(scenario, params, isaa=False, dijkstra=True)
+
+
+@register("isaa", ISAAParams)
+def plan_isaa(scenario: Scenario, params: ISAAParams, rng: np.random.Generator) -> PlanResult:
+    """ISAA over (voxel, heading) states."""
+    return _search(scenario, params, isaa=True, dijkstra=False)

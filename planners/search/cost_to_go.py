@@ -1,0 +1,82 @@
+"""The cost-to-go field: the exact cost from every grid state to the goal, by a backward Dijkstra from the goal
+over the same moves and the same ``uav_env.world.metrics.move_cost`` as A* ("astar": voxels) or ISAA ("isaa":
+(voxel, heading) states). The env's reward shaping and the agents read it as a potential.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from planners.search import _kernel as kernel
+from planners.search.astar import VOXEL_MOVES, grid_search
+from uav_env.world.grid import PlanningGrid, heading_index
+from uav_env.world.scenario import Scenario, as_points
+
+PLANNERS = ("isaa", "astar")
+
+
+@dataclass(frozen=True, eq=False)
+class CostToGo:
+    """A cost-to-go field.
+
+    Attributes:
+        values: (nx, ny, nz) for "astar", (nx, ny, nz, 8) for "isaa" (the last axis is the heading of the move
+            that reached the voxel, ``uav_env.world.grid.HEADINGS``): cost to the goal voxel, inf where unreachable.
+        grid: the PlanningGrid it lives on.
+        goal: the goal voxel (i, j, k).
+        planner: "isaa" or "astar".
+        settled: states whose cost was settled.
+        time_s: seconds to compute.
+    """
+
+    values: np.ndarray
+    grid: PlanningGrid
+    goal: tuple[int, int, int]
+    planner: str
+    settled: int
+    time_s: float
+
+    def at(self, points: np.ndarray, heading_rad: np.ndarray | float | None = None) -> np.ndarray:
+        """(N,) cost to go from the voxels nearest to (N, 3) points; for "isaa" at the lattice heading nearest to
+        ``heading_rad`` (counter-clockwise from east), or the best heading when None."""
+        idx = self.grid.to_index(as_points(points))
+        v = self.values[idx[:, 0], idx[:, 1], idx[:, 2]]
+        if self.values.ndim == 3:
+            return v
+        if heading_rad is None:
+            return v.min(axis=1)
+        h = np.array([heading_index(float(a)) for a in np.broadcast_to(heading_rad, (len(idx),))])
+        return v[np.arange(len(idx)), h]
+
+
+def cost_to_go(
+    scenario: Scenario, planner: str = "isaa", cell_m: float | None = None, max_cost: float = math.inf
+) -> CostToGo:
+    """The cost-to-go field of ``scenario``'s goal on its planning grid (``cell_m`` as the planners take it).
+
+    The search stops at ``max_cost`` (states costlier than that are left at inf), which bounds its time: the
+    whole jacksboro grid takes seconds, a band around the optimal path a fraction of that. Memory: 8 bytes per
+    state, so 8 x (nx ny nz) x 8 bytes for "isaa" (330 MB for the whole jacksboro grid)."""
+    if planner not in PLANNERS:
+        raise ValueError(f"planner={planner!r} is not one of {list(PLANNERS)}")
+    if not max_cost > 0:
+        raise ValueError(f"max_cost={max_cost} must be > 0")
+    t0 = time.perf_counter()
+    grid = grid_search(scenario, cell_m).grid
+    goal = grid.nearest_free(scenario.goal)
+    if goal is None:
+        raise ValueError(f"no free voxel near the goal {tuple(scenario.goal)} on the planning grid")
+    isaa = planner == "isaa"
+    nh = 8 if isaa else 1
+    out = np.empty(grid.free.size * nh)
+    turn_steps = math.floor(scenario.limits.max_turn_deg / 45.0 + 1e-9)
+    settled = kernel.backward_dijkstra(
+        grid.free, grid.layer_ok, grid.threat, np.asarray(grid.cell), np.asarray(scenario.weights),
+        np.asarray(goal), isaa, turn_steps, VOXEL_MOVES, float(max_cost), out,
+    )  # fmt: skip
+    shape = (*grid.shape, 8) if isaa else grid.shape
+    return CostToGo(out.reshape(shape), grid, goal, planner, int(settled), time.perf_counter() - t0)

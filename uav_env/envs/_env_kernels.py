@@ -1,0 +1,235 @@
+"""Compiled (numba) twins of the world model for the Gymnasium env: the point and leg feasibility check, the threat and
+the move cost over a packed world table (:mod:`uav_env.envs.world_table`); :mod:`uav_env.envs._step_kernels` steps and
+observes many UAVs with them.
+
+These are compiled twins of the world model, not new definitions: ``point_code`` equals
+:meth:`Scenario.violation_codes`, ``leg_code`` equals :meth:`Scenario.first_violation` of one leg (same dense
+samples), ``threat`` equals :func:`uav_env.world.weather.threat_at` and ``leg_cost`` equals
+:func:`uav_env.world.metrics.move_cost`; ``tests/test_env_kernels.py`` checks each on many random points.
+
+World table (one row per world w; column indices are the constants below):
+    fpar (W, NF) float64, ipar (W, NI) int64, heights (flat float64), objs (rows of 7 float64: weather cells
+    [cx, cy, r, R, top, vx, vy], spheres [cx, cy, cz, r, 0, 0, 0], no-fly [cx, cy, r, floor, top, 0, 0]),
+    gbits (flat uint8: bit 0 free, bit 1 layer_ok of the planning grid).
+Per-env state: fst (n, N_FST) [x, y, z, heading psi rad, flight-path angle gamma rad, flight time t s (flown
+distance / speed_mps)]; ist (n, 6) [i, j, k voxel,
+lattice heading h, steps taken, world id].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+# fpar columns
+F_DX, F_DY, F_W, F_H, F_CLEAR, F_CEIL, F_STEP, F_SPEED = 0, 1, 2, 3, 4, 5, 6, 7
+F_TURN, F_CLIMB, F_DIVE, F_SPACING, F_K1, F_K2, F_K3 = 8, 9, 10, 11, 12, 13, 14
+F_GX, F_GY, F_GZ, F_GDX, F_GDY, F_GDZ, F_GZ0, F_SCALE = 15, 16, 17, 18, 19, 20, 21, 22
+NF = 23
+# ipar columns
+I_HOFF, I_NX, I_NY, I_COFF, I_CN, I_SOFF, I_SN, I_NOFF, I_NN = 0, 1, 2, 3, 4, 5, 6, 7, 8
+I_GOFF, I_GNX, I_GNY, I_GNZ, I_GOALI, I_GOALJ, I_GOALK, I_DYNW = 9, 10, 11, 12, 13, 14, 15, 16
+NI = 17
+# cfg entries (env options shared by all envs of a batch)
+C_BONUS, C_PENALTY, C_ALT, C_DIST, C_K = 0, 1, 2, 3, 4
+N_OWN = 9  # observation slots before the two patches
+N_FST = 6  # float state columns per env (see the module docstring)
+GRID = 7  # collision code of a discrete move the planning grid forbids (free/layer rule) at a free point
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def ground(fpar, ipar, heights, w, x, y):  # pragma: no cover - compiled
+    """Bilinear terrain height at (x, y) metres, clamped at the edges (scipy map_coordinates order=1, nearest)."""
+    nx = ipar[w, I_NX]
+    ny = ipar[w, I_NY]
+    off = ipar[w, I_HOFF]
+    u = min(max(x / fpar[w, F_DX], 0.0), nx - 1.0)
+    v = min(max(y / fpar[w, F_DY], 0.0), ny - 1.0)
+    i0 = min(math.floor(u), nx - 2)
+    j0 = min(math.floor(v), ny - 2)
+    fu = u - i0
+    fv = v - j0
+    b = off + i0 * ny + j0
+    h00 = heights[b]
+    h01 = heights[b + 1]
+    h10 = heights[b + ny]
+    h11 = heights[b + ny + 1]
+    return (1.0 - fu) * ((1.0 - fv) * h00 + fv * h01) + fu * ((1.0 - fv) * h10 + fv * h11)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def threat(fpar, ipar, objs, w, x, y, z, t):  # pragma: no cover - compiled
+    """Weather threat max_i W_i in [0, 1] at (x, y, z) and time t (uav_env.world.weather)."""
+    out = 0.0
+    c0 = ipar[w, I_COFF]
+    for c in range(c0, c0 + ipar[w, I_CN]):
+        if z > objs[c, 4]:
+            continue
+        ex = x - (objs[c, 0] + objs[c, 5] * t)
+        ey = y - (objs[c, 1] + objs[c, 6] * t)
+        big_r = objs[c, 3]
+        if ex * ex + ey * ey >= big_r * big_r * (1.0 + 1e-12):
+            continue  # outside the influence radius (with slack for rounding): W = 0
+        d = math.hypot(ex, ey)
+        v = min(max((big_r - d) / (big_r - objs[c, 2]), 0.0), 1.0)
+        out = max(out, v)
+    return out
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def point_code(fpar, ipar, heights, objs, w, x, y, z, t):  # pragma: no cover - compiled
+    """Violation code of one point (0 free, 1 outside, 2 terrain, 3 ceiling, 4 weather core, 5 no-fly, 6 sphere)."""
+    if not (x >= 0.0 and x <= fpar[w, F_W] and y >= 0.0 and y <= fpar[w, F_H]):
+        return 1
+    if z < ground(fpar, ipar, heights, w, x, y) + fpar[w, F_CLEAR] - 1e-9:
+        return 2
+    if z > fpar[w, F_CEIL]:
+        return 3
+    c0 = ipar[w, I_COFF]
+    for c in range(c0, c0 + ipar[w, I_CN]):
+        ex = x - (objs[c, 0] + objs[c, 5] * t)
+        ey = y - (objs[c, 1] + objs[c, 6] * t)
+        r = objs[c, 2]
+        # squared test first (with slack), the exact hypot of uav_env.world.weather only near the rim
+        if ex * ex + ey * ey <= r * r * (1.0 + 1e-9) and math.hypot(ex, ey) <= r and z <= objs[c, 4]:
+            return 4
+    n0 = ipar[w, I_NOFF]
+    for c in range(n0, n0 + ipar[w, I_NN]):
+        ex = x - objs[c, 0]
+        ey = y - objs[c, 1]
+        r = objs[c, 2]
+        if (
+            ex * ex + ey * ey <= r * r * (1.0 + 1e-9)
+            and math.hypot(ex, ey) <= r
+            and z >= objs[c, 3]
+            and z <= objs[c, 4]
+        ):
+            return 5
+    s0 = ipar[w, I_SOFF]
+    for c in range(s0, s0 + ipar[w, I_SN]):
+        ex = x - objs[c, 0]
+        ey = y - objs[c, 1]
+        ez = z - objs[c, 2]
+        if math.sqrt(ex * ex + ey * ey + ez * ez) - objs[c, 3] <= 0.0:
+            return 6
+    return 0
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _leg_surely_clear(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t):  # pragma: no cover - compiled
+    """A conservative broad phase: True only when every point of the leg is free with a margin (inside the area,
+    below the ceiling, above the highest DEM sample around it + clearance, away from every obstacle's bounding
+    distance), so that the dense check would find nothing; False means "check densely"."""
+    eps = 1e-6
+    x0 = min(px, qx)
+    x1 = max(px, qx)
+    y0 = min(py, qy)
+    y1 = max(py, qy)
+    z0 = min(pz, qz)
+    z1 = max(pz, qz)
+    if x0 < eps or y0 < eps or x1 > fpar[w, F_W] - eps or y1 > fpar[w, F_H] - eps or z1 > fpar[w, F_CEIL] - eps:
+        return False
+    nx = ipar[w, I_NX]
+    ny = ipar[w, I_NY]
+    off = ipar[w, I_HOFF]
+    i0 = max(int(x0 / fpar[w, F_DX]), 0)
+    i1 = min(int(x1 / fpar[w, F_DX]) + 1, nx - 1)
+    j0 = max(int(y0 / fpar[w, F_DY]), 0)
+    j1 = min(int(y1 / fpar[w, F_DY]) + 1, ny - 1)
+    if (i1 - i0 + 1) * (j1 - j0 + 1) > 64:
+        return False
+    top = -np.inf
+    for i in range(i0, i1 + 1):
+        for j in range(j0, j1 + 1):
+            top = max(top, heights[off + i * ny + j])
+    if z0 < top + fpar[w, F_CLEAR] + eps:  # bilinear heights never exceed the samples around them
+        return False
+    c0 = ipar[w, I_COFF]
+    for c in range(c0, c0 + ipar[w, I_CN]):
+        if z0 <= objs[c, 4] + eps:
+            cx = objs[c, 0] + objs[c, 5] * t
+            cy = objs[c, 1] + objs[c, 6] * t
+            dx = max(x0 - cx, 0.0, cx - x1)
+            dy = max(y0 - cy, 0.0, cy - y1)
+            if dx * dx + dy * dy <= (objs[c, 2] + eps) ** 2:
+                return False
+    n0 = ipar[w, I_NOFF]
+    for c in range(n0, n0 + ipar[w, I_NN]):
+        if z1 >= objs[c, 3] - eps and z0 <= objs[c, 4] + eps:
+            dx = max(x0 - objs[c, 0], 0.0, objs[c, 0] - x1)
+            dy = max(y0 - objs[c, 1], 0.0, objs[c, 1] - y1)
+            if dx * dx + dy * dy <= (objs[c, 2] + eps) ** 2:
+                return False
+    s0 = ipar[w, I_SOFF]
+    for c in range(s0, s0 + ipar[w, I_SN]):
+        dx = max(x0 - objs[c, 0], 0.0, objs[c, 0] - x1)
+        dy = max(y0 - objs[c, 1], 0.0, objs[c, 1] - y1)
+        dz = max(z0 - objs[c, 2], 0.0, objs[c, 2] - z1)
+        if dx * dx + dy * dy + dz * dz <= (objs[c, 3] + eps) ** 2:
+            return False
+    return True
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def leg_code(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t):  # pragma: no cover - compiled
+    """First violation along the leg p -> q at the dense samples of Scenario.densify (0 when clear)."""
+    if _leg_surely_clear(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t):
+        return 0
+    ex = qx - px
+    ey = qy - py
+    ez = qz - pz
+    length = math.sqrt(ex * ex + ey * ey + ez * ez)
+    n = max(1, math.ceil(length / fpar[w, F_SPACING]))
+    for s in range(n):
+        f = s / n
+        c = point_code(fpar, ipar, heights, objs, w, px + f * ex, py + f * ey, pz + f * ez, t)
+        if c != 0:
+            return c
+    return point_code(fpar, ipar, heights, objs, w, qx, qy, qz, t)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def leg_cost(fpar, ipar, objs, w, px, py, pz, qx, qy, qz, t):  # pragma: no cover - compiled
+    """move_cost = k1 L + k2 max(0, dz) + k3 L (W(p) + W(q)) / 2 with the weather at time t."""
+    ex = qx - px
+    ey = qy - py
+    ez = qz - pz
+    length = math.sqrt(ex * ex + ey * ey + ez * ez)
+    c = fpar[w, F_K1] * length + fpar[w, F_K2] * max(0.0, ez)
+    k3 = fpar[w, F_K3]
+    if k3 > 0.0 and ipar[w, I_CN] > 0:
+        wp = threat(fpar, ipar, objs, w, px, py, pz, t)
+        wq = threat(fpar, ipar, objs, w, qx, qy, qz, t)
+        c += k3 * length * 0.5 * (wp + wq)
+    return c
+
+
+@nb.njit(cache=True, error_model="numpy")
+def point_codes(fpar, ipar, heights, objs, w, pts, t):  # pragma: no cover - compiled
+    """(N,) int8 codes of (N, 3) points (for tests against Scenario.violation_codes)."""
+    out = np.empty(pts.shape[0], dtype=np.int8)
+    for q in range(pts.shape[0]):
+        out[q] = point_code(fpar, ipar, heights, objs, w, pts[q, 0], pts[q, 1], pts[q, 2], t)
+    return out
+
+
+@nb.njit(cache=True, error_model="numpy")
+def leg_codes(fpar, ipar, heights, objs, w, p, q, t):  # pragma: no cover - compiled
+    """(N,) codes of the legs p[i] -> q[i] (for tests against Scenario.first_violation)."""
+    out = np.empty(p.shape[0], dtype=np.int8)
+    for e in range(p.shape[0]):
+        out[e] = leg_code(fpar, ipar, heights, objs, w, p[e, 0], p[e, 1], p[e, 2], q[e, 0], q[e, 1], q[e, 2], t)
+    return out
+
+
+@nb.njit(cache=True, error_model="numpy")
+def threats_and_costs(fpar, ipar, objs, w, p, q, t):  # pragma: no cover - compiled
+    """((N,) threat at q, (N,) move cost p -> q) (for tests against threat_at and move_cost)."""
+    th = np.empty(p.shape[0])
+    co = np.empty(p.shape[0])
+    for e in range(p.shape[0]):
+        th[e] = threat(fpar, ipar, objs, w, q[e, 0], q[e, 1], q[e, 2], t)
+        co[e] = leg_cost(fpar, ipar, objs, w, p[e, 0], p[e, 1], p[e, 2], q[e, 0], q[e, 1], q[e, 2], t)
+    return th, co

@@ -1,0 +1,400 @@
+"""Compiled (numba) step and observation kernels of the Gymnasium env: one leg of many UAVs (continuous or the 9 ISAA
+moves on the planning grid), the discrete action masks and the egocentric observations, over the packed world table of
+:mod:`uav_env.envs.world_table` and the feasibility twins of :mod:`uav_env.envs._env_kernels` (see its docstring for the
+array layout).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from uav_env.envs._env_kernels import (
+    C_ALT,
+    C_BONUS,
+    C_DIST,
+    C_K,
+    C_PENALTY,
+    F_CEIL,
+    F_CLIMB,
+    F_DIVE,
+    F_DX,
+    F_DY,
+    F_GDX,
+    F_GDY,
+    F_GDZ,
+    F_GX,
+    F_GY,
+    F_GZ,
+    F_GZ0,
+    F_H,
+    F_SCALE,
+    F_SPEED,
+    F_STEP,
+    F_TURN,
+    F_W,
+    GRID,
+    I_CN,
+    I_COFF,
+    I_DYNW,
+    I_GNX,
+    I_GNY,
+    I_GNZ,
+    I_GOALI,
+    I_GOALJ,
+    I_GOALK,
+    I_GOFF,
+    I_HOFF,
+    I_NX,
+    I_NY,
+    N_OWN,
+    ground,
+    leg_code,
+    leg_cost,
+    point_code,
+    threat,
+)
+from uav_env.world.grid import HEADINGS
+
+_HEAD = HEADINGS.copy()
+# Every kernel (here and in _env_kernels) uses numpy's error model: no zero-division checks, no divisor is zero. The
+# observation kernel also lets LLVM reassociate and contract floating point (never assuming away NaN or inf, so an
+# unbounded weather top stays correct); the feasibility check and the cost keep IEEE semantics, to equal the world
+# model.
+_FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
+CHUNK = 64  # envs per task of the threaded kernels (each task allocates its scratch once)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _clip(v, lo, hi):  # pragma: no cover - compiled
+    return min(max(v, lo), hi)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def scratch(cfg):  # pragma: no cover - compiled
+    """Work arrays of :func:`observe_one` for one batch (or one thread's chunk): ``wf`` (6, k*k) float64 with rows
+    0, 1 the patch row and column of each slot (constant) and rows 2-5 per-sample values, ``wi`` (k*k,) int64."""
+    k = int(cfg[C_K])
+    kk = k * k
+    wf = np.empty((6, kk))
+    for q in range(kk):
+        wf[0, q] = q // k
+        wf[1, q] = q % k
+    return wf, np.empty(kk, dtype=np.int64)
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
+def _terrain_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, out, wf, wi):  # pragma: no cover - compiled
+    """Terrain slots of one observation, in two passes: the sample coordinates of all k*k slots (a branch-free
+    loop that LLVM vectorises), then the bilinear gathers. Walked in the DEM's index space: one step ahead moves
+    (ur, vr) samples, one to the left (uc, vc)."""
+    k = int(cfg[C_K])
+    half = k // 2
+    kk = k * k
+    inv_alt = 1.0 / cfg[C_ALT]
+    sp = fpar[w, F_STEP]
+    nx = ipar[w, I_NX]
+    ny = ipar[w, I_NY]
+    inv_dx = 1.0 / fpar[w, F_DX]
+    inv_dy = 1.0 / fpar[w, F_DY]
+    ur = sp * cf * inv_dx
+    vr = sp * sf * inv_dy
+    uc = -sp * sf * inv_dx
+    vc = sp * cf * inv_dy
+    u0 = x * inv_dx - half * (ur + uc)
+    v0 = y * inv_dy - half * (vr + vc)
+    umax = nx - 1.0
+    vmax = ny - 1.0
+    imax = nx - 2.0
+    jmax = ny - 2.0
+    bmax = (nx - 2) * ny + ny - 2  # the last cell's base: every gather stays inside this world's heights
+    for q in range(kk):
+        u = u0 + wf[0, q] * ur + wf[1, q] * uc
+        v = v0 + wf[0, q] * vr + wf[1, q] * vc
+        inside = u >= 0.0 and u <= umax and v >= 0.0 and v <= vmax
+        uu = min(max(u, 0.0), umax)
+        vv = min(max(v, 0.0), vmax)
+        fi = min(math.floor(uu), imax)
+        fj = min(math.floor(vv), jmax)
+        wf[2, q] = uu - fi
+        wf[3, q] = vv - fj
+        wf[4, q] = 1.0 if inside else 0.0
+        wi[q] = min(max(int(fi) * ny + int(fj), 0), bmax)
+    h = heights[ipar[w, I_HOFF] :]
+    one = np.uint64(1)
+    nyu = np.uint64(ny)
+    for q in range(kk):
+        b = np.uint64(wi[q])  # unsigned: no negative-index wraparound in the gathers
+        fu = wf[2, q]
+        fv = wf[3, q]
+        h0 = h[b] + fv * (h[b + one] - h[b])
+        h1 = h[b + nyu] + fv * (h[b + nyu + one] - h[b + nyu])
+        val = min(max((h0 + fu * (h1 - h0) - z) * inv_alt, -10.0), 10.0)
+        out[N_OWN + q] = val if wf[4, q] != 0.0 else 10.0
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _threat_patch(fpar, ipar, objs, cfg, w, x, y, z, cf, sf, t, reach, out, wf):  # pragma: no cover - compiled
+    """Threat slots of one observation: W = max over the weather cells that can reach the patch (below their top
+    at the UAV's altitude, centre closer than influence radius + ``reach``, the patch's half-diagonal), accumulated
+    cell by cell over all samples (the arithmetic of ``threat``)."""
+    k = int(cfg[C_K])
+    half = k // 2
+    kk = k * k
+    sp = fpar[w, F_STEP]
+    width = fpar[w, F_W]
+    height = fpar[w, F_H]
+    c0 = ipar[w, I_COFF]
+    for q in range(kk):
+        fwd = (wf[0, q] - half) * sp
+        left = (wf[1, q] - half) * sp
+        wf[2, q] = x + fwd * cf - left * sf
+        wf[3, q] = y + fwd * sf + left * cf
+        wf[5, q] = 0.0
+    for c in range(c0, c0 + ipar[w, I_CN]):
+        if z > objs[c, 4]:
+            continue
+        cx = objs[c, 0] + objs[c, 5] * t
+        cy = objs[c, 1] + objs[c, 6] * t
+        big_r = objs[c, 3]
+        if math.hypot(x - cx, y - cy) >= big_r + reach:
+            continue  # cannot reach the patch: W = 0 at every sample
+        r2 = big_r * big_r * (1.0 + 1e-12)
+        inv_band = 1.0 / (big_r - objs[c, 2])
+        for q in range(kk):
+            ex = wf[2, q] - cx
+            ey = wf[3, q] - cy
+            if ex * ex + ey * ey < r2:
+                v = min(max((big_r - math.hypot(ex, ey)) * inv_band, 0.0), 1.0)
+                wf[5, q] = max(wf[5, q], v)
+    for q in range(kk):
+        px = wf[2, q]
+        py = wf[3, q]
+        inside = px >= 0.0 and px <= width and py >= 0.0 and py <= height
+        out[N_OWN + kk + q] = wf[5, q] if inside else 0.0
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=_FAST)
+def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, out, wf, wi):  # pragma: no cover
+    """Write one observation (see uav_env.envs.observation) into the float32 row ``out`` (``wf``, ``wi``: see
+    :func:`scratch`)."""
+    alt = cfg[C_ALT]
+    inv_alt = 1.0 / alt
+    g0 = ground(fpar, ipar, heights, w, x, y)
+    out[0] = _clip((z - g0) * inv_alt, -10.0, 10.0)
+    out[1] = _clip(z / fpar[w, F_CEIL], -10.0, 10.0)
+    cf = math.cos(psi)
+    sf = math.sin(psi)
+    out[2] = sf
+    out[3] = cf
+    out[4] = _clip(gamma / (0.5 * math.pi), -1.0, 1.0)
+    dx = fpar[w, F_GX] - x
+    dy = fpar[w, F_GY] - y
+    dz = fpar[w, F_GZ] - z
+    horiz = math.hypot(dx, dy)
+    out[5] = _clip(math.sqrt(horiz * horiz + dz * dz) / cfg[C_DIST], 0.0, 10.0)
+    if horiz > 0.0:  # sin, cos of (bearing - psi) from the cross and dot products with the heading
+        out[6] = (dy * cf - dx * sf) / horiz
+        out[7] = (dx * cf + dy * sf) / horiz
+    else:
+        out[6] = 0.0
+        out[7] = 1.0
+    out[8] = _clip(math.atan2(dz, horiz) / (0.5 * math.pi), -1.0, 1.0)
+    _terrain_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, out, wf, wi)
+    k = int(cfg[C_K])
+    kk = k * k
+    reach = ((k // 2) * 1.4142135623730951 + 1e-6) * fpar[w, F_STEP]
+    c0 = ipar[w, I_COFF]
+    near = 0
+    for c in range(c0, c0 + ipar[w, I_CN]):
+        if z <= objs[c, 4]:
+            d = math.hypot(x - (objs[c, 0] + objs[c, 5] * t), y - (objs[c, 1] + objs[c, 6] * t))
+            if d < objs[c, 3] + reach:
+                near += 1
+    if near > 0:
+        _threat_patch(fpar, ipar, objs, cfg, w, x, y, z, cf, sf, t, reach, out, wf)
+    else:
+        for q in range(kk):
+            out[N_OWN + kk + q] = 0.0
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e, wf, wi):  # pragma: no cover - compiled
+    w = ist[e, 5]
+    x, y, z, psi, gamma, t = fst[e, 0], fst[e, 1], fst[e, 2], fst[e, 3], fst[e, 4], fst[e, 5]
+    observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, obs[e], wf, wi)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def observe(fpar, ipar, heights, objs, cfg, fst, ist, active, obs):  # pragma: no cover - compiled
+    """Observations of the active envs at their current flight time ``fst[:, 5]``."""
+    wf, wi = scratch(cfg)
+    for e in range(fst.shape[0]):
+        if active[e]:
+            _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e, wf, wi)
+
+
+@nb.njit(cache=True, error_model="numpy", parallel=True)
+def observe_par(fpar, ipar, heights, objs, cfg, fst, ist, active, obs):  # pragma: no cover - compiled
+    """:func:`observe` with the envs spread over threads (for large batches), in chunks of ``CHUNK`` envs."""
+    n = fst.shape[0]
+    for ch in nb.prange((n + CHUNK - 1) // CHUNK):
+        wf, wi = scratch(cfg)
+        for e in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
+            if active[e]:
+                _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e, wf, wi)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _grid_move(fpar, ipar, heights, objs, gbits, w, i, j, k, m, h, t):  # pragma: no cover - compiled
+    """(code, ni, nj, nk, nh) of the ISAA successor m of voxel (i, j, k) with heading h: code 0 when
+    PlanningGrid.move_ok allows it and (drifting weather) its target is not in a core at time t."""
+    nh = (h + m // 3 - 1) % 8
+    ni = i + _HEAD[nh, 0]
+    nj = j + _HEAD[nh, 1]
+    dk = m % 3 - 1
+    nk = k + dk
+    gnx = ipar[w, I_GNX]
+    gny = ipar[w, I_GNY]
+    gnz = ipar[w, I_GNZ]
+    if ni < 0 or nj < 0 or ni >= gnx or nj >= gny:
+        return 1, ni, nj, nk, nh
+    if nk >= gnz:
+        return 3, ni, nj, nk, nh
+    if nk < 0:
+        return 2, ni, nj, nk, nh
+    off = ipar[w, I_GOFF]
+    bq = gbits[off + (ni * gny + nj) * gnz + nk]
+    ok = (bq & 1) != 0
+    if dk > 0:
+        ok = ok and (bq & 2) != 0
+    elif dk < 0:
+        ok = ok and (gbits[off + (i * gny + j) * gnz + k] & 2) != 0
+    qx = ni * fpar[w, F_GDX]
+    qy = nj * fpar[w, F_GDY]
+    qz = fpar[w, F_GZ0] + nk * fpar[w, F_GDZ]
+    if ok and ipar[w, I_DYNW] != 0:
+        c0 = ipar[w, I_COFF]
+        for c in range(c0, c0 + ipar[w, I_CN]):
+            d = math.hypot(qx - (objs[c, 0] + objs[c, 5] * t), qy - (objs[c, 1] + objs[c, 6] * t))
+            if d <= objs[c, 2] and qz <= objs[c, 4]:
+                return 4, ni, nj, nk, nh
+    if ok:
+        return 0, ni, nj, nk, nh
+    code = point_code(fpar, ipar, heights, objs, w, qx, qy, qz, t)
+    return (code if code != 0 else GRID), ni, nj, nk, nh
+
+
+@nb.njit(cache=True, error_model="numpy")
+def masks(fpar, ipar, heights, objs, gbits, fst, ist, out):  # pragma: no cover - compiled
+    """(n, 9) bool: the discrete actions whose move is allowed from each env's voxel and heading, at its flight
+    time."""
+    for e in range(ist.shape[0]):
+        w = ist[e, 5]
+        t = fst[e, 5]
+        for m in range(9):
+            code = _grid_move(fpar, ipar, heights, objs, gbits, w, ist[e, 0], ist[e, 1], ist[e, 2], m, ist[e, 3], t)[0]
+            out[e, m] = code == 0
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _step_env(
+    discrete, act_f, act_i, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi, e, wf, wi
+):  # pragma: no cover - compiled
+    """One leg of env e (see :func:`step`)."""
+    w = ist[e, 5]
+    t = fst[e, 5]
+    px = fst[e, 0]
+    py = fst[e, 1]
+    pz = fst[e, 2]
+    success = False
+    if discrete:
+        code, ni, nj, nk, nh = _grid_move(
+            fpar, ipar, heights, objs, gbits, w, ist[e, 0], ist[e, 1], ist[e, 2], act_i[e], ist[e, 3], t
+        )
+        qx = ni * fpar[w, F_GDX]
+        qy = nj * fpar[w, F_GDY]
+        qz = fpar[w, F_GZ0] + nk * fpar[w, F_GDZ]
+        psi = nh * (math.pi / 4.0)
+        gamma = math.atan2(qz - pz, math.hypot(qx - px, qy - py))
+        ist[e, 0] = ni
+        ist[e, 1] = nj
+        ist[e, 2] = nk
+        ist[e, 3] = nh
+        success = code == 0 and ni == ipar[w, I_GOALI] and nj == ipar[w, I_GOALJ] and nk == ipar[w, I_GOALK]
+    else:
+        psi = fst[e, 3] + act_f[e, 0] * fpar[w, F_TURN]  # wrapped into (-pi, pi]
+        if psi > math.pi:
+            psi -= 2.0 * math.pi
+        elif psi <= -math.pi:
+            psi += 2.0 * math.pi
+        a1 = act_f[e, 1]
+        gamma = a1 * fpar[w, F_CLIMB] if a1 >= 0.0 else a1 * fpar[w, F_DIVE]
+        sp = fpar[w, F_STEP]
+        qx = px + sp * math.cos(gamma) * math.cos(psi)
+        qy = py + sp * math.cos(gamma) * math.sin(psi)
+        qz = pz + sp * math.sin(gamma)
+        code = leg_code(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t)
+        if code == 0:
+            ex = qx - fpar[w, F_GX]
+            ey = qy - fpar[w, F_GY]
+            ez = qz - fpar[w, F_GZ]
+            success = math.sqrt(ex * ex + ey * ey + ez * ez) <= sp
+    cost = leg_cost(fpar, ipar, objs, w, px, py, pz, qx, qy, qz, t)
+    fst[e, 0] = qx
+    fst[e, 1] = qy
+    fst[e, 2] = qz
+    fst[e, 3] = psi
+    fst[e, 4] = gamma
+    ist[e, 4] += 1
+    c_term = -cost / fpar[w, F_SCALE]
+    g_term = cfg[C_BONUS] if success else 0.0
+    x_term = -cfg[C_PENALTY] if code != 0 else 0.0
+    outf[e, 0] = c_term + g_term + x_term
+    outf[e, 1] = c_term
+    outf[e, 2] = g_term
+    outf[e, 3] = x_term
+    # The leg takes its length / speed: step_m for every continuous leg, 1 to about 1.5 cells for a lattice move.
+    if discrete:
+        t1 = t + math.sqrt((qx - px) ** 2 + (qy - py) ** 2 + (qz - pz) ** 2) / fpar[w, F_SPEED]
+    else:
+        t1 = t + fpar[w, F_STEP] / fpar[w, F_SPEED]
+    fst[e, 5] = t1
+    outf[e, 4] = threat(fpar, ipar, objs, w, qx, qy, qz, t1)
+    outi[e, 0] = code
+    outi[e, 1] = 1 if success else 0
+    observe_one(fpar, ipar, heights, objs, cfg, w, qx, qy, qz, psi, gamma, t1, obs[e], wf, wi)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def step(
+    discrete, act_f, act_i, active, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi
+):  # pragma: no cover - compiled
+    """Advance every active env by one leg, in place.
+
+    outf (n, 5): [reward, cost term, goal term, crash term, threat at the new point]; outi (n, 2): [collision
+    code, success]. The leg is checked and costed with the weather at the departure time; the observation is
+    at the arrival time."""
+    wf, wi = scratch(cfg)
+    for e in range(fst.shape[0]):
+        if active[e]:
+            _step_env(
+                discrete, act_f, act_i, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi, e, wf, wi
+            )
+
+
+@nb.njit(cache=True, error_model="numpy", parallel=True)
+def step_par(
+    discrete, act_f, act_i, active, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi
+):  # pragma: no cover - compiled
+    """:func:`step` with the envs spread over threads in chunks of ``CHUNK`` envs (the same result per env)."""
+    n = fst.shape[0]
+    for ch in nb.prange((n + CHUNK - 1) // CHUNK):
+        wf, wi = scratch(cfg)
+        for e in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
+            if active[e]:
+                _step_env(
+                    discrete, act_f, act_i, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi, e, wf, wi
+                )

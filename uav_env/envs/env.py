@@ -1,0 +1,398 @@
+"""Gymnasium envs: ``UAVTerrain-v0`` (continuous heading and flight-path angle) and ``UAVTerrainDiscrete-v0`` (the 9
+ISAA moves on the planning grid), over a preset, a given or a random scenario of real terrain.
+
+Both step through the compiled kernels of :mod:`uav_env.envs._env_kernels` (one env = a batch of one, so the native
+vector env of :mod:`uav_env.envs.vector` gives the same trajectories), whose feasibility check, threat and move cost
+are tested equal to :class:`Scenario` and :func:`uav_env.world.metrics.move_cost`.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from uav_env.envs import _env_kernels as K
+from uav_env.envs import _step_kernels as S
+from uav_env.envs.observation import EgocentricObservation
+from uav_env.envs.world_table import WorldTable, reset_states, world_of
+from uav_env.io.dem_readers import SAMPLE_NAMES
+from uav_env.world.generator import generate_scenario
+from uav_env.world.metrics import path_metrics
+from uav_env.world.presets import available_scenarios, load_scenario
+from uav_env.world.scenario import Scenario, Violation
+from uav_env.world.terrain import Terrain
+
+COLLISIONS = ("", *(v.name.lower() for v in Violation if v), "grid")  # by kernel code: "" = none, 7 = "grid"
+
+
+class LazyPathMetrics(Mapping[str, Any]):
+    """The read-only mapping ``path_metrics(scenario, path).as_dict()``, computed on first access (the dense
+    re-check of a path costs ~0.3 ms, which would dominate the step time of short episodes nobody inspects).
+    ``dict(m)`` gives a plain dict; it pickles as one."""
+
+    def __init__(self, scenario: Scenario, path: np.ndarray) -> None:
+        self._scenario: Scenario | None = scenario
+        self._path = path
+        self._data: dict[str, Any] | None = None
+
+    def _get(self) -> dict[str, Any]:
+        if self._data is None:
+            assert self._scenario is not None
+            self._data = path_metrics(self._scenario, self._path).as_dict()
+            self._scenario = None
+        return self._data
+
+    def __getitem__(self, key: str) -> Any:
+        return self._get()[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._get())
+
+    def __len__(self) -> int:
+        return len(self._get())
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Mapping) and self._get() == dict(other.items())
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return f"LazyPathMetrics({self._get()!r})"
+
+    def __reduce__(self) -> tuple[type, tuple[dict[str, Any]]]:
+        return dict, (self._get(),)
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Options of the envs (``gym.make(id, **config)``).
+
+    Attributes:
+        scenario: a preset name (``uav_env.available_scenarios()``), a Scenario, or ``"random"`` (a new
+            ``generate_scenario`` draw from ``self.np_random`` at each reset).
+        dem: the DEM of random scenarios: a sample name, a DEM file path or a Terrain, or a non-empty sequence of
+            them (each reset draws one uniformly from ``self.np_random``, then the window; with one DEM there is no
+            extra draw).
+        generator: GeneratorConfig overrides of random scenarios (e.g. ``{"size_m": (8000, 8000)}``).
+        patch_size, alt_scale_m, dist_scale_m: the observation (:class:`EgocentricObservation`).
+        goal_bonus: reward added on reaching the goal.
+        crash_penalty: reward subtracted on a collision (terrain, outside, ceiling, weather core, no-fly, sphere).
+        max_steps: the env truncates after this many steps (equal to the registered ``max_episode_steps``).
+        render_size: (width, height) pixels of a frame.
+        render_3d: draw a 3D view beside the map.
+    """
+
+    scenario: str | Scenario = "random"
+    dem: str | Path | Terrain | Sequence[str | Path | Terrain] = "jacksboro"
+    generator: Mapping[str, Any] = field(default_factory=dict)
+    patch_size: int = 11
+    alt_scale_m: float = 1000.0
+    dist_scale_m: float = 10_000.0
+    goal_bonus: float = 100.0
+    crash_penalty: float = 100.0
+    max_steps: int = 1000
+    render_size: tuple[int, int] = (720, 640)
+    render_3d: bool = False
+
+    def __post_init__(self) -> None:
+        check_scenario_spec(self.scenario)
+        for name in ("goal_bonus", "crash_penalty"):
+            v = getattr(self, name)
+            if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name}={v!r} must be a finite number >= 0")
+        if not (isinstance(self.max_steps, int | np.integer) and self.max_steps >= 1):
+            raise ValueError(f"max_steps={self.max_steps!r} must be an integer >= 1")
+        if len(self.render_size) != 2 or min(self.render_size) < 64:
+            raise ValueError(f"render_size={self.render_size!r} must be (width, height) pixels, each >= 64")
+        dems = self.dems()
+        if not dems or not all(isinstance(d, str | Path | Terrain) for d in dems):
+            raise ValueError(
+                f"dem={self.dem!r} must be a sample name, a DEM file path, a Terrain or a non-empty sequence of them"
+            )
+        missing = [
+            str(d) for d in dems if not isinstance(d, Terrain) and d not in SAMPLE_NAMES and not Path(d).is_file()
+        ]
+        if missing:  # now, not at the reset that first draws it
+            raise ValueError(
+                f"dem: no such DEM file {missing}; a DEM is a sample name {list(SAMPLE_NAMES)}, a file or a Terrain"
+            )
+        if not isinstance(self.generator, Mapping):
+            raise ValueError(f"generator={self.generator!r} must be a mapping of GeneratorConfig overrides")
+
+    @classmethod
+    def from_kwargs(cls, config: Mapping[str, Any]) -> EnvConfig:
+        """Validated config; an unknown key is an error listing the valid ones."""
+        valid = [f.name for f in fields(cls)]
+        unknown = sorted(set(config) - set(valid))
+        if unknown:
+            raise ValueError(f"unknown env option(s) {unknown}; valid options: {valid}")
+        return cls(**config)
+
+    def dems(self) -> tuple[Any, ...]:
+        """The DEMs random scenarios are drawn over (one or more)."""
+        if isinstance(self.dem, str | Path | Terrain):
+            return (self.dem,)
+        return tuple(self.dem) if isinstance(self.dem, Sequence) else (self.dem,)
+
+    def observation_type(self) -> EgocentricObservation:
+        return EgocentricObservation(self.patch_size, self.alt_scale_m, self.dist_scale_m)
+
+
+class UnitBox(spaces.Box):
+    """``Box([-1, 1]^shape, float32)`` whose ``sample`` draws the same uniform distribution as ``Box.sample`` does
+    for a bounded box, in one call (Box's general-purpose sampler costs about 30 us, three times an env step).
+    ``shape`` is an int (one env's actions) or a tuple (a batch: the vector env's ``action_space``)."""
+
+    def __init__(self, shape: int | tuple[int, ...], seed: int | np.random.Generator | None = None) -> None:
+        super().__init__(-1.0, 1.0, (shape,) if isinstance(shape, int) else tuple(shape), dtype=np.float32, seed=seed)
+
+    def sample(self, mask: None = None, probability: None = None) -> np.ndarray:
+        if mask is not None or probability is not None:
+            return super().sample(mask, probability)
+        return self.np_random.uniform(-1.0, 1.0, self.shape).astype(np.float32)
+
+    def __reduce__(self) -> tuple[type, tuple[tuple[int, ...]]]:
+        return (UnitBox, (self.shape,))
+
+
+def action_space(discrete: bool, num_envs: int | None = None) -> spaces.Space:
+    """The action space of one env (``num_envs`` None) or of a batch: Discrete(9) / MultiDiscrete, or UnitBox."""
+    if discrete:
+        single = spaces.Discrete(9)
+        return single if num_envs is None else spaces.MultiDiscrete(np.full(num_envs, 9))
+    return UnitBox(2) if num_envs is None else UnitBox((num_envs, 2))
+
+
+def check_scenario_spec(spec: object) -> None:
+    """Raise ValueError unless ``spec`` is ``"random"``, a preset name or a Scenario."""
+    if isinstance(spec, Scenario) or spec == "random" or (isinstance(spec, str) and spec in available_scenarios()):
+        return
+    raise ValueError(f"scenario={spec!r} must be 'random', a Scenario or one of {list(available_scenarios())}")
+
+
+def options_switch_scenario(options: dict[str, Any] | None) -> bool:
+    """Whether ``reset(options=...)`` switches the scenario; any option but ``"scenario"`` is an error."""
+    if not options:
+        return False
+    unknown = sorted(set(options) - {"scenario"})
+    if unknown:
+        raise ValueError(f"unknown reset option(s) {unknown}; valid options: ['scenario']")
+    return "scenario" in options
+
+
+def resolve_scenario(spec: str | Scenario) -> Scenario | None:
+    """The fixed Scenario of a spec (None for ``"random"``)."""
+    check_scenario_spec(spec)
+    if isinstance(spec, Scenario):
+        return spec
+    return None if spec == "random" else load_scenario(spec)
+
+
+def draw_scenario(config: EnvConfig, fixed: Scenario | None, rng: np.random.Generator) -> Scenario:
+    """The episode's scenario: the fixed one, or a random draw from ``rng``."""
+    if fixed is not None:
+        return fixed
+    dems = config.dems()
+    dem = dems[0] if len(dems) == 1 else dems[int(rng.integers(len(dems)))]
+    return generate_scenario(rng, dem=dem, **dict(config.generator))
+
+
+class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
+    """A kinematic UAV flying legs of ``limits.step_m`` over real terrain toward a goal.
+
+    Action (continuous, ``Box([-1, 1]^2, float32)``): a[0] scales the heading change to [-max_turn, +max_turn]
+    (positive = counter-clockwise), a[1] the flight-path angle to [-max_dive, +max_climb] (0 = level, linear on
+    each side); the UAV then flies one leg of ``step_m`` along the new direction, so the limits hold by
+    construction. A NaN or out-of-range action raises ValueError.
+
+    Observation: the flat float32 vector of :class:`uav_env.envs.observation.EgocentricObservation`, slot by slot:
+    [0] altitude above terrain / alt_scale_m, [1] altitude / ceiling, [2, 3] sin, cos heading, [4] flight-path
+    angle / (pi/2), [5] goal distance / dist_scale_m, [6, 7] sin, cos of the goal's relative bearing,
+    [8] goal elevation angle / (pi/2), [9 : 9+k*k] terrain patch (height - altitude) / alt_scale_m (10 outside the
+    area), [9+k*k : 9+2*k*k] threat patch; k x k egocentric samples one leg apart, rotated with the heading
+    (row = ahead, column = left).
+
+    Reward: -move_cost(previous, new) / (k1 * step_m) (the world model's cost with the threat at the departure time
+    t, so a return is the negative scaled planner cost of the flown path),
+    + ``goal_bonus`` on success, - ``crash_penalty`` on a collision; the terms are in ``info["reward_terms"]``.
+
+    Terminated: the goal is within one leg (3D), or the leg hits something (the dense check of
+    :meth:`Scenario.first_violation`: outside the area, terrain + clearance, ceiling, a weather core at the
+    departure time, a no-fly zone, a sphere). Truncated: ``max_steps``. ``info``: ``is_success``, ``collision``
+    ("" or what was hit), ``threat`` (at the new point, current time), ``reward_terms``, ``step``, ``time_s``
+    (the simulated flight time t: the flown path's length / ``speed_mps``, also ``env.unwrapped.time_s``; each
+    continuous leg takes step_m / speed_mps, a lattice move its own length / speed_mps), and at the episode's end
+    ``path_metrics`` (``uav_env.world.metrics.path_metrics(...).as_dict()`` of the flown path, weather at t = 0, as a
+    :class:`LazyPathMetrics` mapping evaluated on first access).
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+    discrete: ClassVar[bool] = False
+
+    def __init__(self, render_mode: str | None = None, **config: Any) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode={render_mode!r} must be None or one of {self.metadata['render_modes']}")
+        self.render_mode = render_mode
+        self.config = EnvConfig.from_kwargs(config)
+        self.obs_type = self.config.observation_type()
+        self.observation_space = self.obs_type.space()
+        self.action_space = action_space(self.discrete)
+        self._fixed = resolve_scenario(self.config.scenario)
+        if self._fixed is not None:
+            world_of(self._fixed, self.discrete)  # validate (and cache) now rather than at the first reset
+        self._cfg = self.obs_type.cfg(self.config.goal_bonus, self.config.crash_penalty)
+        self._fst = np.zeros((1, K.N_FST))
+        self._ist = np.zeros((1, 6), dtype=np.int64)
+        self._obs = np.zeros((1, self.obs_type.size), dtype=np.float32)
+        self._outf = np.zeros((1, 5))
+        self._outi = np.zeros((1, 2), dtype=np.int64)
+        self._act_f = np.zeros((1, 2))
+        self._act_i = np.zeros(1, dtype=np.int64)
+        self._active = np.ones(1, dtype=np.bool_)
+        self._zero_ids = np.zeros(1, dtype=np.int64)
+        self._table: WorldTable | None = None
+        self.scenario: Scenario | None = None
+        self._drawn = False
+        self._path: list[tuple[float, float, float]] = []
+        self._done: tuple[bool, bool] | None = None
+        self._last: tuple[np.ndarray, dict[str, Any]] | None = None
+        self._renderer: Any = None
+
+    # ------------------------------------------------------------------ gymnasium API
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+        super().reset(seed=seed)
+        if options_switch_scenario(options):
+            self._fixed = resolve_scenario(options["scenario"])  # type: ignore[index]
+        if self.scenario is not None and self._drawn:  # a random draw of ours: free its grids now (see clear_cache)
+            self.scenario.clear_cache()
+        self._drawn = self._fixed is None
+        scenario = draw_scenario(self.config, self._fixed, self.np_random)
+        world = world_of(scenario, self.discrete)
+        if self._table is None or self._table.worlds[0] is not world:
+            self._table = WorldTable([world])
+        self.scenario = scenario
+        reset_states(self._table, self._zero_ids, self.discrete, self._fst, self._ist, self._active)
+        self.obs_type.observe(self._table, self._cfg, self._fst, self._ist, self._active, self._obs)
+        self._path = [tuple(self._fst[0, :3].tolist())]
+        self._done = None
+        if self.render_mode == "human":
+            self.render()
+        return self._obs[0].copy(), {"scenario": scenario.name}
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self._table is None:
+            raise gym.error.ResetNeeded("call reset() before step()")
+        self._set_action(action)
+        if self._done is not None:
+            gym.logger.warn("step() called after the episode ended (terminated or truncated); call reset() first")
+            obs, info = self._last  # type: ignore[misc]
+            return obs.copy(), 0.0, self._done[0], self._done[1], copy.deepcopy(info)
+        fpar, ipar, heights, objs, gbits = self._table.args()
+        S.step(self.discrete, self._act_f, self._act_i, self._active, fpar, ipar, heights, objs, gbits, self._cfg,
+               self._fst, self._ist, self._obs, self._outf, self._outi)  # fmt: skip
+        outf, code, steps = self._outf[0], int(self._outi[0, 0]), int(self._ist[0, 4])
+        success = bool(self._outi[0, 1])
+        terminated = success or code != 0
+        truncated = not terminated and steps >= self.config.max_steps
+        self._path.append(tuple(self._fst[0, :3].tolist()))
+        info: dict[str, Any] = {
+            "is_success": success,
+            "collision": COLLISIONS[code],
+            "threat": float(outf[4]),
+            "reward_terms": {"cost": float(outf[1]), "goal": float(outf[2]), "crash": float(outf[3])},
+            "step": steps,
+            "time_s": self.time_s,
+        }
+        obs = self._obs[0].copy()
+        if terminated or truncated:
+            info["path_metrics"] = LazyPathMetrics(self.scenario, self.path)  # type: ignore[arg-type]
+            self._done = (terminated, truncated)
+            self._last = (obs, info)
+        if self.render_mode == "human":
+            self.render()
+        return obs, float(outf[0]), terminated, truncated, info
+
+    def _set_action(self, action: Any) -> None:
+        if self.discrete:
+            ok = isinstance(action, int | np.integer) and not isinstance(action, bool)
+            if not ok and isinstance(action, np.ndarray) and action.shape in ((), (1,)) and action.dtype.kind in "iu":
+                action, ok = action.reshape(()).item(), True
+            if not ok or not 0 <= int(action) < 9:
+                raise ValueError(f"action={action!r} must be an integer in [0, 9) (the ISAA move: 3 * turn + climb)")
+            self._act_i[0] = int(action)
+            return
+        try:
+            a = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            a = np.zeros(0)
+        if a.shape != (2,) or not (-1.0 <= a[0] <= 1.0 and -1.0 <= a[1] <= 1.0):
+            raise ValueError(
+                f"action={action!r} must be two finite numbers in [-1, 1] (heading change, flight-path angle)"
+            )
+        self._act_f[0] = a
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        if self.scenario is None:
+            raise gym.error.ResetNeeded("call reset() before render()")
+        if self._renderer is None:
+            from uav_env.viz.env_render import FrameRenderer
+
+            self._renderer = FrameRenderer(self.render_mode, self.config.render_size, self.config.render_3d)
+        steps, t = int(self._ist[0, 4]), self.time_s
+        return self._renderer.draw(self.scenario, self.path, t, f"{self.scenario.name}: step {steps}, t = {t:.0f} s")
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # ------------------------------------------------------------------ extras
+    @property
+    def path(self) -> np.ndarray:
+        """(N, 3) metres: the points flown so far, the start first."""
+        return np.array(self._path, dtype=float)
+
+    @property
+    def time_s(self) -> float:
+        """Simulated flight time, seconds: the flown path's length / ``speed_mps`` (the weather's clock)."""
+        return float(self._fst[0, 5])
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_renderer"] = None  # figures do not pickle; a copy draws its own
+        return state
+
+
+class UAVTerrainDiscreteEnv(UAVTerrainEnv):
+    """The same UAV on the planning grid with ISAA's 9 moves: action m turns the lattice heading h to
+    h' = (h + m // 3 - 1) mod 8 (right 45 deg, straight, left 45 deg), moves ``grid.HEADINGS[h']`` cells in
+    (x, y) (a diagonal moves one cell in x and in y) and m % 3 - 1 layers (down, level, up). Start: the free voxel
+    nearest the scenario's start, heading the lattice heading nearest the bearing to the goal (as ISAA); success:
+    reaching the goal's voxel. A move is a collision exactly when ``PlanningGrid.move_ok`` forbids it (code
+    "grid" when the centre of the target voxel is itself free but the grid's footprint or layer rule is not met),
+    or when a drifting weather core covers the target voxel's centre at the departure time.
+    :meth:`action_masks` gives the allowed moves (sb3-contrib MaskablePPO). Observation, reward and info as
+    :class:`UAVTerrainEnv`; a replayed ISAA plan returns -(ISAA cost) / (k1 * step_m) + goal_bonus.
+    """
+
+    discrete: ClassVar[bool] = True
+
+    def action_masks(self) -> np.ndarray:
+        """(9,) bool: the moves allowed from the current voxel and heading."""
+        if self._table is None:
+            raise gym.error.ResetNeeded("call reset() before action_masks()")
+        out = np.zeros((1, 9), dtype=np.bool_)
+        fpar, ipar, heights, objs, gbits = self._table.args()
+        S.masks(fpar, ipar, heights, objs, gbits, self._fst, self._ist, out)
+        return out[0]

@@ -1,0 +1,93 @@
+"""The env's observation type: it owns both its space and its observe function (as HighwayEnv's observation types).
+
+One flat float32 vector of ``9 + 2 * k * k`` slots (k = ``patch_size``, default 11):
+
+=====================  ======================================================================  ==============
+slot                   meaning                                                                 range
+=====================  ======================================================================  ==============
+0                      altitude above the terrain under the UAV, / ``alt_scale_m``              [-10, 10]
+1                      altitude AMSL / ceiling                                                  [-10, 10]
+2, 3                   sin, cos of the heading psi (counter-clockwise from east)                [-1, 1]
+4                      flight-path angle gamma of the last leg / (pi / 2)                       [-1, 1]
+5                      3D distance to the goal / ``dist_scale_m``                               [0, 10]
+6, 7                   sin, cos of the goal's bearing relative to the heading (left positive)   [-1, 1]
+8                      elevation angle of the goal seen from the UAV / (pi / 2)                 [-1, 1]
+9 .. 9+k*k-1           terrain patch: (terrain height - UAV altitude) / ``alt_scale_m``;        [-10, 10]
+                       10 (a wall) where the sample lies outside the area
+9+k*k .. 9+2*k*k-1     threat patch: weather threat W at the UAV's altitude and the current      [0, 1]
+                       time; 0 outside the area
+=====================  ======================================================================  ==============
+
+The patches are egocentric and rotate with the heading: patch entry (r, c), flattened row-major, samples the
+point ``(r - k//2) * step_m`` ahead and ``(c - k//2) * step_m`` to the left of the UAV (spacing = one leg).
+Scaled slots are clipped to their range.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from gymnasium import spaces
+
+from uav_env.envs import _env_kernels as K
+from uav_env.envs import _step_kernels as S
+from uav_env.envs.world_table import WorldTable
+
+
+@dataclass(frozen=True)
+class EgocentricObservation:
+    """Own state, goal in the body frame, and k x k terrain and threat patches (see the module docstring).
+
+    Attributes:
+        patch_size: k, odd, >= 1.
+        alt_scale_m: metres per unit of the altitude and terrain slots.
+        dist_scale_m: metres per unit of the goal distance slot.
+    """
+
+    patch_size: int = 11
+    alt_scale_m: float = 1000.0
+    dist_scale_m: float = 10_000.0
+
+    def __post_init__(self) -> None:
+        k = self.patch_size
+        if not isinstance(k, int | np.integer) or isinstance(k, bool) or k < 1 or k % 2 == 0:
+            raise ValueError(f"patch_size={k!r} must be an odd integer >= 1")
+        for name in ("alt_scale_m", "dist_scale_m"):
+            v = getattr(self, name)
+            if not (isinstance(v, int | float) and np.isfinite(v) and v > 0):
+                raise ValueError(f"{name}={v!r} must be a positive finite length in metres")
+
+    @property
+    def size(self) -> int:
+        """Number of slots."""
+        return K.N_OWN + 2 * self.patch_size**2
+
+    def space(self) -> spaces.Box:
+        """The flat float32 Box, bounds slot by slot."""
+        kk = self.patch_size**2
+        low = np.concatenate([[-10, -10, -1, -1, -1, 0, -1, -1, -1], np.full(kk, -10.0), np.zeros(kk)])
+        high = np.concatenate([[10, 10, 1, 1, 1, 10, 1, 1, 1], np.full(kk, 10.0), np.ones(kk)])
+        return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+
+    def cfg(self, goal_bonus: float, crash_penalty: float) -> np.ndarray:
+        """The kernels' cfg vector (reward terms and observation scales)."""
+        out = np.zeros(5)
+        out[K.C_BONUS], out[K.C_PENALTY] = goal_bonus, crash_penalty
+        out[K.C_ALT], out[K.C_DIST], out[K.C_K] = self.alt_scale_m, self.dist_scale_m, self.patch_size
+        return out
+
+    def observe(
+        self,
+        table: WorldTable,
+        cfg: np.ndarray,
+        fst: np.ndarray,
+        ist: np.ndarray,
+        active: np.ndarray,
+        out: np.ndarray,
+        parallel: bool = False,
+    ) -> None:
+        """Write the observations of the ``active`` envs (bool (n,)) into ``out`` (n, size) float32, in place;
+        ``parallel`` spreads the envs over threads."""
+        fpar, ipar, heights, objs, _ = table.args()
+        (S.observe_par if parallel else S.observe)(fpar, ipar, heights, objs, cfg, fst, ist, active, out)

@@ -1,0 +1,152 @@
+"""World table for the compiled env kernels: scenarios (and, for discrete actions, their planning grids) packed
+into a few flat arrays that :mod:`uav_env.envs._env_kernels` steps many UAVs over at once.
+
+A :class:`World` is one scenario's packed parts (built once per scenario and cached while the scenario lives);
+:class:`WorldTable` concatenates several worlds so that each env of a batch can fly its own scenario.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from uav_env.envs import _env_kernels as K
+from uav_env.world.grid import PlanningGrid, heading_index, planning_grid
+from uav_env.world.scenario import Scenario
+
+
+@dataclass(frozen=True, eq=False)
+class World:
+    """One scenario packed for the kernels.
+
+    Attributes:
+        scenario: the scenario.
+        grid: its planning grid at t = 0 (None unless built for discrete actions).
+        fpar, ipar: (NF,) float64 and (NI,) int64 parameter rows (column constants in ``_env_kernels``).
+        heights: flat float64 terrain heights (row-major ``heights[i, j]``).
+        objs: (n_objects, 7) float64 weather cells, then spheres, then no-fly zones.
+        gbits: flat uint8 grid bits (bit 0 free, bit 1 layer_ok), empty without a grid.
+        reset_f: (N_FST,) start state [x, y, z, psi, gamma, t = 0] for continuous actions; reset_fd for discrete ones.
+        reset_i: (4,) start voxel and lattice heading [i, j, k, h] (zeros without a grid).
+    """
+
+    scenario: Scenario
+    grid: PlanningGrid | None
+    fpar: np.ndarray
+    ipar: np.ndarray
+    heights: np.ndarray
+    objs: np.ndarray
+    gbits: np.ndarray
+    reset_f: np.ndarray
+    reset_fd: np.ndarray
+    reset_i: np.ndarray
+
+
+def world_of(scenario: Scenario, discrete: bool) -> World:
+    """The World of a scenario (with its planning grid when ``discrete``), cached on the scenario."""
+    return scenario.cached(("env_world", discrete), lambda: _build_world(scenario, discrete))
+
+
+def _build_world(s: Scenario, discrete: bool) -> World:
+    lim = s.limits
+    if discrete and lim.max_turn_deg < 45.0:
+        raise ValueError(
+            f"discrete actions turn by 45 deg, but scenario {s.name!r} has limits.max_turn_deg={lim.max_turn_deg}; "
+            "it must be >= 45 for UAVTerrainDiscrete-v0"
+        )
+    k1 = s.weights[0]
+    cells = [(*c.center, c.core_radius, c.influence_radius, math.inf if c.top is None else c.top, *c.velocity)
+             for c in s.weather]  # fmt: skip
+    spheres = [(*sp.center, sp.radius, 0.0, 0.0, 0.0) for sp in s.spheres]
+    nofly = [(*z.center, z.radius, z.floor, z.top, 0.0, 0.0) for z in s.no_fly]
+    objs = np.array(cells + spheres + nofly, dtype=np.float64).reshape(-1, 7)
+    fpar = np.zeros(K.NF)
+    ipar = np.zeros(K.NI, dtype=np.int64)
+    ter = s.terrain
+    fpar[[K.F_DX, K.F_DY]] = ter.cell_size
+    fpar[[K.F_W, K.F_H]] = ter.extent
+    fpar[K.F_CLEAR], fpar[K.F_CEIL], fpar[K.F_STEP] = lim.min_clearance_m, lim.ceiling_m, lim.step_m
+    fpar[K.F_SPEED], fpar[K.F_TURN] = lim.speed_mps, lim.max_turn
+    fpar[K.F_CLIMB], fpar[K.F_DIVE], fpar[K.F_SPACING] = lim.max_climb, lim.max_dive, s.sample_spacing
+    fpar[[K.F_K1, K.F_K2, K.F_K3]] = s.weights
+    fpar[[K.F_GX, K.F_GY, K.F_GZ]] = s.goal
+    fpar[K.F_SCALE] = k1 * lim.step_m if k1 > 0 else lim.step_m
+    ipar[K.I_NX], ipar[K.I_NY] = ter.shape
+    nc, ns = len(cells), len(spheres)
+    ipar[K.I_COFF], ipar[K.I_CN] = 0, nc
+    ipar[K.I_SOFF], ipar[K.I_SN] = nc, ns
+    ipar[K.I_NOFF], ipar[K.I_NN] = nc + ns, len(nofly)
+    moving = any(c.velocity != (0.0, 0.0) for c in s.weather)
+    ipar[K.I_DYNW] = int(moving)
+    d = s.goal - s.start
+    bearing = math.atan2(d[1], d[0])
+    reset_f = np.array([*s.start, bearing, 0.0, 0.0])
+    reset_fd = reset_f.copy()
+    reset_i = np.zeros(4, dtype=np.int64)
+    grid = None
+    gbits = np.zeros(0, dtype=np.uint8)
+    if discrete:
+        grid = planning_grid(s)
+        start, goal = grid.nearest_free(s.start), grid.nearest_free(s.goal)
+        if start is None or goal is None:
+            which = "start" if start is None else "goal"
+            raise ValueError(f"scenario {s.name!r}: no free planning-grid voxel near the {which}")
+        # Drifting weather: the kernel tests cores at the current time, so the mask holds the static world only.
+        mask_grid = PlanningGrid.from_scenario(s.replace(weather=())) if moving else grid
+        gbits = (mask_grid.free.astype(np.uint8) | (mask_grid.layer_ok.astype(np.uint8) << 1)).ravel()
+        ipar[[K.I_GNX, K.I_GNY, K.I_GNZ]] = grid.shape
+        ipar[[K.I_GOALI, K.I_GOALJ, K.I_GOALK]] = goal
+        fpar[[K.F_GDX, K.F_GDY, K.F_GDZ]] = grid.cell
+        fpar[K.F_GZ0] = grid.origin[2]
+        h0 = heading_index(bearing)
+        reset_i = np.array([*start, h0], dtype=np.int64)
+        reset_fd = np.array([*grid.to_point(np.array(start)), h0 * math.pi / 4, 0.0, 0.0])
+    heights = np.ascontiguousarray(ter.heights, dtype=np.float64).ravel()
+    return World(s, grid, fpar, ipar, heights, objs, gbits, reset_f, reset_fd, reset_i)
+
+
+class WorldTable:
+    """Several worlds concatenated into the kernels' arrays; ``index[id(world)]`` is a world's row."""
+
+    def __init__(self, worlds: list[World]) -> None:
+        unique: list[World] = []
+        self.index: dict[int, int] = {}
+        for w in worlds:
+            if id(w) not in self.index:
+                self.index[id(w)] = len(unique)
+                unique.append(w)
+        self.worlds = unique
+        self.fpar = np.stack([w.fpar for w in unique])
+        self.ipar = np.stack([w.ipar for w in unique])
+        h_off = np.cumsum([0] + [w.heights.size for w in unique[:-1]])
+        o_off = np.cumsum([0] + [len(w.objs) for w in unique[:-1]])
+        g_off = np.cumsum([0] + [w.gbits.size for w in unique[:-1]])
+        self.ipar[:, K.I_HOFF] = h_off
+        self.ipar[:, K.I_GOFF] = g_off
+        for col in (K.I_COFF, K.I_SOFF, K.I_NOFF):
+            self.ipar[:, col] += o_off
+        self.heights = np.concatenate([w.heights for w in unique])
+        self.objs = np.concatenate([w.objs for w in unique]).reshape(-1, 7)
+        if len(self.objs) == 0:
+            self.objs = np.zeros((1, 7))
+        self.gbits = np.concatenate([w.gbits for w in unique] + [np.zeros(1, dtype=np.uint8)])
+        self.reset_f = np.stack([w.reset_f for w in unique])
+        self.reset_fd = np.stack([w.reset_fd for w in unique])
+        self.reset_i = np.stack([w.reset_i for w in unique])
+
+    def args(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(fpar, ipar, heights, objs, gbits) as the kernels take them."""
+        return self.fpar, self.ipar, self.heights, self.objs, self.gbits
+
+
+def reset_states(
+    table: WorldTable, world_ids: np.ndarray, discrete: bool, fst: np.ndarray, ist: np.ndarray, idx: np.ndarray
+) -> None:
+    """Put envs ``idx`` (index array or bool mask) at the start of their worlds ``world_ids[idx]``, in place."""
+    wid = world_ids[idx]
+    fst[idx] = (table.reset_fd if discrete else table.reset_f)[wid]
+    ist[idx, :4] = table.reset_i[wid]
+    ist[idx, 4] = 0
+    ist[idx, 5] = wid

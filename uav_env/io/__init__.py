@@ -1,0 +1,1 @@
+"""Input and output: DEM readers, mission export (QGC, MAVLink WPL, GeoJSON, KML), atomic files, CLI arguments."""

@@ -1,0 +1,290 @@
+"""DEM readers: SRTM ``.hgt`` (plain, ``.zip``, ``.gz``), GeoTIFF and matplotlib's shipped sample DEM.
+
+Every reader returns a :class:`~uav_env.world.terrain.Terrain` in a local metric frame (x east, y north, metres from
+its south-west sample). A north-up lon/lat grid (SRTM, a geographic GeoTIFF, the sample) is cropped to the
+requested box in index space, its voids are filled, and it is projected once: a transverse Mercator centred
+on the window, metric nodes at the native spacing inside the box, heights sampled bilinearly from the
+lon/lat grid. A projected GeoTIFF is already metric and is only re-ordered to ``[x, y]``.
+"""
+
+from __future__ import annotations
+
+import functools
+import gzip
+import os
+import re
+import zipfile
+from pathlib import Path
+
+import numpy as np
+from scipy import ndimage
+
+from uav_env.io._optional import import_rasterio
+from uav_env.world.geo import GeoReference, ProjCRS, inscribed_rectangle, utm_projection
+from uav_env.world.terrain import Terrain
+from uav_env.world.voids import fill_voids
+
+Bounds = tuple[float, float, float, float]
+
+SAMPLE_NAMES: tuple[str, ...] = ("jacksboro",)
+SUPPORTED_SUFFIXES: tuple[str, ...] = (".hgt", ".zip", ".gz", ".tif", ".tiff")
+HGT_VOID = -32768
+_HGT_SIDES: dict[int, int] = {2 * 1201**2: 1201, 2 * 3601**2: 3601}  # byte size -> samples per side
+_TILE_RE = re.compile(r"([NS])(\d{2})([EW])(\d{3})(?!\d)", re.IGNORECASE)
+_BOUNDS_TOL_DEG = 1e-6
+_MAX_VOID_FRACTION = 0.99
+
+
+# ---------------------------------------------------------------------------------------------- dispatch
+def read_dem(path: str | os.PathLike[str], bounds: Bounds | None = None) -> Terrain:
+    """Read a DEM file into a metric Terrain.
+
+    ``path`` ends in ``.hgt``, ``.zip`` (holding a ``.hgt``), ``.gz`` (gzip of a ``.hgt``), ``.tif`` or
+    ``.tiff``; ``bounds`` = (lon_min, lat_min, lon_max, lat_max) in degrees, or None for the whole file.
+    """
+    p = Path(path)
+    name = p.name.lower()
+    if not name.endswith(SUPPORTED_SUFFIXES):
+        raise ValueError(f"{str(p)!r}: unsupported DEM file type; supported suffixes are {SUPPORTED_SUFFIXES}")
+    if not p.is_file():
+        raise FileNotFoundError(f"DEM file not found: {str(p)!r}")
+    box = None if bounds is None else _validate_bounds(bounds)
+    if name.endswith(".hgt"):
+        return _hgt_terrain(p.read_bytes(), p.name, box, p.name)
+    if name.endswith(".zip"):
+        data, member = _read_zip_member(p)
+        return _hgt_terrain(data, Path(member).name, box, p.name)
+    if name.endswith(".gz"):
+        try:
+            with gzip.open(p, "rb") as f:
+                data = f.read()
+        except (OSError, EOFError) as exc:
+            raise ValueError(f"{str(p)!r} is not a readable gzip file: {exc}") from exc
+        return _hgt_terrain(data, p.name[:-3], box, p.name)
+    return _read_geotiff(p, box)
+
+
+def _validate_bounds(bounds: Bounds) -> Bounds:
+    try:
+        b = tuple(float(v) for v in bounds)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"bounds={bounds!r} must be 4 numbers (lon_min, lat_min, lon_max, lat_max) deg") from exc
+    if len(b) != 4 or not all(np.isfinite(b)) or not (b[0] < b[2] and b[1] < b[3]):
+        raise ValueError(
+            f"bounds={bounds!r} must be 4 finite numbers (lon_min, lat_min, lon_max, lat_max) deg "
+            "with lon_min < lon_max and lat_min < lat_max"
+        )
+    return b  # type: ignore[return-value]
+
+
+# ---------------------------------------------------------------------------------------------- SRTM
+def parse_tile_name(name: str) -> tuple[float, float]:
+    """(lon0, lat0) degrees of the south-west corner named by an SRTM tile name such as ``N29E103``."""
+    m = _TILE_RE.search(Path(name).name)
+    if m is None:
+        raise ValueError(
+            f"{name!r} is not an SRTM tile name: expected [N|S]dd[E|W]ddd naming the south-west corner, "
+            "e.g. 'N29E103.hgt' or 'S12W077.hgt' (case-insensitive, a prefix such as 'gh_' is allowed)"
+        )
+    lat0 = int(m.group(2)) * (1 if m.group(1).upper() == "N" else -1)
+    lon0 = int(m.group(4)) * (1 if m.group(3).upper() == "E" else -1)
+    if not (-90 <= lat0 <= 89 and -180 <= lon0 <= 179):
+        raise ValueError(f"{name!r}: tile corner lat={lat0}, lon={lon0} deg is outside [-90, 89] x [-180, 179]")
+    return float(lon0), float(lat0)
+
+
+def _read_zip_member(path: Path) -> tuple[bytes, str]:
+    """Bytes and name of the first ``.hgt`` member of a zip archive."""
+    try:
+        with zipfile.ZipFile(path) as zf:
+            names = zf.namelist()
+            members = [n for n in names if n.lower().endswith(".hgt") and not n.endswith("/")]
+            if not members:
+                raise ValueError(f"{str(path)!r} holds no .hgt member; its members are {names}")
+            return zf.read(members[0]), members[0]
+    except zipfile.BadZipFile as exc:
+        raise ValueError(f"{str(path)!r} is not a valid zip archive: {exc}") from exc
+
+
+def _hgt_terrain(data: bytes, tile_name: str, bounds: Bounds | None, source: str) -> Terrain:
+    """Decode SRTM-3/SRTM-1 bytes (big-endian int16, row 0 north, samples on nodes) into a Terrain."""
+    n = _HGT_SIDES.get(len(data))
+    if n is None:
+        allowed = ", ".join(
+            f"{size} bytes (SRTM-{1 if side == 3601 else 3}, {side}x{side})" for size, side in _HGT_SIDES.items()
+        )
+        raise ValueError(f"{source}: .hgt data is {len(data)} bytes; expected {allowed} (truncated file?)")
+    lon0, lat0 = parse_tile_name(tile_name)
+    grid = np.frombuffer(data, dtype=">i2").reshape(n, n)
+    step = 1.0 / (n - 1)
+    return geographic_grid_to_terrain(grid, lon0, lat0 + 1.0, (step, step), bounds, HGT_VOID, source)
+
+
+# ---------------------------------------------------------------------------------------------- geographic grids
+def geographic_grid_to_terrain(
+    grid: np.ndarray,
+    lon_first: float,
+    lat_first: float,
+    step_deg: tuple[float, float],
+    bounds: Bounds | None,
+    nodata: float | None,
+    source: str,
+) -> Terrain:
+    """Project a north-up lon/lat grid onto a local metric Terrain.
+
+    ``grid`` rows run north -> south and columns west -> east; sample (r, c) lies at
+    lon = ``lon_first`` + c * dlon, lat = ``lat_first`` - r * dlat with ``step_deg`` = (dlon, dlat) > 0 degrees.
+    Samples equal to ``nodata`` or NaN are voids: counted over the cropped window and filled.
+    """
+    dlon, dlat = float(step_deg[0]), float(step_deg[1])
+    nrows, ncols = grid.shape
+    full = (lon_first, lat_first - (nrows - 1) * dlat, lon_first + (ncols - 1) * dlon, lat_first)
+    box = full if bounds is None else _box_inside(bounds, full, source)
+
+    # (1) the index window whose samples cover the box
+    c0 = max(0, int(np.floor((box[0] - lon_first) / dlon + 1e-9)))
+    c1 = min(ncols - 1, int(np.ceil((box[2] - lon_first) / dlon - 1e-9)))
+    r0 = max(0, int(np.floor((lat_first - box[3]) / dlat + 1e-9)))
+    r1 = min(nrows - 1, int(np.ceil((lat_first - box[1]) / dlat - 1e-9)))
+    c1, r1 = max(c1, min(c0 + 1, ncols - 1)), max(r1, min(r0 + 1, nrows - 1))
+    window = np.asarray(grid[r0 : r1 + 1, c0 : c1 + 1], dtype=float)
+
+    # (2) voids
+    void = ~np.isfinite(window)
+    if nodata is not None and np.isfinite(nodata):
+        void |= window == nodata
+    void_fraction = float(void.mean())
+    if void_fraction > _MAX_VOID_FRACTION:
+        raise ValueError(
+            f"{source}: the window lon=[{box[0]:.6f}, {box[2]:.6f}], lat=[{box[1]:.6f}, {box[3]:.6f}] deg is "
+            f"(nearly) all void ({100 * void_fraction:.2f} % of {void.size} samples); nothing to interpolate from"
+        )
+    if void.any():
+        window = fill_voids(window, void)
+
+    # (3) one projection to the local frame, native spacing at the window centre, bilinear sampling
+    lon_c, lat_c = 0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3])
+    georef = GeoReference.local(box[0], box[1], lon_c)
+    (x_lo, x_hi), (y_lo, y_hi) = inscribed_rectangle(georef, *box)
+    e, n = georef.from_lonlat(
+        np.array([lon_c - dlon / 2, lon_c + dlon / 2, lon_c, lon_c]),
+        np.array([lat_c, lat_c, lat_c - dlat / 2, lat_c + dlat / 2]),
+    )
+    dx, dy = float(e[1] - e[0]), float(n[3] - n[2])
+    nx = int(np.floor((x_hi - x_lo) / dx + 1e-9)) + 1
+    ny = int(np.floor((y_hi - y_lo) / dy + 1e-9)) + 1
+    if nx < 2 or ny < 2:
+        raise ValueError(
+            f"{source}: bounds lon=[{box[0]}, {box[2]}], lat=[{box[1]}, {box[3]}] deg hold fewer than 2 x 2 "
+            f"samples of {dx:.1f} x {dy:.1f} m"
+        )
+    xs, ys = np.meshgrid(x_lo + np.arange(nx) * dx, y_lo + np.arange(ny) * dy, indexing="ij")
+    lon, lat = georef.to_lonlat(xs, ys)
+    rows = (lat_first - r0 * dlat - lat) / dlat
+    cols = (lon - (lon_first + c0 * dlon)) / dlon
+    heights = ndimage.map_coordinates(window, np.stack([rows.ravel(), cols.ravel()]), order=1, mode="nearest")
+    return Terrain(heights.reshape(nx, ny), (dx, dy), georef.shifted(x_lo, y_lo), void_fraction, source)
+
+
+def _box_inside(bounds: Bounds, full: Bounds, source: str) -> Bounds:
+    """``bounds`` clipped to the grid's ``full`` range, or ValueError when it lies outside (beyond 1e-6 deg)."""
+    b = _validate_bounds(bounds)
+    t = _BOUNDS_TOL_DEG
+    if b[0] < full[0] - t or b[1] < full[1] - t or b[2] > full[2] + t or b[3] > full[3] + t:
+        raise ValueError(
+            f"{source}: bounds lon=[{b[0]}, {b[2]}], lat=[{b[1]}, {b[3]}] deg lie outside the grid's "
+            f"lon=[{full[0]:.6f}, {full[2]:.6f}], lat=[{full[1]:.6f}, {full[3]:.6f}] deg"
+        )
+    return max(b[0], full[0]), max(b[1], full[1]), min(b[2], full[2]), min(b[3], full[3])
+
+
+# ---------------------------------------------------------------------------------------------- GeoTIFF
+def _read_geotiff(path: Path, bounds: Bounds | None) -> Terrain:
+    """First band of a GeoTIFF: geographic CRS -> projected like SRTM; projected CRS -> re-ordered as is."""
+    rasterio = import_rasterio()
+    with rasterio.open(path) as ds:
+        crs, t, nodata = ds.crs, ds.transform, ds.nodata
+        if crs is None:
+            raise ValueError(f"{path.name}: GeoTIFF has no CRS; a geographic or projected CRS is required")
+        if t.b != 0 or t.d != 0:
+            raise ValueError(f"{path.name}: rotated or sheared transform {tuple(t)[:6]} is not supported")
+        grid = ds.read(1)
+    nrows, ncols = grid.shape
+    if crs.is_geographic:
+        # pixel centre (r, c) = transform * (c + 0.5, r + 0.5); make it north-up, west -> east
+        lon_first, lat_first = t.c + 0.5 * t.a, t.f + 0.5 * t.e
+        if t.a < 0:
+            grid, lon_first = grid[:, ::-1], t.c + (ncols - 0.5) * t.a
+        if t.e > 0:
+            grid, lat_first = grid[::-1, :], t.f + (nrows - 0.5) * t.e
+        return geographic_grid_to_terrain(grid, lon_first, lat_first, (abs(t.a), abs(t.e)), bounds, nodata, path.name)
+
+    # projected: heights[i, j] with i east, j north
+    hxy = np.asarray(grid, dtype=float).T
+    if t.a < 0:
+        hxy = hxy[::-1, :]
+    if t.e < 0:
+        hxy = hxy[:, ::-1]
+    e0 = t.c + ((0 if t.a > 0 else ncols - 1) + 0.5) * t.a  # the south-west pixel centre (no rotation)
+    n0 = t.f + ((nrows - 1 if t.e < 0 else 0) + 0.5) * t.e
+    epsg = crs.to_epsg()
+    projection = utm_projection(epsg) if epsg is not None else None
+    georef = GeoReference(projection if projection is not None else ProjCRS(crs.to_wkt()), float(e0), float(n0))
+    void = ~np.isfinite(hxy)
+    if nodata is not None and np.isfinite(nodata):
+        void |= hxy == nodata
+    void_fraction = float(void.mean())
+    if void_fraction > _MAX_VOID_FRACTION:
+        raise ValueError(
+            f"{path.name}: the raster is (nearly) all void ({100 * void_fraction:.2f} % of {void.size} samples)"
+        )
+    cell = (abs(t.a), abs(t.e))
+    terrain = Terrain(fill_voids(hxy, void), cell, georef, void_fraction, path.name)
+    if bounds is None:
+        return terrain
+    cropped = terrain.crop_lonlat(*bounds)
+    if void_fraction > 0:  # the void share of the kept window: crop the mask exactly like the heights
+        mask = Terrain(void.astype(float), cell, georef).crop_lonlat(*bounds)
+        cropped = Terrain(cropped.heights, cell, cropped.georef, float(mask.heights.mean()), path.name)
+    return cropped
+
+
+# ---------------------------------------------------------------------------------------------- samples
+@functools.lru_cache(maxsize=1)
+def _jacksboro_raw() -> tuple[np.ndarray, float, float, float, float, float, float]:
+    """matplotlib's jacksboro_fault_dem.npz: (elevation (read-only), dx, dy, xmin, xmax, ymin, ymax)."""
+    from matplotlib import cbook
+
+    with cbook.get_sample_data("jacksboro_fault_dem.npz") as npz:
+        elevation = np.array(npz["elevation"])
+        meta = tuple(float(npz[k]) for k in ("dx", "dy", "xmin", "xmax", "ymin", "ymax"))
+    elevation.setflags(write=False)
+    return (elevation, *meta)  # type: ignore[return-value]
+
+
+def _first_centre(lo: float, hi: float, n: int, step: float, what: str) -> float:
+    """Centre of the first sample of ``n`` spanning [lo, hi]: the span is n steps (pixel edges, as in this
+    file) or n - 1 steps (sample nodes)."""
+    span = hi - lo
+    if abs(span - n * step) <= 1e-3 * step:
+        return lo + 0.5 * step
+    if abs(span - (n - 1) * step) <= 1e-3 * step:
+        return lo
+    raise ValueError(f"sample {what} span {span} deg matches neither {n} nor {n - 1} steps of {step} deg")
+
+
+def read_sample(name: str = "jacksboro", bounds: Bounds | None = None) -> Terrain:
+    """A DEM shipped by a dependency (no download), projected like an SRTM tile.
+
+    ``"jacksboro"``: matplotlib's ``jacksboro_fault_dem.npz``, 344 x 403 samples at 3 arc-seconds, 236-1076 m,
+    Cumberland Mountains, Tennessee. Its row 0 is the north edge although its ``ymin`` is the larger latitude;
+    ``xmin..xmax`` and ``ymin..ymax`` are pixel edges.
+    """
+    if name not in SAMPLE_NAMES:
+        raise ValueError(f"unknown sample name={name!r}; valid names are {SAMPLE_NAMES}")
+    elevation, dx, dy, xmin, xmax, ymin, ymax = _jacksboro_raw()
+    nrows, ncols = elevation.shape
+    west = _first_centre(min(xmin, xmax), max(xmin, xmax), ncols, dx, "longitude")
+    south_first = _first_centre(min(ymin, ymax), max(ymin, ymax), nrows, dy, "latitude")
+    north = south_first + (nrows - 1) * dy  # row 0 = north edge, whatever order ymin/ymax come in
+    return geographic_grid_to_terrain(elevation, west, north, (dx, dy), bounds, None, name)

@@ -1,0 +1,205 @@
+"""The shared 3D planning grid: free voxels and threat per voxel, built once from a Scenario.
+
+Voxel (i, j, k) is the point (x0 + i * dx, y0 + j * dy, z0 + k * dz). The horizontal cell is the UAV's leg
+``step_m`` unless given; the layer height is chosen by ISAA's rule, so that one layer per horizontal step
+respects both the climb and the dive limit: dz = min(dx, dy) * tan(min(max_climb, max_dive)).
+A voxel is free exactly when :meth:`Scenario.violation_codes` says so at its centre (one source of truth), with
+one conservative change: the ground under a column is the highest terrain inside the column's footprint
+(+-dx/2, +-dy/2), not the height at its centre, so that every level grid move between free voxels (straight or
+diagonal) clears the terrain + clearance along its whole length. A move that changes layer flies the half over
+its upper voxel's column as low as z - dz/2, so the upper end of such a move must also be ``layer_ok``: free with
+ground + clearance <= z - dz/2 (:meth:`PlanningGrid.move_ok` is the rule every grid planner and the env's
+discrete actions use). Weather cores, no-fly zones and spheres are tested at the voxel centres. Smoothing and
+``path_metrics`` re-check every path densely.
+
+The eight lattice headings (``HEADINGS``) are the sparse-A* moves: heading h moves ``HEADINGS[h]`` cells in
+(x, y), counter-clockwise from east in 45 deg steps (a diagonal moves one cell in x and in y).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from uav_env.world.scenario import Scenario, Violation, as_points
+from uav_env.world.terrain import Terrain
+from uav_env.world.weather import threat_at
+
+# 3 x 3 x 3 neighbourhood without the two pure vertical moves, which no climb limit below 90 deg allows.
+FLYABLE_NEIGHBOURS = np.ones((3, 3, 3), dtype=bool)
+FLYABLE_NEIGHBOURS[1, 1, 0] = FLYABLE_NEIGHBOURS[1, 1, 2] = False
+
+# The eight horizontal lattice headings, counter-clockwise from east: (di, dj) cells per move.
+HEADINGS = np.array([[1, 0], [1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1]], dtype=np.int64)
+
+
+def heading_index(angle_rad: float) -> int:
+    """The nearest of the eight lattice headings (0 = east, counter-clockwise, 45 deg steps): ISAA's start heading
+    and the discrete env's."""
+    return round(angle_rad / (math.pi / 4)) % 8
+
+
+@dataclass(frozen=True, eq=False)
+class PlanningGrid:
+    """Voxel grid of a scenario.
+
+    Attributes:
+        scenario: the scenario it was built from.
+        origin: (x0, y0, z0) metres of voxel (0, 0, 0).
+        cell: (dx, dy, dz) metres.
+        free: (nx, ny, nz) bool, True where flyable.
+        threat: (nx, ny, nz) float64 weather threat W at the voxel centres.
+        ground: (nx, ny) highest terrain (metres) in each column's footprint.
+        layer_ok: (nx, ny, nz) bool, free with half a layer to spare (ground + clearance <= z - dz/2): a voxel that
+            may be the upper end of a layer-changing move.
+        t: the time (seconds) the weather was evaluated at.
+    """
+
+    scenario: Scenario
+    origin: tuple[float, float, float]
+    cell: tuple[float, float, float]
+    free: np.ndarray
+    threat: np.ndarray
+    ground: np.ndarray
+    layer_ok: np.ndarray
+    t: float = 0.0
+
+    @classmethod
+    def from_scenario(
+        cls,
+        scenario: Scenario,
+        cell_m: float | tuple[float, float] | None = None,
+        layer_m: float | None = None,
+        t: float = 0.0,
+    ) -> PlanningGrid:
+        """Build the grid: horizontal cell ``cell_m`` (default ``limits.step_m``), layer ``layer_m`` (default
+        ISAA's rule), weather at time ``t`` seconds."""
+        lim = scenario.limits
+        dx, dy = np.broadcast_to(np.asarray(lim.step_m if cell_m is None else cell_m, dtype=float), (2,))
+        if not (dx > 0 and dy > 0 and np.isfinite(dx) and np.isfinite(dy)):
+            raise ValueError(f"cell_m={cell_m} must be one or two positive lengths in metres")
+        dz = min(dx, dy) * math.tan(min(lim.max_climb, lim.max_dive)) if layer_m is None else float(layer_m)
+        if not (dz > 0 and math.isfinite(dz)):
+            raise ValueError(f"layer_m={layer_m} must be a positive length in metres")
+        w, h = scenario.terrain.extent
+        nx, ny = math.floor(w / dx + 1e-9) + 1, math.floor(h / dy + 1e-9) + 1
+        z0 = scenario.terrain.min_height + lim.min_clearance_m
+        if z0 > lim.ceiling_m:
+            raise ValueError(
+                f"ceiling {lim.ceiling_m:.1f} m is below the lowest flyable altitude {z0:.1f} m "
+                "(terrain minimum + clearance)"
+            )
+        nz = math.floor((lim.ceiling_m - z0) / dz + 1e-9) + 1
+        x = np.arange(nx) * dx
+        y = np.arange(ny) * dy
+        z = z0 + np.arange(nz) * dz
+        ground = footprint_max_height(scenario.terrain, x, y, dx, dy)
+        xb, yb, zb = x[:, None, None], y[None, :, None], z[None, None, :]
+        codes = scenario.violation_codes(xb, yb, zb, t=t, ground=ground[:, :, None])
+        free = codes == Violation.FREE
+        threat = np.broadcast_to(threat_at(scenario.weather, xb, yb, zb, t), free.shape).astype(np.float64)
+        layer_ok = free & (ground[:, :, None] + lim.min_clearance_m <= zb - dz / 2 + 1e-9)
+        for a in (free, threat, ground, layer_ok):
+            a.setflags(write=False)
+        cell = (float(dx), float(dy), float(dz))
+        return cls(scenario, (0.0, 0.0, float(z0)), cell, free, threat, ground, layer_ok, t)
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """(nx, ny, nz) voxels."""
+        return self.free.shape  # type: ignore[return-value]
+
+    def to_point(self, index: np.ndarray) -> np.ndarray:
+        """Voxel indices (..., 3) -> centre points (..., 3) metres."""
+        idx = np.asarray(index, dtype=float)
+        return np.asarray(self.origin) + idx * np.asarray(self.cell)
+
+    def to_index(self, points: np.ndarray) -> np.ndarray:
+        """Points (N, 3) or (3,) metres -> nearest voxel indices, clipped into the grid (same leading shape)."""
+        p = np.asarray(points, dtype=float)
+        idx = np.rint((p - np.asarray(self.origin)) / np.asarray(self.cell)).astype(np.int64)
+        return np.clip(idx, 0, np.asarray(self.shape) - 1)
+
+    def move_ok(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Whether the grid moves a -> b ((N, 3) or (3,) voxel indices) are flyable: b inside and free, one cell
+        horizontally at most, one layer at most, not straight up or down, and a layer change only with its upper
+        end ``layer_ok``. Returns (N,) bool (a bool for single indices)."""
+        single = np.ndim(a) == 1 and np.ndim(b) == 1
+        ia, ib = np.broadcast_arrays(np.atleast_2d(a).astype(np.int64), np.atleast_2d(b).astype(np.int64))
+        d = ib - ia
+        inside = np.all((ib >= 0) & (ib < np.asarray(self.shape)), axis=1)
+        ok = inside & np.all(np.abs(d) <= 1, axis=1) & np.any(d[:, :2] != 0, axis=1)
+        bc = np.where(inside[:, None], ib, 0)
+        ok &= self.free[bc[:, 0], bc[:, 1], bc[:, 2]]
+        upper = np.where((d[:, 2] > 0)[:, None], bc, ia)
+        upper = np.clip(upper, 0, np.asarray(self.shape) - 1)
+        ok &= (d[:, 2] == 0) | self.layer_ok[upper[:, 0], upper[:, 1], upper[:, 2]]
+        return bool(ok[0]) if single else ok
+
+    def nearest_free(self, point: np.ndarray, max_radius: int = 2) -> tuple[int, int, int] | None:
+        """The free voxel nearest to ``point`` within ``max_radius`` voxels of its own, or None."""
+        p = as_points(point)[0]
+        centre = self.to_index(p)
+        lo = np.maximum(centre - max_radius, 0)
+        hi = np.minimum(centre + max_radius + 1, np.asarray(self.shape))
+        block = self.free[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]]
+        cand = np.argwhere(block) + lo
+        if cand.size == 0:
+            return None
+        d = np.linalg.norm(self.to_point(cand) - p, axis=1)
+        return tuple(int(v) for v in cand[int(np.argmin(d))])  # type: ignore[return-value]
+
+    def components(self) -> np.ndarray:
+        """(nx, ny, nz) int32 labels of the free voxels' connected components under flyable moves
+        (26 neighbours less straight up and down, ignoring the ``layer_ok`` rule); 0 = blocked."""
+        labels, _ = ndimage.label(self.free, structure=FLYABLE_NEIGHBOURS)
+        return labels
+
+    def connected(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """True when the free voxels nearest to points a and b lie in one component (a cheap test: it ignores
+        the turn limit and the ``layer_ok`` rule of layer changes, so it is necessary, not sufficient, for a
+        flyable path)."""
+        ia, ib = self.nearest_free(a), self.nearest_free(b)
+        if ia is None or ib is None:
+            return False
+        labels = self.components()
+        return bool(labels[ia] == labels[ib])
+
+    def summary(self) -> str:
+        """One line: shape, cells and free share."""
+        nx, ny, nz = self.shape
+        return (
+            f"planning grid {nx} x {ny} x {nz} voxels ({self.free.size / 1e6:.2f} M), cells {self.cell[0]:.1f} x "
+            f"{self.cell[1]:.1f} x {self.cell[2]:.1f} m, z from {self.origin[2]:.0f} m, "
+            f"{100 * self.free.mean():.1f} % free"
+        )
+
+
+def planning_grid(
+    scenario: Scenario, cell_m: float | tuple[float, float] | None = None, t: float = 0.0
+) -> PlanningGrid:
+    """The scenario's PlanningGrid (default layers), built once and shared by the generator's connectivity
+    check, the discrete env and the planners while the scenario lives (``Scenario.cached``)."""
+    cell = None if cell_m is None else tuple(np.broadcast_to(np.asarray(cell_m, dtype=float), (2,)).tolist())
+    return scenario.cached(("planning_grid", cell, float(t)), lambda: PlanningGrid.from_scenario(scenario, cell_m, t=t))
+
+
+def footprint_max_height(terrain: Terrain, x: np.ndarray, y: np.ndarray, dx: float, dy: float) -> np.ndarray:
+    """(nx, ny) highest bilinear terrain height inside each cell [x - dx/2, x + dx/2] x [y - dy/2, y + dy/2].
+
+    Exact: over a rectangle the bilinear surface peaks at a corner of the pieces that the terrain's sample lines
+    cut it into, so the maximum is taken over the grid of footprint edges and the sample lines between them."""
+
+    def axis(c: np.ndarray, d: float, samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        edges = np.append(c - d / 2, c[-1] + d / 2)
+        fine = np.union1d(edges, samples[(samples > edges[0]) & (samples < edges[-1])])
+        return fine, np.searchsorted(fine, edges)
+
+    fx, ex = axis(np.asarray(x, dtype=float), dx, terrain.x)
+    fy, ey = axis(np.asarray(y, dtype=float), dy, terrain.y)
+    fine = terrain.height_at(fx[:, None], fy[None, :])
+    mx = np.maximum(np.maximum.reduceat(fine, ex[:-1], axis=0), fine[ex[1:]])
+    return np.maximum(np.maximum.reduceat(mx, ey[:-1], axis=1), mx[:, ey[1:]])
