@@ -4,8 +4,8 @@ import json
 
 import pytest
 
-from agents.cli import compare_main
 from agents.compare import load_model, model_specs
+from agents.compare_cli import main as compare_main
 
 
 def test_compare_quick_end_to_end_and_resume(tmp_path, capsys):

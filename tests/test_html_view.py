@@ -277,7 +277,7 @@ def test_page_renders_in_headless_chromium(tmp_path, jacksboro):
 
 
 def test_uav_compare_writes_the_html_page_of_its_flown_paths(tmp_path):
-    from agents.cli import compare_main
+    from agents.compare_cli import main as compare_main
 
     page = tmp_path / "report.html"
     argv = ["--suite", "quick", "--n", "1", "--no-agents", "--policies", "isaa", "random", "--workers", "1",

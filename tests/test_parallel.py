@@ -10,12 +10,13 @@ import sys
 import numpy as np
 import pytest
 
-from agents.cli import compare_main, train_main
 from agents.compare import model_specs, planner_specs, run_comparison
+from agents.compare_cli import main as compare_main
 from agents.parallel import JobRunner, MissingExtraError, parse_seeds, run_jobs, seed_dir, single_threaded, train_seeds
 from agents.records import EpisodeRecord
 from agents.suites import suite
 from agents.train import TrainConfig, algorithms, train
+from agents.train_cli import main as train_main
 
 TIMINGS = ("decision_s", "planning_s")  # the wall-time fields of EpisodeRecord
 CHEAP = ("isaa", "astar", "fluid", "random")

@@ -1,0 +1,106 @@
+"""``uav-train``: train an SB3 agent from the YAML configs (``--seeds`` for one run per seed, in a local process
+pool with ``--workers N`` or as Ray tasks with ``--ray ADDRESS``)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from tqdm import tqdm
+
+from agents.cli import add_parallel_arguments
+from agents.parallel import MissingExtraError
+from uav_env.io.cli_args import parse_key_values
+
+if TYPE_CHECKING:
+    from agents.train import TrainConfig
+
+
+def main(argv: list[str] | None = None) -> int:
+    from agents.train import ENV_IDS, SHAPINGS, TrainConfig, algorithms, export_run, train
+
+    p = argparse.ArgumentParser(prog="uav-train", description=__doc__)
+    p.add_argument("--algo", required=True, choices=sorted(algorithms()))
+    p.add_argument("--env", required=True, choices=ENV_IDS)
+    p.add_argument("--shaping", choices=SHAPINGS, help="potential-based reward shaping from a planner")
+    p.add_argument("--bc", metavar="PLANNER", help="pre-train by behaviour cloning on this planner's rollouts")
+    p.add_argument("--bc-episodes", type=int, default=20, help="demonstration episodes (and per DAgger round)")
+    p.add_argument("--dagger-rounds", type=int, default=0, help="rounds of DAgger after cloning (needs --bc)")
+    p.add_argument("--timesteps", type=int, required=True)
+    seeds = p.add_mutually_exclusive_group()
+    seeds.add_argument("--seed", type=int, default=0, help="the seed of a single run in --out")
+    seeds.add_argument(
+        "--seeds", metavar="SPEC", help="one run per seed into --out/seed_<k>/ (e.g. 0-9 or 0-2,5); finished runs "
+        "are skipped and interrupted ones resume",
+    )  # fmt: skip
+    add_parallel_arguments(p, "training runs (with --seeds)")
+    p.add_argument("--out", type=Path, required=True, help="run directory (config, curve, checkpoints, model)")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
+    p.add_argument("--eval-freq", type=int, default=10_000, help="timesteps between validation evaluations")
+    p.add_argument("--eval-scenarios", type=int, default=5)
+    p.add_argument("--checkpoint-freq", type=int, default=10_000)
+    p.add_argument("--hyper", action="append", default=[], metavar="KEY=VALUE", help="hyperparameter override")
+    p.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="gym.make option")
+    p.add_argument("--export", type=Path, metavar="DIR", help="copy model, config and curve here when done")
+    p.add_argument("--no-progress", action="store_true")
+    args = p.parse_args(argv)
+    try:
+        cfg = TrainConfig(
+            algo=args.algo, env_id=args.env, timesteps=args.timesteps, seed=args.seed,
+            env_kwargs=parse_key_values(args.env_kwarg, "--env-kwarg"), shaping=args.shaping, bc=args.bc,
+            bc_episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds, eval_freq=args.eval_freq,
+            eval_scenarios=args.eval_scenarios, checkpoint_freq=args.checkpoint_freq,
+            hyperparams=parse_key_values(args.hyper, "--hyper"),
+        )  # fmt: skip
+        if args.seeds is not None:
+            return _train_seeds(cfg, args)
+        if args.workers is not None or args.ray is not None:
+            raise ValueError("--workers and --ray run several seeds: give --seeds (e.g. --seeds 0-4)")
+        if args.resume and not (args.out / "config.yaml").is_file():
+            raise ValueError(f"--resume: no run to resume in {args.out} (config.yaml is missing)")
+        print(f"training {cfg.algo} on {cfg.env_id}, seed {cfg.seed}, {cfg.timesteps} timesteps -> {args.out}")
+        from agents.parallel import single_threaded
+
+        with single_threaded():  # one torch thread, as in --seeds runs: the same seed gives the same weights
+            final = train(cfg, args.out, resume=args.resume, progress_bar=not args.no_progress)
+        if args.export:
+            export_run(args.out, args.export)
+            print(f"exported the model, config and learning curve to {args.export}")
+    except (ValueError, FileNotFoundError, MissingExtraError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except ConnectionError as exc:  # no Ray cluster at --ray
+        print(f"error: --ray {args.ray}: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {final}")
+    return 0
+
+
+def _train_seeds(cfg: TrainConfig, args: argparse.Namespace) -> int:
+    """``uav-train --seeds``: one run per seed (errors propagate to ``train_main``)."""
+    from agents.parallel import default_workers, parse_seeds, seed_dir, train_seeds
+
+    try:
+        seeds = parse_seeds(args.seeds)
+    except ValueError as exc:
+        raise ValueError(f"--seeds: {exc}") from None
+    if args.export:
+        raise ValueError("--export copies one run: use it with --seed, or export_run() a seed_<k> directory")
+    where = f"Ray at {args.ray}" if args.ray else f"{args.workers or default_workers(len(seeds))} worker(s)"
+    print(f"training {cfg.algo} on {cfg.env_id}, seeds {seeds}, {cfg.timesteps} timesteps each, on {where}")
+    bar = tqdm(total=len(seeds), desc="runs", unit="run", disable=args.no_progress)
+
+    def done(seed: int, path: Path) -> None:
+        bar.update(1)
+        bar.set_postfix_str(f"seed {seed}")
+
+    try:
+        finals = train_seeds(cfg, seeds, args.out, workers=args.workers, ray_address=args.ray, on_done=done)
+    finally:
+        bar.close()
+    for seed, final in zip(seeds, finals, strict=True):
+        print(f"seed {seed}: {final}")
+    print(f"wrote {len(finals)} runs under {args.out} ({seed_dir(args.out, seeds[0]).name}, ...)")
+    return 0
