@@ -1,0 +1,148 @@
+"""The contract every registered planner keeps (``planners.available()``, OMPL's only with the extra): its cost is
+``path_cost`` of its waypoints, the same seed gives the same plan, ``stats["time_s"]`` is there, a failure comes
+with a reason, and bad arguments are ``ValueError``s that name them. On a flat 1 km world, a few seconds in all."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from worlds import flat, scen
+
+import planners.base as base
+from planners import PlanResult, available, parameters, plan
+from uav_env.world.limits import UAVLimits
+from uav_env.world.metrics import path_cost
+from uav_env.world.obstacles import NoFlyZone
+from uav_env.world.scenario import Scenario
+
+NAMES = available()
+SEED = 1  # a seed with which every planner, OMPL's included, finds a path on the open world
+
+
+@pytest.fixture(scope="module")
+def open_world() -> Scenario:
+    """Flat 1 km x 1 km at 0 m, start (100, 100, 200), goal (900, 900, 200): every planner's easy case."""
+    return scen()
+
+
+@pytest.fixture(scope="module")
+def walled_world() -> Scenario:
+    """Flat 1 km x 1 km with a wall of no-fly cylinders (no top) across x = 500 m: the goal is unreachable."""
+    wall = tuple(NoFlyZone((500.0, y), 60.0) for y in np.arange(0.0, 1041.0, 80.0))
+    lim = UAVLimits(min_clearance_m=50.0, ceiling_m=400.0)
+    return Scenario(flat(), (100.0, 500.0, 200.0), (900.0, 500.0, 200.0), lim, no_fly=wall)
+
+
+_FIRST: dict[str, PlanResult] = {}
+
+
+def _first_plan(name: str, s: Scenario) -> PlanResult:
+    if name not in _FIRST:
+        _FIRST[name] = plan(name, s, seed=SEED)
+    return _FIRST[name]
+
+
+def test_the_built_in_planners_are_available() -> None:
+    assert {"astar", "dijkstra", "isaa", "taco", "ihaco", "ihvcaco", "eaco", "eaco-csi", "fluid"} <= set(NAMES)
+    assert NAMES == tuple(sorted(NAMES)) and set(NAMES) <= set(base.PLANNERS) | set(base._REGISTRY)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_parameters_are_a_frozen_dataclass_with_defaults(name: str) -> None:
+    cls = parameters(name)
+    assert dataclasses.is_dataclass(cls) and cls.__dataclass_params__.frozen  # type: ignore[attr-defined]
+    cls()  # every parameter has a default
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_cost_is_path_cost_of_the_waypoints(name: str, open_world: Scenario) -> None:
+    r = _first_plan(name, open_world)
+    assert r.success, r.reason
+    assert r.reason == ""
+    assert r.waypoints.ndim == 2 and r.waypoints.shape[1] == 3 and len(r.waypoints) >= 2
+    assert r.cost == pytest.approx(path_cost(open_world, r.waypoints), rel=1e-9)
+    assert r.metrics is not None and r.metrics.feasible
+    assert "expanded" in r.stats
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_same_seed_same_plan(name: str, open_world: Scenario) -> None:
+    a, b = _first_plan(name, open_world), plan(name, open_world, seed=SEED)
+    assert a.success == b.success and a.reason == b.reason
+    np.testing.assert_array_equal(a.waypoints, b.waypoints)
+    np.testing.assert_array_equal(a.path, b.path)
+    assert a.cost == b.cost
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_time_s_is_set_by_plan(name: str, open_world: Scenario) -> None:
+    t = _first_plan(name, open_world).stats["time_s"]
+    assert isinstance(t, float) and math.isfinite(t) and t >= 0.0
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_failure_comes_with_a_reason(name: str, walled_world: Scenario) -> None:
+    r = plan(name, walled_world, seed=SEED)
+    assert not r.success
+    assert isinstance(r.reason, str) and r.reason.strip()
+    assert math.isfinite(r.stats["time_s"]) and r.stats["time_s"] >= 0.0
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_an_unknown_parameter_lists_the_valid_ones(name: str, open_world: Scenario) -> None:
+    with pytest.raises(ValueError, match="no_such_parameter") as e:
+        plan(name, open_world, no_such_parameter=1)
+    for f in dataclasses.fields(parameters(name)):
+        assert repr(f.name) in str(e.value)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_missing_scenario_is_named(name: str) -> None:
+    with pytest.raises(ValueError, match=r"scenario must be a Scenario.*got None"):
+        plan(name, None)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("seed", ["abc", 1.5, -1, True, [1, 2]])
+def test_a_bad_seed_is_named(seed: object, open_world: Scenario) -> None:
+    with pytest.raises(ValueError, match="seed must be None or a non-negative integer, got ") as e:
+        plan("isaa", open_world, seed=seed)  # type: ignore[arg-type]
+    assert str(e.value).endswith(repr(seed))
+
+
+def test_an_unknown_planner_lists_the_valid_names(open_world: Scenario) -> None:
+    with pytest.raises(ValueError, match="unknown planner 'no-such-planner'; valid names") as e:
+        plan("no-such-planner", open_world)
+    assert all(repr(n) in str(e.value) for n in NAMES)
+    with pytest.raises(ValueError, match="unknown planner"):
+        parameters("no-such-planner")
+
+
+def test_every_table_row_resolves_to_a_function_and_a_dataclass() -> None:
+    for name in NAMES:
+        if name in base.PLANNERS:
+            fn, cls = base._resolve(name)
+            assert callable(fn) and dataclasses.is_dataclass(cls)
+            assert base.PLANNERS[name].params.endswith(":" + cls.__name__)
+
+
+@dataclasses.dataclass(frozen=True)
+class _StraightParams:
+    climb_ok: bool = True
+
+
+def test_the_register_decorator_still_works(open_world: Scenario, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(base, "_REGISTRY", dict(base._REGISTRY))
+
+    @base.register("test-straight", _StraightParams)
+    def straight(s: Scenario, p: _StraightParams, rng: np.random.Generator) -> PlanResult:
+        w = np.vstack([s.start, s.goal])
+        return PlanResult(True, "", w, w, path_cost(s, w), None, {"expanded": 0})  # no time_s of its own
+
+    assert "test-straight" in available() and parameters("test-straight") is _StraightParams
+    r = plan("test-straight", open_world)
+    assert r.success and r.stats["time_s"] >= 0.0  # written by plan(), not by the planner
+    with pytest.raises(TypeError, match="must be a dataclass"):
+        base.register("test-bad", int)
