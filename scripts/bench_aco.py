@@ -25,6 +25,7 @@ from typing import Any
 from tqdm import tqdm
 
 from planners.aco import study
+from planners.render import aco_convergence_plot
 from uav_env.io.atomic import atomic_path
 from uav_env.io.cli_args import parse_key_values
 from uav_env.world.presets import load_scenario
@@ -139,7 +140,7 @@ def main(argv: list[str] | None = None) -> int:
         cfg = {**config, "seeds": seeds, "scenarios": args.scenarios, "aco_params": aco_params}
         payload = {"config": cfg, "summary": rows, "graph_optimum_m": optimum, "records": recs}
         write_json(args.out / "compare.json", payload)
-        study.convergence_plot(recs, args.out / "convergence.png", optimum)
+        aco_convergence_plot(recs, args.out / "convergence.png", optimum)
         print(f"wrote {args.out / 'compare.json'} and {args.out / 'convergence.png'}")
     if args.sweep:
         seeds = list(range(args.sweep_seeds))

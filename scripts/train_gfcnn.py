@@ -42,7 +42,8 @@ def main(argv: list[str] | None = None) -> int:
     from tqdm import tqdm
 
     from planners.fluid.gfcnn import GFCNN, TrainConfig, accuracy, save_model, train
-    from planners.fluid.labels import generate_training_data, load_csv
+    from planners.fluid.labels import load_csv
+    from planners.fluid.training import generate_training_data
     from uav_env.io.atomic import atomic_path
 
     torch.set_num_threads(args.threads)

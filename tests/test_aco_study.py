@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from planners.aco import study
+from planners.render import aco_convergence_plot
 from uav_env.world.presets import load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
@@ -37,7 +38,7 @@ def test_records_summary_plot_and_optimum(tmp_path: Path) -> None:
     assert opt <= min(r["raw_length_m"] for r in recs[:2]) + 1e-6
     assert opt >= np.linalg.norm(s.goal - s.start)
     out = tmp_path / "conv.png"
-    study.convergence_plot(recs, out, {s.name: opt})
+    aco_convergence_plot(recs, out, {s.name: opt})
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     json.dumps(recs)  # records are plain JSON data
 

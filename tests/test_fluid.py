@@ -232,7 +232,7 @@ def test_plot_bundle_draws_every_streamline() -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from planners.fluid.planner import plot_bundle
+    from planners.render import plot_bundle
 
     r = plan("fluid", load_scenario("fluid-paper"), seed=0, evaluator="labeller")
     fig, ax = plt.subplots()

@@ -20,7 +20,8 @@ from planners.fluid.gfcnn import (
     save_model,
 )
 from planners.fluid.gfcnn import train as train_gfcnn
-from planners.fluid.labels import generate_training_data, label_bundle, load_csv
+from planners.fluid.labels import label_bundle, load_csv
+from planners.fluid.training import generate_training_data
 
 
 @pytest.fixture(autouse=True, scope="module")
@@ -116,3 +117,30 @@ def test_csv_loader(tmp_path: Path) -> None:
         load_csv(_csv(tmp_path, "f1,f2,f3,f4,grade\n"))
     with pytest.raises(ValueError, match="not found"):
         load_csv(tmp_path / "nope.csv")
+
+
+class _NotWeights:
+    """A pickled object that ``weights_only=True`` refuses."""
+
+
+def test_a_file_that_is_not_weights_is_a_value_error_naming_it(tmp_path: Path) -> None:
+    text = tmp_path / "notes.pt"
+    text.write_text("not a tensor file\n")
+    pickled = tmp_path / "object.pt"
+    torch.save({"state_dict": _NotWeights(), "shape": (4, 5, 5)}, pickled)
+    other = tmp_path / "other.pt"
+    torch.save({"weights": torch.zeros(3)}, other)
+    for path in (text, pickled, other):
+        with pytest.raises(ValueError, match="is not a G-FCNN weights file") as info:
+            read_model(path)
+        assert str(path) in str(info.value) and "weights_only=False" not in str(info.value)
+
+
+def test_a_missing_weights_file_is_reported_up_front_even_when_no_streamline_survives(tmp_path: Path) -> None:
+    from planners import plan
+    from uav_env.world.presets import load_scenario
+
+    s = load_scenario("fluid-paper")
+    assert not plan("fluid", s, seed=0, evaluator="labeller", n_streamlines=2, max_steps=1).success  # none survives
+    with pytest.raises(FileNotFoundError, match=r"missing\.pt"):
+        plan("fluid", s, seed=0, model_path=str(tmp_path / "missing.pt"), n_streamlines=2, max_steps=1)

@@ -15,7 +15,6 @@ import math
 import statistics
 import time
 from collections.abc import Callable, Iterable, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -190,43 +189,3 @@ def graph_optimum(scenario: Scenario, n_layers: int = 10, step: float | None = N
         np.minimum.at(nxt, e.target, dist[src] + e.length)
         dist = nxt
     return float(dist[0])
-
-
-def convergence_plot(
-    records: Sequence[dict[str, Any]], path: str | Path, optimum: dict[str, float] | None = None
-) -> None:
-    """Best raw length against iteration per ACO variant, one panel per scenario: the mean over seeds and a band
-    from the 10th to the 90th percentile, with A*'s length and the layer-graph optimum (``graph_optimum``) as
-    horizontal lines; written atomically as PNG."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from uav_env.io.atomic import atomic_path
-
-    scens = sorted({r["scenario"] for r in records})
-    fig, axes = plt.subplots(1, len(scens), figsize=(6.5 * len(scens), 4.5), squeeze=False)
-    for ax, scen in zip(axes[0], scens, strict=True):
-        for planner in [p for p in COMPARED if p != "astar"]:
-            hs = [r["history"] for r in records if r["scenario"] == scen and r["planner"] == planner and r["history"]]
-            if not hs:
-                continue
-            h = np.array([np.where(np.isfinite(x), x, np.nan) for x in hs]) / 1000.0
-            it = np.arange(1, h.shape[1] + 1)
-            line = ax.plot(it, np.nanmean(h, axis=0), label=f"{planner} (n={len(hs)})")[0]
-            lo, hi = np.nanpercentile(h, [10, 90], axis=0)
-            ax.fill_between(it, lo, hi, color=line.get_color(), alpha=0.15, linewidth=0)
-        astar = [r["length_m"] for r in records if r["scenario"] == scen and r["planner"] == "astar" and r["success"]]
-        if astar:
-            ax.axhline(astar[0] / 1000.0, color="k", linestyle="--", linewidth=1, label="classic A* (voxel path)")
-        if optimum and scen in optimum:
-            ax.axhline(optimum[scen] / 1000.0, color="gray", linestyle=":", linewidth=1.2,
-                       label="layer-graph optimum (turn limit ignored)")  # fmt: skip
-        ax.set(title=scen, xlabel="iteration", ylabel="best path length so far (km, before smoothing)")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=120)
-    plt.close(fig)

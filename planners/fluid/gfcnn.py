@@ -146,9 +146,18 @@ def read_model(path: str | os.PathLike[str]) -> GFCNN:
     p = Path(path)
     if not p.is_file():
         raise FileNotFoundError(f"G-FCNN weights {p} not found; train them with: python scripts/train_gfcnn.py")
-    blob = torch.load(p, map_location="cpu", weights_only=True)
-    model = GFCNN(*blob["shape"])
-    model.load_state_dict(blob["state_dict"])
+    not_weights = f"{p} is not a G-FCNN weights file (one written by planners.fluid.gfcnn.save_model)"
+    try:  # weights_only: tensors and plain containers only, never arbitrary pickled objects
+        blob = torch.load(p, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises UnpicklingError, RuntimeError, EOFError, ... by the kind of file
+        raise ValueError(f"{not_weights}: {type(exc).__name__}") from None
+    if not (isinstance(blob, dict) and "state_dict" in blob and "shape" in blob and len(blob["shape"]) == 3):
+        raise ValueError(f"{not_weights}: no 'state_dict' and 'shape' in it")
+    try:
+        model = GFCNN(*(int(v) for v in blob["shape"]))
+        model.load_state_dict(blob["state_dict"])
+    except (RuntimeError, TypeError, ValueError) as exc:
+        raise ValueError(f"{not_weights}: its parameters do not fit the shape {blob['shape']} ({exc})") from None
     model.eval()
     return model
 

@@ -14,21 +14,18 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from planners.base import PlanResult, register
 from planners.fluid.bundle import Bundle, make_bundle, start_points
+from planners.fluid.labels import label_bundle
 from planners.fluid.obstacles import FlowWorld, build_flow_world
 from uav_env.world.metrics import path_cost
 from uav_env.world.scenario import Scenario
 
-if TYPE_CHECKING:
-    from matplotlib.axes import Axes
-
 EVALUATORS = ("gfcnn", "labeller")
-GRADE_COLOURS = {1: "red", 2: "gold", 3: "green", 4: "blue", 5: "black"}  # the paper's Fig. 12
 
 
 @dataclass(frozen=True)
@@ -153,8 +150,6 @@ def grade_bundle(bundle: Bundle, params: FluidParams) -> np.ndarray:
         return grades
     f = bundle.normalised()[ok]
     if params.evaluator == "labeller":
-        from planners.fluid.labels import label_bundle
-
         grades[ok] = label_bundle(bundle.energy_j[ok], f[:, 1])
     else:
         from planners.fluid.gfcnn import load_model
@@ -167,6 +162,10 @@ def grade_bundle(bundle: Bundle, params: FluidParams) -> np.ndarray:
 def plan_fluid(scenario: Scenario, params: FluidParams, rng: np.random.Generator) -> PlanResult:
     """Streamline bundle -> reject by ``path_metrics`` -> grade (G-FCNN) -> best-graded, cheapest path."""
     t0 = time.perf_counter()
+    if params.evaluator == "gfcnn":  # a missing or bad weights file is an error up front, not after the bundle
+        from planners.fluid.gfcnn import load_model
+
+        load_model(params.model_path)
     world, bundle = compute_bundle(scenario, params, rng)
     grades = grade_bundle(bundle, params)
     stats: dict[str, Any] = {
@@ -200,23 +199,3 @@ def plan_fluid(scenario: Scenario, params: FluidParams, rng: np.random.Generator
     return PlanResult(
         True, "", bundle.streamlines[chosen], path, path_cost(scenario, path), bundle.metrics[chosen], stats
     )
-
-
-def plot_bundle(ax: Axes, result: PlanResult, scale: float = 1.0) -> Axes:
-    """Draw ``result.stats["bundle"]`` on a 2D axes (x, y in metres times ``scale``; 1e-3 for the km axes of
-    ``uav_env.viz.render.plot_map``): feasible streamlines coloured by grade (I red, II yellow, III green, IV blue,
-    V black, as the paper's Fig. 12), rejected ones thin grey, the chosen path thick."""
-    stats = result.stats
-    grades = np.asarray(stats.get("grades", []))
-    seen: set[int] = set()
-    for i, line in enumerate(stats.get("bundle", [])):
-        g = int(grades[i]) if i < len(grades) else -1
-        if g < 1:
-            ax.plot(line[:, 0] * scale, line[:, 1] * scale, color="0.6", lw=0.5, alpha=0.7)
-            continue
-        label = None if g in seen else f"grade {'I II III IV V'.split()[g - 1]}"
-        seen.add(g)
-        ax.plot(line[:, 0] * scale, line[:, 1] * scale, color=GRADE_COLOURS[g], lw=1.0, label=label)
-    if result.success and len(result.path):
-        ax.plot(result.path[:, 0] * scale, result.path[:, 1] * scale, color="magenta", lw=3.0, label="chosen")
-    return ax
