@@ -1,8 +1,14 @@
 """The project's main job: every planner and every shipped agent on the same suite, one record per (policy,
 scenario), aggregated into the report. Records are appended to ``records.jsonl`` as they are made, so an
-interrupted run resumes where it stopped; ``manifest.json`` keeps the suite and each policy's fingerprint, so
-that records of a changed suite or a retrained model are recomputed, not reused. The tables and plots are
-written atomically at the end.
+interrupted run resumes where it stopped; ``manifest.json`` keeps a fingerprint of each scenario (by id) and of
+each policy, so that records of a changed scenario, a changed planner or a retrained model are recomputed, not
+reused, and records of other policies or other scenarios (a longer ``--n``) are kept. One run at a time writes a
+run directory (``records.run_lock``). The tables and plots are written atomically at the end.
+
+A planner's fingerprint is what determines its records: its parameters, the code it runs (the planner's own
+sub-package, the shared planner and world-model code, the env and the harness) and the data files in its
+sub-package (the G-FCNN weights); an agent's is its model file and the same env and harness code. The code is
+hashed file by file (so an edited, uncommitted planner is never mistaken for the committed one).
 
 Each (policy, scenario) episode is one job with a fresh policy, seeded by the scenario's position in the suite,
 so a record does not depend on which other episodes ran before it, in which process, or on which backend
@@ -14,7 +20,6 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
-import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache, partial
@@ -24,10 +29,9 @@ from typing import Any
 import numpy as np
 import yaml
 
-import uav_env
 from agents.evaluate import RandomPolicy, evaluate_policy_on_suite, isaa_costs
 from agents.parallel import JobRunner, check_workers, default_workers
-from agents.records import EpisodeRecord
+from agents.records import EpisodeRecord, append_record, read_records, run_lock, write_records
 from agents.reference import PlannerPolicy
 from agents.report import PolicySummary, aggregate, write_tables
 from agents.suites import SuiteEntry
@@ -63,28 +67,82 @@ def observation_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in (cfg.get("env_kwargs") or {}).items() if k in OBSERVATION_KEYS}
 
 
+REPO_ROOT = Path(__file__).resolve().parents[1]
+# The code every policy's records depend on: the world model and the env (all of uav_env), the harness and the
+# record, and ISAA (the reference of every record's cost ratio); planners add the planner interface, smoothing,
+# the reference-policy adapter and their own sub-package.
+HARNESS_CODE = ("uav_env", "agents/evaluate.py", "agents/records.py", "agents/suites.py", "planners/search")
+PLANNER_CODE = ("planners/__init__.py", "planners/base.py", "planners/smoothing.py", "agents/reference.py")
+
+
+@lru_cache(maxsize=64)
+def files_fingerprint(paths: tuple[str, ...], root: Path = REPO_ROOT) -> str:
+    """``sha256:<16 hex>`` of the files under ``paths`` (files or folders, relative to ``root``): each file's
+    relative path and bytes, in sorted order; ``__pycache__`` and compiled files are left out. A path that does
+    not exist counts as its name alone."""
+    digest = hashlib.sha256()
+    for rel in paths:
+        top = root / rel
+        files = sorted(top.rglob("*")) if top.is_dir() else [top] if top.is_file() else []
+        digest.update(rel.encode() + b"\0")
+        for f in files:
+            if not f.is_file() or "__pycache__" in f.parts or f.suffix in (".pyc", ".pyo", ".so", ".nbi", ".nbc"):
+                continue
+            digest.update(str(f.relative_to(root)).encode() + b"\0" + hashlib.sha256(f.read_bytes()).digest())
+    return "sha256:" + digest.hexdigest()[:16]
+
+
+def planner_fingerprint(planner: str, **params: Any) -> str:
+    """What the records of ``PlannerPolicy(planner, **params)`` depend on: ``planner:<name>`` with the adapter's
+    ``params`` and the planner's default parameters, and the hash (:func:`files_fingerprint`) of its code and
+    data (its own sub-package, e.g. ``planners/fluid`` with the G-FCNN weights, plus :data:`PLANNER_CODE` and
+    :data:`HARNESS_CODE`)."""
+    import importlib
+
+    from planners.base import parameters
+
+    cls = parameters(planner)  # defined in the planner's module
+    module = Path(importlib.import_module(cls.__module__).__file__ or "")
+    package = str(module.parent.relative_to(REPO_ROOT)) if module.is_relative_to(REPO_ROOT) else cls.__module__
+    try:
+        defaults = repr(cls())
+    except TypeError:  # a parameter without a default
+        defaults = cls.__name__
+    code = files_fingerprint((package, *PLANNER_CODE, *HARNESS_CODE))
+    return f"planner:{planner} {sorted(params.items())!r} {defaults} code {code}"
+
+
+def random_fingerprint(seed: int = 0) -> str:
+    """What the random baseline's records depend on: its seed and the harness code."""
+    return f"random seed={seed} code {files_fingerprint(HARNESS_CODE)}"
+
+
 def planner_specs(drifting: bool = False) -> list[PolicySpec]:
     """The planners (lattice planners replay in the discrete env, the others are tracked in the continuous
     one), the OMPL planners that are installed (``ompl-*`` in ``planners.available()``), and the random baseline
     (the score's zero). With ``drifting`` (a suite whose weather drifts), also ISAA and fluid planners that plan
     again from where the UAV is whenever a cell has drifted ``REPLAN_DRIFT_M`` (``isaa-replan``, ``fluid-replan``,
-    pursued in the continuous env; the others plan once, at take-off)."""
+    pursued in the continuous env; the others plan once, at take-off). Each planner's fingerprint is
+    :func:`planner_fingerprint`."""
     import planners
 
-    version = f"uav-terrain-gym {uav_env.__version__}"
+    def spec(name: str, env_id: str, planner: str, **kw: Any) -> PolicySpec:
+        fingerprint = f"{env_id} {planner_fingerprint(planner, **kw)}"  # the env it flies in counts too
+        return PolicySpec(name, env_id, partial(PlannerPolicy, planner, **kw), fingerprint)
+
     ompl = sorted(n for n in planners.available() if n.startswith("ompl-"))
     return [
-        PolicySpec("isaa", DISCRETE, partial(PlannerPolicy, "isaa"), version),
-        PolicySpec("astar", DISCRETE, partial(PlannerPolicy, "astar"), version),
-        PolicySpec("isaa-pursuit", CONTINUOUS, partial(PlannerPolicy, "isaa"), version),
-        PolicySpec("eaco-csi", CONTINUOUS, partial(PlannerPolicy, "eaco-csi"), version),
-        PolicySpec("fluid", CONTINUOUS, partial(PlannerPolicy, "fluid"), version),
-        *(PolicySpec(n, CONTINUOUS, partial(PlannerPolicy, n), version) for n in ompl),
+        spec("isaa", DISCRETE, "isaa"),
+        spec("astar", DISCRETE, "astar"),
+        spec("isaa-pursuit", CONTINUOUS, "isaa"),
+        spec("eaco-csi", CONTINUOUS, "eaco-csi"),
+        spec("fluid", CONTINUOUS, "fluid"),
+        *(spec(n, CONTINUOUS, n) for n in ompl),
         *(
-            PolicySpec(f"{n}-replan", CONTINUOUS, partial(PlannerPolicy, n, replan_drift_m=REPLAN_DRIFT_M), version)
+            spec(f"{n}-replan", CONTINUOUS, n, replan_drift_m=REPLAN_DRIFT_M)
             for n in (("isaa", "fluid") if drifting else ())
         ),
-        PolicySpec("random", CONTINUOUS, partial(RandomPolicy, seed=0), version),
+        PolicySpec("random", CONTINUOUS, partial(RandomPolicy, seed=0), f"{CONTINUOUS} {random_fingerprint(0)}"),
     ]
 
 
@@ -96,9 +154,13 @@ def read_model_config(model_dir: Path) -> dict[str, Any]:
         if not f.is_file():
             raise ValueError(f"missing model file {f}")
     try:
-        return yaml.safe_load(cfg_file.read_text())["config"]
-    except (yaml.YAMLError, KeyError, TypeError) as exc:
-        raise ValueError(f"corrupt model config {cfg_file}: {exc}") from exc
+        cfg = yaml.safe_load(cfg_file.read_text())["config"]
+    except (yaml.YAMLError, KeyError, TypeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"corrupt model config {cfg_file}: {type(exc).__name__}: {exc}") from None
+    missing = [k for k in ("algo", "env_id") if not isinstance(cfg, dict) or not isinstance(cfg.get(k), str)]
+    if missing:
+        raise ValueError(f"corrupt model config {cfg_file}: config needs the key(s) {missing}")
+    return cfg
 
 
 def load_model(model_dir: Path) -> tuple[Any, dict[str, Any]]:
@@ -116,7 +178,7 @@ def load_model(model_dir: Path) -> tuple[Any, dict[str, Any]]:
 
 
 def model_fingerprint(model_dir: Path) -> str:
-    """``sha256:<16 hex>`` of ``model_dir/model.zip``: what the cached records of the model are valid for."""
+    """``sha256:<16 hex>`` of ``model_dir/model.zip``: which model file flies (``shipped_model`` checks it)."""
     return "sha256:" + hashlib.sha256((Path(model_dir) / "model.zip").read_bytes()).hexdigest()[:16]
 
 
@@ -132,36 +194,27 @@ def shipped_model(model_dir: str, fingerprint: str) -> Any:
 
 def model_specs(models_dir: Path = MODELS_DIR) -> list[PolicySpec]:
     """One spec per shipped model directory (sorted by name); each model is loaded here once, so that a missing
-    or corrupt file fails before anything runs, and again in each worker process that flies it."""
+    or corrupt file fails before anything runs, and again in each worker process that flies it. A missing
+    ``models_dir``, or one that holds no model directory, raises ValueError naming it (an agent is never left
+    out without a word). The fingerprint is the model file's hash with the harness code's."""
+    models_dir = Path(models_dir)
+    if not models_dir.is_dir():
+        raise ValueError(f"models directory {str(models_dir)!r} does not exist (use --no-agents for planners only)")
+    dirs = sorted(p for p in models_dir.glob("*") if p.is_dir())
+    if not dirs:
+        raise ValueError(
+            f"models directory {str(models_dir)!r} holds no model (a folder with model.zip and config.yaml); "
+            "use --no-agents for planners only"
+        )
     specs = []
-    for d in sorted(p for p in models_dir.glob("*") if p.is_dir()):
+    for d in dirs:
         cfg = read_model_config(d)
         fp = model_fingerprint(d)
         shipped_model(str(d), fp)
-        specs.append(PolicySpec(d.name, cfg["env_id"], partial(shipped_model, str(d), fp), fp, observation_kwargs(cfg)))
+        kw = observation_kwargs(cfg)
+        fingerprint = f"{fp} {sorted(kw.items())!r} code {files_fingerprint(HARNESS_CODE)}"
+        specs.append(PolicySpec(d.name, cfg["env_id"], partial(shipped_model, str(d), fp), fingerprint, kw))
     return specs
-
-
-def _read_cache(path: Path) -> list[EpisodeRecord]:
-    """Records already on disk; an incomplete last line (an interrupted append) is dropped."""
-    if not path.is_file():
-        return []
-    out = []
-    lines = path.read_text().splitlines()
-    for k, line in enumerate(lines):
-        try:
-            out.append(EpisodeRecord.from_json(line))
-        except ValueError:
-            if k != len(lines) - 1:
-                raise ValueError(f"{path}: line {k + 1} is not a valid record") from None
-    return out
-
-
-def _append(path: Path, record: EpisodeRecord) -> None:
-    with open(path, "a") as f:
-        f.write(record.to_json() + "\n")
-        f.flush()
-        os.fsync(f.fileno())
 
 
 @dataclass(frozen=True)
@@ -191,6 +244,34 @@ def isaa_cost_job(entry: SuiteEntry) -> float:
     return isaa_costs([entry])[entry.id]
 
 
+def scenario_fingerprint(entry: SuiteEntry) -> str:
+    """What a scenario's records depend on: its summary and ``sha256:<16 hex>`` of its terrain heights, start,
+    goal, weather, obstacles, limits and cost weights (another DEM under the same id is another scenario)."""
+    sc = entry.scenario
+    digest = hashlib.sha256(np.ascontiguousarray(sc.terrain.heights).tobytes())
+    digest.update(repr((sc.terrain.cell_size, sc.start.tolist(), sc.goal.tolist(), sc.weather, sc.spheres)).encode())
+    digest.update(repr((sc.no_fly, sc.limits, sc.weights)).encode())
+    return f"{sc.summary()}\nsha256:{digest.hexdigest()[:16]}"
+
+
+def _read_manifest(path: Path) -> dict[str, Any]:
+    """``manifest.json`` as ``{"scenarios": {id: fingerprint}, "policies": {name: fingerprint}}`` (empty when it
+    does not exist; a manifest of an older layout counts as empty, so its records are recomputed); a corrupt
+    file raises ValueError naming it."""
+    if not path.is_file():
+        return {"scenarios": {}, "policies": {}}
+    try:
+        data = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(
+            f"{path} is not valid JSON ({exc}); delete it to recompute every record of this directory"
+        ) from None
+    ok = isinstance(data, dict) and all(isinstance(data.get(k, {}), dict) for k in ("scenarios", "policies"))
+    if not ok:
+        raise ValueError(f"{path} is not a uav-compare manifest (a JSON object of 'scenarios' and 'policies')")
+    return {"scenarios": dict(data.get("scenarios", {})), "policies": dict(data.get("policies", {}))}
+
+
 def run_comparison(
     entries: Sequence[SuiteEntry],
     specs: Sequence[PolicySpec],
@@ -199,33 +280,61 @@ def run_comparison(
     paths: dict[tuple[str, str], np.ndarray] | None = None,
     workers: int | None = 1,
     ray_address: str | None = None,
+    fresh: bool = False,
 ) -> list[EpisodeRecord]:
     """Run every spec on every scenario (skipping pairs already in ``out_dir/records.jsonl``), one job per
     (policy, scenario): in this process (``workers=1``), in a local pool of ``workers`` processes (None: one
     per usable CPU, at most one per job) or as Ray tasks (``ray_address``, see ``agents.parallel.JobRunner``).
 
-    Each record is appended to ``records.jsonl`` here as its job completes; at the end the file is rewritten
-    in the canonical order (specs, then scenarios: the order of the returned records), so that the records
-    and the file are the same on every backend, timings aside. ``progress(done, total, policy)`` is called as
-    episodes complete; ``paths`` receives each flown path under (policy, scenario id)."""
+    The run holds ``out_dir``'s lock (``records.run_lock``: a second run into the same directory fails, naming
+    the first). A cached record is reused when its scenario's and its policy's fingerprints are the ones in the
+    manifest; ``fresh`` recomputes the records of ``specs`` on these scenarios (and only those). Records of
+    other policies and of scenarios outside ``entries`` are kept in the file. Each record is appended to
+    ``records.jsonl`` here as its job completes; at the end the file is rewritten in the canonical order (specs,
+    then scenarios), so that the file is the same on every backend, timings aside.
+
+    Returns the records of ``entries`` (those of ``specs`` first, in canonical order, then other cached
+    policies). ``progress(done, total, policy)`` is called as episodes complete; ``paths`` receives each flown
+    path under (policy, scenario id)."""
     check_workers(workers)
     out_dir.mkdir(parents=True, exist_ok=True)
-    cache = out_dir / "records.jsonl"
-    records = _read_cache(cache)
-    # Cached records count only for the same suite and the same policy fingerprints (a retrained model or another
-    # DEM under the same scenario ids must not reuse old results).
-    manifest_file = out_dir / "manifest.json"
-    manifest = json.loads(manifest_file.read_text()) if manifest_file.is_file() else {}
-    suite_key = [[e.id, e.scenario.summary()] for e in entries]
-    if manifest.get("suite") != suite_key:
-        records = []
-    old = manifest.get("policies", {})
-    current = {s.name: s.fingerprint for s in specs}
-    records = [r for r in records if old.get(r.policy) == current.get(r.policy, old.get(r.policy))]
+    with run_lock(out_dir):
+        return _run_locked(entries, specs, out_dir, progress, paths, workers, ray_address, fresh)
+
+
+def _run_locked(
+    entries: Sequence[SuiteEntry],
+    specs: Sequence[PolicySpec],
+    out_dir: Path,
+    progress: Callable[[int, int, str], None] | None,
+    paths: dict[tuple[str, str], np.ndarray] | None,
+    workers: int | None,
+    ray_address: str | None,
+    fresh: bool,
+) -> list[EpisodeRecord]:
+    """:func:`run_comparison` with the directory's lock held."""
+    cache, manifest_file = out_dir / "records.jsonl", out_dir / "manifest.json"
+    manifest = _read_manifest(manifest_file)
+    records = read_records(cache)
+    # a record counts only for the scenario and the policy it was made for (another DEM under the same ids, a
+    # changed planner or a retrained model must not reuse old results)
+    scenarios = {e.id: scenario_fingerprint(e) for e in entries}
+    policies = {s.name: s.fingerprint for s in specs}
+    known_scenarios = {**manifest["scenarios"], **scenarios}
+    known_policies = {**manifest["policies"], **policies}
+    selected = {s.name for s in specs}
+
+    def valid(r: EpisodeRecord) -> bool:
+        if manifest["scenarios"].get(r.scenario) != known_scenarios.get(r.scenario):
+            return False
+        if manifest["policies"].get(r.policy) != known_policies.get(r.policy):
+            return False
+        return not (fresh and r.policy in selected and r.scenario in scenarios)
+
+    records = [r for r in records if valid(r) and r.scenario in known_scenarios and r.policy in known_policies]
     with atomic_path(manifest_file) as tmp:
-        tmp.write_text(json.dumps({"suite": suite_key, "policies": {**old, **current}}))
-    with atomic_path(cache) as tmp:  # rewrite what is kept (drops a torn last line too)
-        tmp.write_text("".join(r.to_json() + "\n" for r in records))
+        tmp.write_text(json.dumps({"scenarios": known_scenarios, "policies": known_policies}, indent=1))
+    write_records(cache, records)  # what is kept (drops a torn last line and repeated lines too)
     done = {(r.policy, r.scenario) for r in records}
     todo = [(spec, k, e) for spec in specs for k, e in enumerate(entries) if (spec.name, e.id) not in done]
     if todo:
@@ -242,7 +351,7 @@ def run_comparison(
             def keep(i: int, result: tuple[EpisodeRecord, np.ndarray | None]) -> None:
                 record, flown = result
                 finished.append(i)
-                _append(cache, record)
+                append_record(cache, record)
                 records.append(record)
                 if paths is not None and flown is not None:
                     paths[(record.policy, record.scenario)] = flown
@@ -251,21 +360,20 @@ def run_comparison(
 
             runner.map(run_episode_job, jobs, on_result=keep)
     records = canonical_order(records, specs, entries)
-    with atomic_path(cache) as tmp:
-        tmp.write_text("".join(r.to_json() + "\n" for r in records))
-    return records
+    write_records(cache, records)
+    return [r for r in records if r.scenario in scenarios]
 
 
 def canonical_order(
     records: Sequence[EpisodeRecord], specs: Sequence[PolicySpec], entries: Sequence[SuiteEntry]
 ) -> list[EpisodeRecord]:
     """The records by spec, then by scenario in suite order (cached records of policies not in ``specs`` last,
-    in the order they were found)."""
+    in the order they were found; scenarios outside ``entries`` after the suite's, by id)."""
     rank = {s.name: k for k, s in enumerate(specs)}
     for r in records:
         rank.setdefault(r.policy, len(rank))
     where = {e.id: k for k, e in enumerate(entries)}
-    return sorted(records, key=lambda r: (rank[r.policy], where.get(r.scenario, len(where))))
+    return sorted(records, key=lambda r: (rank[r.policy], where.get(r.scenario, len(where)), r.scenario))
 
 
 def write_report(records: Sequence[EpisodeRecord], out_dir: Path, seed: int = 0) -> list[PolicySummary]:
@@ -276,7 +384,8 @@ def write_report(records: Sequence[EpisodeRecord], out_dir: Path, seed: int = 0)
 
 
 def clear_cache(out_dir: Path) -> None:
-    """Remove the resumable record cache of ``out_dir``."""
+    """Remove the resumable record cache of ``out_dir`` (every policy's records; ``uav-compare --fresh`` instead
+    recomputes only the policies it runs, ``run_comparison(..., fresh=True)``)."""
     for name in ("records.jsonl", "manifest.json"):
         with contextlib.suppress(FileNotFoundError):
             (out_dir / name).unlink()

@@ -1,24 +1,29 @@
 """``uav-compare``: the main job, every planner and shipped agent on a test suite, with the report table, CSV and
-plots, in a local process pool (``--workers N``) or as Ray tasks (``--ray ADDRESS``)."""
+plots, in a local process pool (``--workers N``) or as Ray tasks (``--ray ADDRESS``).
+
+A user's error (a bad argument value, a missing or corrupt input file, an output that cannot be written, a run
+directory in use by another run) is one line on stderr and exit status 2; every output path is checked before
+any episode runs."""
 
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from tqdm import tqdm
 
 from agents.cli import add_parallel_arguments
-from agents.parallel import MissingExtraError
+from uav_env.io.cli_errors import check_writable, user_errors_exit_2
 
-if TYPE_CHECKING:
-    pass
+DEFAULT_DEM = "jacksboro"
+OUTPUT_FILES = (
+    "records.jsonl", "manifest.json", "report.md", "report.csv", "bars.png", "trajectories.png", "learning_curves.png"
+)  # fmt: skip
 
 
+@user_errors_exit_2("uav-compare")
 def main(argv: list[str] | None = None) -> int:
-    from agents.compare import MODELS_DIR, clear_cache, model_specs, planner_specs, run_comparison, write_report
+    from agents.compare import MODELS_DIR, model_specs, planner_specs, run_comparison, write_report
     from agents.report import to_markdown
     from agents.suites import SUITES, suite
 
@@ -26,39 +31,47 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--quick", action="store_true", help="the 6-scenario quick suite (about two minutes)")
     p.add_argument("--suite", default="test", choices=["test", "validation", "quick", "drift", "presets"])
     p.add_argument("--n", type=int, help="only the first n scenarios of the suite")
-    p.add_argument("--dem", default="jacksboro", help="DEM of the suite's windows (a sample name or a file)")
+    p.add_argument(
+        "--dem", help=f"DEM of the suite's windows (a sample name or a file; default {DEFAULT_DEM}); the presets "
+        "suite has its own terrains and refuses it",
+    )  # fmt: skip
     p.add_argument("--out", type=Path, help="output directory (default: compare-<suite>)")
     p.add_argument("--models", type=Path, default=MODELS_DIR, help="directory of shipped agents")
     p.add_argument("--no-agents", action="store_true", help="planners and random only")
     p.add_argument("--policies", nargs="+", help="only these policies (names as in the table)")
-    p.add_argument("--fresh", action="store_true", help="ignore cached records in --out")
+    p.add_argument("--fresh", action="store_true", help="recompute the cached records of the policies run")
     p.add_argument("--html", type=Path, metavar="FILE", help="also write an interactive 3D page (extra html)")
     add_parallel_arguments(p, "(policy, scenario) episodes")
     args = p.parse_args(argv)
     name = "quick" if args.quick else args.suite
     out = args.out or Path(f"compare-{name}")
-    try:
-        entries = suite(name, dem=args.dem, n=args.n)
-        drifting = name in SUITES and SUITES[name].drift_speed_mps[1] > 0
-        specs = planner_specs(drifting) + ([] if args.no_agents else model_specs(args.models))
-        if args.policies:
-            unknown = sorted(set(args.policies) - {s.name for s in specs})
-            if unknown:
-                raise ValueError(f"unknown policies {unknown}; available: {[s.name for s in specs]}")
-            specs = [s for s in specs if s.name in args.policies]
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    if args.html is not None:  # fail before any episode runs
+    # every output before the work: the run directory, the files written in it, the page
+    check_writable(out, "--out", directory=True)
+    for fname in OUTPUT_FILES:
+        if out.is_dir():
+            check_writable(out / fname, f"--out {out}:")
+    if args.html is not None:
+        check_writable(args.html, "--html")
         from uav_env.viz.html import plotly_go
 
         try:
             plotly_go()
         except ImportError as exc:
-            print(f"error: --html: {exc}", file=sys.stderr)
-            return 2
-    if args.fresh:
-        clear_cache(out)
+            raise ImportError(f"--html: {exc}") from None
+    if name == "presets" and args.dem is not None:
+        raise ValueError(
+            f"--dem {args.dem!r} does not apply to --suite presets (each preset has its own terrain); "
+            "leave --dem out, or use a generated suite (test, validation, quick, drift)"
+        )
+    dem = args.dem if args.dem is not None else DEFAULT_DEM
+    entries = suite(name, dem=None if name == "presets" else dem, n=args.n)
+    drifting = name in SUITES and SUITES[name].drift_speed_mps[1] > 0
+    specs = planner_specs(drifting) + ([] if args.no_agents else model_specs(args.models))
+    if args.policies:
+        unknown = sorted(set(args.policies) - {s.name for s in specs})
+        if unknown:
+            raise ValueError(f"--policies: unknown policies {unknown}; available: {[s.name for s in specs]}")
+        specs = [s for s in specs if s.name in args.policies]
     bar: tqdm | None = None
     paths: dict = {}
 
@@ -71,19 +84,17 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         records = run_comparison(
-            entries, specs, out, progress=progress, paths=paths, workers=args.workers, ray_address=args.ray
-        )
-    except MissingExtraError as exc:  # --ray without the extra
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+            entries, specs, out, progress=progress, paths=paths, workers=args.workers, ray_address=args.ray,
+            fresh=args.fresh,
+        )  # fmt: skip
     except ConnectionError as exc:  # no Ray cluster at --ray
-        print(f"error: --ray {args.ray}: {exc}", file=sys.stderr)
-        return 2
+        raise ConnectionError(f"--ray {args.ray}: {exc}") from None
     finally:
         if bar is not None:
             bar.close()
     summaries = write_report(records, out)
-    print(f"suite {name}: {len(entries)} scenarios over {args.dem}")
+    where = "each preset's own terrain" if name == "presets" else dem
+    print(f"suite {name}: {len(entries)} scenarios over {where}")
     print(to_markdown(summaries))
     _plots(out, summaries, entries, paths, args.models if not args.no_agents else None)
     print(f"wrote {out / 'report.md'}, {out / 'report.csv'} and the plots in {out}")

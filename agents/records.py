@@ -1,12 +1,20 @@
-"""The per-episode record every policy produces in the harness, and its JSON round trip (for the resumable
-cache)."""
+"""The per-episode record every policy produces in the harness, its JSON round trip, and the resumable cache of
+a comparison's run directory: the ``records.jsonl`` file (read, appended, rewritten whole) and the lock that lets
+one run at a time write there."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
+import os
+import socket
+from collections.abc import Iterable, Iterator
 from dataclasses import asdict, dataclass, fields
+from pathlib import Path
 from typing import Any
+
+from uav_env.io.atomic import atomic_path
 
 
 @dataclass(frozen=True)
@@ -57,12 +65,114 @@ class EpisodeRecord:
             d = json.loads(line)
         except json.JSONDecodeError as exc:
             raise ValueError(f"record line is not JSON: {exc}") from exc
+        if not isinstance(d, dict):
+            raise ValueError(f"record line must be a JSON object, got {type(d).__name__}")
         names = [f.name for f in fields(cls)]
         missing = sorted(set(names) - set(d))
         if missing:
             raise ValueError(f"record is missing field(s) {missing}")
-        kw = {}
+        kw: dict[str, Any] = {}
         for f in fields(cls):
             v = d[f.name]
-            kw[f.name] = float(v) if f.type == "float" else v
+            kind = {"float": float, "int": int, "bool": bool, "str": str}[str(f.type)]
+            ok = isinstance(v, kind) and not (kind is int and isinstance(v, bool))
+            if kind is float:  # numbers, and NaN/inf written as strings
+                ok = (isinstance(v, (int, float)) and not isinstance(v, bool)) or v in ("nan", "inf", "-inf")
+                v = float(v) if ok else v
+            if not ok:
+                raise ValueError(f"record field {f.name}={v!r} must be of type {kind.__name__}")
+            kw[f.name] = v
         return cls(**kw)
+
+
+# ---------------------------------------------------------------------------------------------- the cache file
+def read_records(path: Path) -> list[EpisodeRecord]:
+    """The records in ``path`` (none when it does not exist), one per (policy, scenario): a line repeated (or a
+    later record of the same pair) replaces the earlier one, so nothing is counted twice. An incomplete last line
+    (an interrupted append) is dropped; any other bad line raises ValueError naming the file and the line."""
+    if not path.is_file():
+        return []
+    try:
+        lines = path.read_text().splitlines()
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path} is not a text file of records: {exc}") from None
+    out: dict[tuple[str, str], EpisodeRecord] = {}
+    for k, line in enumerate(lines):
+        if not line.strip():
+            continue
+        try:
+            record = EpisodeRecord.from_json(line)
+        except ValueError as exc:
+            if k == len(lines) - 1 and not path.read_bytes().endswith(b"\n"):
+                break  # a torn append: the rerun recomputes that record
+            raise ValueError(
+                f"{path}: line {k + 1} is not a valid record ({exc}); fix or delete that line, or run with --fresh"
+            ) from None
+        out.pop((record.policy, record.scenario), None)
+        out[(record.policy, record.scenario)] = record
+    return list(out.values())
+
+
+def append_record(path: Path, record: EpisodeRecord) -> None:
+    """Append one record line to ``path`` and flush it to disk (an interrupted run keeps what it made)."""
+    with open(path, "a") as f:
+        f.write(record.to_json() + "\n")
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def write_records(path: Path, records: Iterable[EpisodeRecord]) -> None:
+    """Rewrite ``path`` with ``records``, atomically."""
+    with atomic_path(path) as tmp:
+        tmp.write_text("".join(r.to_json() + "\n" for r in records))
+
+
+# ---------------------------------------------------------------------------------------------- the lock
+class RunLockedError(ValueError):
+    """Another live run holds the run directory's lock."""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # it exists, under another user
+        return True
+    return True
+
+
+@contextlib.contextmanager
+def run_lock(directory: Path, what: str = "uav-compare") -> Iterator[Path]:
+    """Hold ``directory/.lock`` (it records the holder's host and PID) while the body runs, so that one run at a
+    time writes the directory's cache. A lock of a live process raises :class:`RunLockedError` naming it; a lock
+    whose process is gone (a killed run on this host) is taken over. The lock is removed on exit."""
+    lock = Path(directory) / ".lock"
+    me = {"pid": os.getpid(), "host": socket.gethostname(), "what": what}
+    for attempt in range(2):
+        try:
+            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        except FileExistsError:
+            try:
+                holder = json.loads(lock.read_text())
+                pid, host = int(holder["pid"]), str(holder["host"])
+            except (OSError, ValueError, KeyError, TypeError):
+                holder, pid, host = {}, -1, me["host"]  # unreadable: a torn write of a killed run
+            stale = host == me["host"] and (pid <= 0 or (pid != os.getpid() and not _alive(pid)))
+            if attempt == 0 and stale:
+                with contextlib.suppress(FileNotFoundError):
+                    lock.unlink()
+                continue
+            raise RunLockedError(
+                f"{directory} is in use by {holder.get('what', 'another run')} (pid {pid} on {host}; lock file "
+                f"{lock}): wait for it to finish, or use another --out; remove the lock file only if that "
+                "process is gone"
+            ) from None
+        with os.fdopen(fd, "w") as f:
+            f.write(json.dumps(me))
+        break
+    try:
+        yield lock
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            lock.unlink()

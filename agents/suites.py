@@ -49,9 +49,16 @@ class SuiteEntry:
     scenario: Scenario
 
 
-def suite(name: str, dem: str | Path | Terrain = "jacksboro", n: int | None = None) -> list[SuiteEntry]:
-    """The scenarios of suite ``name`` ("validation", "test", "quick", "drift" or "presets"), at most ``n``."""
+def suite(name: str, dem: str | Path | Terrain | None = None, n: int | None = None) -> list[SuiteEntry]:
+    """The scenarios of suite ``name`` ("validation", "test", "quick", "drift" or "presets"), at most ``n``.
+
+    ``dem`` is the DEM the generated suites draw their windows from (None: the embedded ``"jacksboro"``); the
+    presets have their own terrains, so a ``dem`` with ``"presets"`` is an error (it would be ignored)."""
     if name == "presets":
+        if dem is not None:
+            raise ValueError(f"dem={str(dem)!r} does not apply to suite 'presets' (each preset has its own terrain)")
+        if n is not None and not 1 <= n <= len(PRESET_SUITE):
+            raise ValueError(f"n={n!r} must lie in [1, {len(PRESET_SUITE)}] for suite 'presets'")
         names = PRESET_SUITE[: n if n is not None else None]
         return [SuiteEntry(f"presets/{p}", load_scenario(p)) for p in names]
     if name not in SUITES or SUITES[name].n == 0:
@@ -61,6 +68,7 @@ def suite(name: str, dem: str | Path | Terrain = "jacksboro", n: int | None = No
     count = spec.n if n is None else int(n)
     if not 1 <= count <= spec.n:
         raise ValueError(f"n={n!r} must lie in [1, {spec.n}] for suite {name!r}")
+    dem = "jacksboro" if dem is None else dem
     out = []
     for k in range(count):
         rng = np.random.default_rng([spec.seed, k])
