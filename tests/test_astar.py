@@ -127,8 +127,25 @@ def test_unreachable_goal_fails_with_a_reason_inside_the_budget():
         r = plan(name, scn)
         assert not r.success and "unreachable" in r.reason
         assert r.cost == math.inf and r.metrics is None
+        # refused by the connectivity check before the search, not by exhausting the search
+        assert "different components" in r.reason and r.stats["expanded"] == 0
     r = plan("isaa", small_scenario(0), heuristic="zero", max_expanded=50)
     assert not r.success and r.reason.startswith("budget") and r.stats["expanded"] == 51
+
+
+def test_enclosed_goal_on_jacksboro_is_refused_before_searching():
+    scn = load_scenario("jacksboro")
+    gx, gy = scn.goal[:2]
+    ring = tuple(
+        WeatherCell((gx + 2500.0 * math.cos(a), gy + 2500.0 * math.sin(a)), 700.0, 1400.0)
+        for a in np.linspace(0, 2 * math.pi, 16, endpoint=False)
+    )
+    enclosed = scn.replace(weather=ring)
+    for name in ("isaa", "astar"):
+        r = plan(name, enclosed)
+        assert not r.success and "different components" in r.reason and r.stats["expanded"] == 0
+    # the same check passes a reachable goal through to the search
+    assert plan("isaa", scn.replace(weather=ring[:12])).success
 
 
 def test_registry_and_parameter_errors():

@@ -63,6 +63,9 @@ def test_limits_defaults_and_radians():
         ("max_dive_deg", -5.0, "max_dive_deg"),
         ("step_m", float("nan"), "step_m=nan must be a finite number"),
         ("step_m", "100", "must be a finite number"),
+        ("step_m", True, r"UAVLimits.step_m=True must be a finite number \(int or float\), not a bool"),
+        ("ceiling_m", False, r"UAVLimits.ceiling_m=False must be a finite number .*not a bool"),
+        ("speed_mps", None, r"UAVLimits.speed_mps=None must be a finite number .*not a NoneType"),
     ],
 )
 def test_bad_limits_name_field_value_and_range(field, value, match):

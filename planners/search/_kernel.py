@@ -18,7 +18,7 @@ import math
 import numba as nb
 import numpy as np
 
-from uav_env.world.grid import HEADINGS
+from uav_env.world.move_rule import HEADINGS, grid_move_ok, isaa_move
 
 FOUND, EXHAUSTED, BUDGET = 0, 1, 2
 
@@ -75,7 +75,7 @@ def search(
     A key is a voxel for A*, ``voxel * 8 + heading`` for exact ISAA, and a voxel for voxel-closing ISAA, which
     keeps one g, parent and arrival heading (``head``) per voxel, as the paper's sparse A* does: a voxel is
     expanded once, with the heading of its best arrival."""
-    nx, ny, nz = free.shape
+    _nx, ny, nz = free.shape
     dx, dy, dz = cell[0], cell[1], cell[2]
     k1, k2, k3 = weights[0], weights[1], weights[2]
     nh = 8 if (isaa and not close_on_voxel) else 1
@@ -111,26 +111,17 @@ def search(
         h = (s % 8 if nh == 8 else head[v]) if isaa else 0
         for m in range(n_moves):
             if isaa:
-                nh_ = (h + (m // 3) - turn_steps) % 8
-                di = HEADINGS[nh_, 0]
-                dj = HEADINGS[nh_, 1]
-                dk = (m % 3) - 1
+                nh_, di, dj, dk = isaa_move(h, m, turn_steps)
             else:
                 nh_ = 0
                 di = moves[m, 0]
                 dj = moves[m, 1]
                 dk = moves[m, 2]
+            if not grid_move_ok(free, layer_ok, i, j, k, di, dj, dk):
+                continue
             ni = i + di
             nj = j + dj
             nk = k + dk
-            if ni < 0 or nj < 0 or nk < 0 or ni >= nx or nj >= ny or nk >= nz:
-                continue
-            if not free[ni, nj, nk]:
-                continue
-            if dk > 0 and not layer_ok[ni, nj, nk]:
-                continue
-            if dk < 0 and not layer_ok[i, j, k]:
-                continue
             nv = (ni * ny + nj) * nz + nk
             ns = nv * nh + (nh_ if nh == 8 else 0)
             if closed[ns]:
@@ -216,11 +207,7 @@ def backward_dijkstra(
             pk = k - dk
             if pi < 0 or pj < 0 or pk < 0 or pi >= nx or pj >= ny or pk >= nz:
                 continue
-            if not free[pi, pj, pk]:
-                continue
-            if dk > 0 and not layer_ok[i, j, k]:
-                continue
-            if dk < 0 and not layer_ok[pi, pj, pk]:
+            if not free[pi, pj, pk] or not grid_move_ok(free, layer_ok, pi, pj, pk, di, dj, dk):
                 continue
             ng = gs + _edge_cost(pi, pj, pk, i, j, k, dx, dy, dz, threat, k1, k2, k3)
             pv = (pi * ny + pj) * nz + pk

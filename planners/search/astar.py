@@ -26,6 +26,7 @@ from planners.search import _kernel as kernel
 from planners.search.heuristics import best_cost_grid
 from planners.smoothing import METHODS, check_tension, smooth
 from uav_env.world.grid import PlanningGrid, heading_index, planning_grid
+from uav_env.world.memory import SEARCH_BYTES_PER_STATE, check_allocation
 from uav_env.world.metrics import path_metrics
 from uav_env.world.scenario import Scenario
 
@@ -35,6 +36,9 @@ VOXEL_MOVES = np.array(
 )  # 24 moves: the 26-neighbourhood without straight up and straight down
 
 HEURISTICS = ("bestcost", "euclidean", "zero")
+REACH_CHECK_VISITS = 500_000
+"""Voxels the connectivity check before a search may visit (about 25 ms): an enclosed start or goal whose component
+is smaller is refused at once; beyond it the search itself decides."""
 _STATUS = {kernel.EXHAUSTED: "no path: the goal is unreachable on the planning grid", kernel.BUDGET: "budget"}
 
 
@@ -43,18 +47,21 @@ class AStarParams:
     """Parameters of ``astar`` and ``dijkstra``: ``heuristic`` "bestcost" (the best-cost grid,
     ``planners.search.heuristics``), "euclidean" (k1 * distance) or "zero" (dijkstra ignores it);
     ``max_expanded`` node budget; ``cell_m`` horizontal grid cell (default: the UAV's leg); ``smoothing``
-    "cardinal" (with ``tension``), "natural" or "none" (``planners.smoothing``)."""
+    "cardinal" (with ``tension``), "natural" or "none" (``planners.smoothing``); ``max_memory_gb`` the memory
+    budget of the grid and the work arrays (default ``$UAV_MEMORY_BUDGET_GB`` or 2 GB, ``uav_env.world.memory``)."""
 
     heuristic: str = "bestcost"
     max_expanded: int = 20_000_000
     cell_m: float | None = None
     smoothing: str = "cardinal"
     tension: float = 0.0
+    max_memory_gb: float | None = None
 
     def __post_init__(self) -> None:
         _check_choice("heuristic", self.heuristic, HEURISTICS)
         _check_budget(self.max_expanded)
         _check_smoothing(self.smoothing, self.tension)
+        _check_memory(self.max_memory_gb)
 
 
 @dataclass(frozen=True)
@@ -62,7 +69,7 @@ class ISAAParams:
     """Parameters of ``isaa``: ``heuristic`` "bestcost", "euclidean" or "zero"; ``close_on`` "state" (exact) or "voxel"
     (fast, paper-style); ``start_heading_deg`` (default: the bearing to the goal, counter-clockwise from east);
     ``max_expanded`` state budget; ``cell_m`` horizontal grid cell; ``smoothing`` "cardinal" (ISAA's, with
-    ``tension``), "natural" or "none"."""
+    ``tension``), "natural" or "none"; ``max_memory_gb`` as for A*."""
 
     heuristic: str = "bestcost"
     close_on: str = "state"
@@ -71,8 +78,10 @@ class ISAAParams:
     cell_m: float | None = None
     smoothing: str = "cardinal"
     tension: float = 0.0
+    max_memory_gb: float | None = None
 
     def __post_init__(self) -> None:
+        _check_memory(self.max_memory_gb)
         _check_choice("heuristic", self.heuristic, HEURISTICS)
         _check_choice("close_on", self.close_on, ("state", "voxel"))
         _check_budget(self.max_expanded)
@@ -91,6 +100,13 @@ def _check_smoothing(method: str, tension: float) -> None:
     check_tension(tension)
 
 
+def _check_memory(gb: float | None) -> None:
+    if gb is not None:
+        from uav_env.world.memory import memory_budget_bytes
+
+        memory_budget_bytes(gb)
+
+
 def _check_budget(n: int) -> None:
     if not isinstance(n, int) or n < 1:
         raise ValueError(f"max_expanded={n!r} must be a positive integer")
@@ -103,10 +119,21 @@ class GridSearch:
         self.grid = grid
         self._arrays: dict[bool, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
 
-    def arrays(self, per_heading: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def arrays(
+        self, per_heading: bool, max_memory_gb: float | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(g, parent, closed, head) per voxel, or per (voxel, heading) state for exact ISAA; head (the arrival
-        heading of voxel-closing ISAA) is per voxel."""
+        heading of voxel-closing ISAA) is per voxel. Raises ValueError before allocating above the memory
+        budget (``uav_env.world.memory``)."""
         if per_heading not in self._arrays:
+            shape = (*self.grid.shape, 8) if per_heading else self.grid.shape
+            check_allocation(
+                "search work arrays (nx, ny, nz" + (", 8 headings)" if per_heading else ")"), shape,
+                SEARCH_BYTES_PER_STATE + (0 if per_heading else 1),
+                f"raise cell_m (now {self.grid.cell[0]:g} m), plan over a smaller window, or plan coarse then refine "
+                "(planners.search.corridor)" + (", or use close_on='voxel' (8 x less)" if per_heading else ""),
+                max_memory_gb=max_memory_gb,
+            )  # fmt: skip
             n = self.grid.free.size * (8 if per_heading else 1)
             head = np.zeros(self.grid.free.size if not per_heading else 1, dtype=np.int8)
             self._arrays[per_heading] = (
@@ -115,19 +142,29 @@ class GridSearch:
         return self._arrays[per_heading]
 
 
-def grid_search(scenario: Scenario, cell_m: float | None = None) -> GridSearch:
+def grid_search(scenario: Scenario, cell_m: float | None = None, max_memory_gb: float | None = None) -> GridSearch:
     """The GridSearch of a scenario at a cell size (built on first use, cached on the scenario, freed with it)."""
-    return scenario.cached(("grid_search", cell_m), lambda: GridSearch(planning_grid(scenario, cell_m=cell_m)))
+    return scenario.cached(
+        ("grid_search", cell_m),
+        lambda: GridSearch(planning_grid(scenario, cell_m=cell_m, max_memory_gb=max_memory_gb)),
+    )
 
 
 def _search(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool, dijkstra: bool) -> PlanResult:
     t0 = time.perf_counter()
-    gs = grid_search(scenario, params.cell_m)
+    gs = grid_search(scenario, params.cell_m, params.max_memory_gb)
     grid = gs.grid
     start, goal = grid.nearest_free(scenario.start), grid.nearest_free(scenario.goal)
     if start is None or goal is None:
         which = "start" if start is None else "goal"
         return PlanResult(False, f"no free voxel near the {which}", stats={"expanded": 0, "time_s": 0.0})
+    if not grid.reachable(start, goal, max_visits=REACH_CHECK_VISITS, max_memory_gb=params.max_memory_gb):
+        elapsed = time.perf_counter() - t0
+        reason = (
+            f"no path: the goal is unreachable: the start voxel {start} and the goal voxel {goal} lie in different "
+            "components of the planning grid (3D connectivity under the move rule, checked before the search)"
+        )
+        return PlanResult(False, reason, stats={"expanded": 0, "time_s": elapsed, "grid_shape": grid.shape})
     heading, turn_steps, close_voxel = 0, 0, False
     if isinstance(params, ISAAParams):
         d = scenario.goal - scenario.start
@@ -141,7 +178,7 @@ def _search(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool, di
     hgrid = best_cost_grid(grid, goal, scenario.weights) if use_hgrid else np.zeros((1, 1))
     t_h = time.perf_counter() - t_h
     per_heading = isaa and not close_voxel
-    g, parent, closed, head = gs.arrays(per_heading)
+    g, parent, closed, head = gs.arrays(per_heading, params.max_memory_gb)
     t_s = time.perf_counter()
     status, states, expanded, cost = kernel.search(
         grid.free, grid.layer_ok, grid.threat, np.asarray(grid.cell), np.asarray(scenario.weights), np.asarray(start),

@@ -14,6 +14,7 @@ import numpy as np
 from planners.search import _kernel as kernel
 from planners.search.astar import VOXEL_MOVES, grid_search
 from uav_env.world.grid import PlanningGrid, heading_index
+from uav_env.world.memory import check_allocation
 from uav_env.world.scenario import Scenario, as_points
 
 PLANNERS = ("isaa", "astar")
@@ -54,24 +55,34 @@ class CostToGo:
 
 
 def cost_to_go(
-    scenario: Scenario, planner: str = "isaa", cell_m: float | None = None, max_cost: float = math.inf
+    scenario: Scenario,
+    planner: str = "isaa",
+    cell_m: float | None = None,
+    max_cost: float = math.inf,
+    max_memory_gb: float | None = None,
 ) -> CostToGo:
     """The cost-to-go field of ``scenario``'s goal on its planning grid (``cell_m`` as the planners take it).
 
     The search stops at ``max_cost`` (states costlier than that are left at inf), which bounds its time: the
     whole jacksboro grid takes seconds, a band around the optimal path a fraction of that. Memory: 8 bytes per
-    state, so 8 x (nx ny nz) x 8 bytes for "isaa" (330 MB for the whole jacksboro grid)."""
+    state, so 8 x (nx ny nz) x 8 bytes for "isaa" (330 MB for the whole jacksboro grid); above the memory budget
+    (``max_memory_gb``, ``uav_env.world.memory``) it raises ValueError before allocating."""
     if planner not in PLANNERS:
         raise ValueError(f"planner={planner!r} is not one of {list(PLANNERS)}")
     if not max_cost > 0:
         raise ValueError(f"max_cost={max_cost} must be > 0")
     t0 = time.perf_counter()
-    grid = grid_search(scenario, cell_m).grid
+    grid = grid_search(scenario, cell_m, max_memory_gb).grid
     goal = grid.nearest_free(scenario.goal)
     if goal is None:
         raise ValueError(f"no free voxel near the goal {tuple(scenario.goal)} on the planning grid")
     isaa = planner == "isaa"
     nh = 8 if isaa else 1
+    check_allocation(
+        "cost-to-go table (nx, ny, nz" + (", 8 headings)" if isaa else ")"), (*grid.shape, nh), np.float64,
+        f"raise cell_m (now {grid.cell[0]:g} m) or plan over a smaller window"
+        + ("; planner='astar' needs 8 x less" if isaa else ""), max_memory_gb=max_memory_gb,
+    )  # fmt: skip
     out = np.empty(grid.free.size * nh)
     turn_steps = math.floor(scenario.limits.max_turn_deg / 45.0 + 1e-9)
     settled = kernel.backward_dijkstra(

@@ -101,7 +101,7 @@ def generate_scenario(
             raise ValueError(f"unknown generator option(s) {unknown}; valid: {valid}")
         cfg = replace(cfg, **overrides)  # type: ignore[arg-type]
     full = load_dem(dem)
-    base_limits = limits or UAVLimits(step_m=max(full.cell_size) * 1.0)
+    base_limits = limits or UAVLimits()  # the UAV's own leg, whatever the DEM's resolution
     # The window is whole samples: cw x ch cells, placed at a random sample of the DEM.
     (nx, ny), (dx, dy) = full.shape, full.cell_size
     cw = min(nx - 1, max(1, round(cfg.size_m[0] / dx)))

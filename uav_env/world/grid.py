@@ -24,16 +24,17 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
+from uav_env.world.memory import GRID_BYTES_PER_VOXEL, check_allocation
+from uav_env.world.move_rule import HEADINGS, grid_move_ok_many, reachable_kernel
 from uav_env.world.scenario import Scenario, Violation, as_points
 from uav_env.world.terrain import Terrain
 from uav_env.world.weather import threat_at
 
+__all__ = ["FLYABLE_NEIGHBOURS", "HEADINGS", "PlanningGrid", "footprint_max_height", "heading_index", "planning_grid"]
+
 # 3 x 3 x 3 neighbourhood without the two pure vertical moves, which no climb limit below 90 deg allows.
 FLYABLE_NEIGHBOURS = np.ones((3, 3, 3), dtype=bool)
 FLYABLE_NEIGHBOURS[1, 1, 0] = FLYABLE_NEIGHBOURS[1, 1, 2] = False
-
-# The eight horizontal lattice headings, counter-clockwise from east: (di, dj) cells per move.
-HEADINGS = np.array([[1, 0], [1, 1], [0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1]], dtype=np.int64)
 
 
 def heading_index(angle_rad: float) -> int:
@@ -74,9 +75,12 @@ class PlanningGrid:
         cell_m: float | tuple[float, float] | None = None,
         layer_m: float | None = None,
         t: float = 0.0,
+        max_memory_gb: float | None = None,
     ) -> PlanningGrid:
-        """Build the grid: horizontal cell ``cell_m`` (default ``limits.step_m``), layer ``layer_m`` (default
-        ISAA's rule), weather at time ``t`` seconds."""
+        """Build the grid: horizontal cell ``cell_m`` (default ``limits.step_m``, the UAV's leg, whatever the
+        DEM's resolution), layer ``layer_m`` (default ISAA's rule), weather at time ``t`` seconds. The ground of a
+        column is the exact footprint maximum over the terrain's own (fine) samples. Raises ValueError before
+        allocating when the grid would exceed the memory budget (:mod:`uav_env.world.memory`)."""
         lim = scenario.limits
         dx, dy = np.broadcast_to(np.asarray(lim.step_m if cell_m is None else cell_m, dtype=float), (2,))
         if not (dx > 0 and dy > 0 and np.isfinite(dx) and np.isfinite(dy)):
@@ -93,6 +97,13 @@ class PlanningGrid:
                 "(terrain minimum + clearance)"
             )
         nz = math.floor((lim.ceiling_m - z0) / dz + 1e-9) + 1
+        check_allocation(
+            "planning grid (nx, ny, nz voxels)", (nx, ny, nz), GRID_BYTES_PER_VOXEL,
+            f"raise cell_m (now {dx:g} x {dy:g} m; the UAV's leg limits.step_m={lim.step_m:g} m is the default), "
+            f"lower the ceiling ({lim.ceiling_m:g} m) or plan over a smaller window "
+            f"({w / 1000:.1f} x {h / 1000:.1f} km)",
+            max_memory_gb=max_memory_gb,
+        )  # fmt: skip
         x = np.arange(nx) * dx
         y = np.arange(ny) * dy
         z = z0 + np.arange(nz) * dz
@@ -126,17 +137,13 @@ class PlanningGrid:
     def move_ok(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Whether the grid moves a -> b ((N, 3) or (3,) voxel indices) are flyable: b inside and free, one cell
         horizontally at most, one layer at most, not straight up or down, and a layer change only with its upper
-        end ``layer_ok``. Returns (N,) bool (a bool for single indices)."""
+        end ``layer_ok`` (the compiled rule of :mod:`uav_env.world.move_rule`, the one every kernel inlines; an
+        origin outside the grid moves nowhere). Returns (N,) bool (a bool for single indices)."""
         single = np.ndim(a) == 1 and np.ndim(b) == 1
         ia, ib = np.broadcast_arrays(np.atleast_2d(a).astype(np.int64), np.atleast_2d(b).astype(np.int64))
-        d = ib - ia
-        inside = np.all((ib >= 0) & (ib < np.asarray(self.shape)), axis=1)
-        ok = inside & np.all(np.abs(d) <= 1, axis=1) & np.any(d[:, :2] != 0, axis=1)
-        bc = np.where(inside[:, None], ib, 0)
-        ok &= self.free[bc[:, 0], bc[:, 1], bc[:, 2]]
-        upper = np.where((d[:, 2] > 0)[:, None], bc, ia)
-        upper = np.clip(upper, 0, np.asarray(self.shape) - 1)
-        ok &= (d[:, 2] == 0) | self.layer_ok[upper[:, 0], upper[:, 1], upper[:, 2]]
+        inside = np.all((ia >= 0) & (ia < np.asarray(self.shape)), axis=1)
+        ok = np.zeros(len(ia), dtype=bool)
+        ok[inside] = grid_move_ok_many(self.free, self.layer_ok, ia[inside], ib[inside] - ia[inside])
         return bool(ok[0]) if single else ok
 
     def nearest_free(self, point: np.ndarray, max_radius: int = 2) -> tuple[int, int, int] | None:
@@ -159,14 +166,42 @@ class PlanningGrid:
         return labels
 
     def connected(self, a: np.ndarray, b: np.ndarray) -> bool:
-        """True when the free voxels nearest to points a and b lie in one component (a cheap test: it ignores
-        the turn limit and the ``layer_ok`` rule of layer changes, so it is necessary, not sufficient, for a
-        flyable path)."""
+        """True when the free voxels nearest to points a and b are joined by grid moves under the move rule
+        (the layer rule included); it ignores the turn limit, so it is necessary, not sufficient, for a path of
+        ISAA. See :meth:`reachable`."""
         ia, ib = self.nearest_free(a), self.nearest_free(b)
         if ia is None or ib is None:
             return False
-        labels = self.components()
-        return bool(labels[ia] == labels[ib])
+        return self.reachable(ia, ib)
+
+    def reachable(
+        self,
+        a: tuple[int, int, int],
+        b: tuple[int, int, int],
+        max_visits: int | None = None,
+        max_memory_gb: float | None = None,
+    ) -> bool:
+        """True when voxels a and b (free (i, j, k) indices) lie in one component of the move rule
+        (:mod:`uav_env.world.move_rule`): a compiled bidirectional flood that grows the smaller side first, so an
+        enclosed end is refused after visiting its own small component. ``max_visits`` (default: all voxels)
+        bounds the work; beyond it the answer is True (not disproved). Memory: 5 bytes per voxel."""
+        n = self.free.size
+        qtype = np.int32 if n < 2**31 else np.int64
+        check_allocation(
+            "connectivity check (voxels)", self.shape, 1 + np.dtype(qtype).itemsize,
+            "raise cell_m or plan over a smaller window", max_memory_gb=max_memory_gb,
+        )  # fmt: skip
+        for name, v in (("a", a), ("b", b)):
+            v = tuple(int(c) for c in v)
+            if len(v) != 3 or not all(0 <= c < s for c, s in zip(v, self.shape, strict=True)) or not self.free[v]:
+                raise ValueError(f"{name}={v} must be a free voxel index of the {self.shape} grid")
+        mark = np.zeros(n, dtype=np.uint8)
+        queue = np.empty(n, dtype=qtype)
+        limit = n if max_visits is None else int(max_visits)
+        res = reachable_kernel(
+            self.free, self.layer_ok, np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64), mark, queue, limit
+        )
+        return res != 0
 
     def summary(self) -> str:
         """One line: shape, cells and free share."""
@@ -179,12 +214,18 @@ class PlanningGrid:
 
 
 def planning_grid(
-    scenario: Scenario, cell_m: float | tuple[float, float] | None = None, t: float = 0.0
+    scenario: Scenario,
+    cell_m: float | tuple[float, float] | None = None,
+    t: float = 0.0,
+    max_memory_gb: float | None = None,
 ) -> PlanningGrid:
     """The scenario's PlanningGrid (default layers), built once and shared by the generator's connectivity
     check, the discrete env and the planners while the scenario lives (``Scenario.cached``)."""
     cell = None if cell_m is None else tuple(np.broadcast_to(np.asarray(cell_m, dtype=float), (2,)).tolist())
-    return scenario.cached(("planning_grid", cell, float(t)), lambda: PlanningGrid.from_scenario(scenario, cell_m, t=t))
+    return scenario.cached(
+        ("planning_grid", cell, float(t)),
+        lambda: PlanningGrid.from_scenario(scenario, cell_m, t=t, max_memory_gb=max_memory_gb),
+    )
 
 
 def footprint_max_height(terrain: Terrain, x: np.ndarray, y: np.ndarray, dx: float, dy: float) -> np.ndarray:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import asdict, dataclass
 
 
@@ -10,8 +11,12 @@ from dataclasses import asdict, dataclass
 class UAVLimits:
     """Kinematic limits of the UAV (SI units; angles in degrees at this boundary).
 
+    The leg is the aircraft's, not the map's: the generator, the presets and the env take ``step_m`` from here
+    whatever the DEM's resolution, and the planning grid is built at it (its ground is the footprint maximum of the
+    fine DEM); the env's observation and ``path_metrics`` sample the fine DEM itself.
+
     Attributes:
-        step_m: minimum leg length (the planning grid's horizontal cell by default), metres.
+        step_m: minimum leg length (the planning grid's horizontal cell by default), metres; 100 m by default.
         max_turn_deg: largest heading change between consecutive legs, degrees in (0, 90) (45 in ISAA).
         max_climb_deg: largest flight-path angle up, degrees in (0, 90).
         max_dive_deg: largest flight-path angle down, degrees in (0, 90).
@@ -32,7 +37,11 @@ class UAVLimits:
 
     def __post_init__(self) -> None:
         for name, value in asdict(self).items():
-            if not isinstance(value, int | float) or not math.isfinite(value):
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise ValueError(
+                    f"UAVLimits.{name}={value!r} must be a finite number (int or float), not a {type(value).__name__}"
+                )
+            if not math.isfinite(value):
                 raise ValueError(f"UAVLimits.{name}={value!r} must be a finite number")
             object.__setattr__(self, name, float(value))
         for name in ("step_m", "ceiling_m", "speed_mps"):
