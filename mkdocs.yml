@@ -1,0 +1,88 @@
+site_name: uav-terrain-gym
+site_description: 3D UAV path planning over real terrain, classical and learned
+docs_dir: docs
+site_dir: build/site  # build/ is git-ignored
+strict: true
+exclude_docs: |
+  hooks/
+hooks:
+  - docs/hooks/pages.py
+
+theme:
+  name: material
+  font: false  # no web fonts fetched (the build and the pages work offline)
+  features:
+    - navigation.sections
+    - navigation.indexes
+    - content.code.copy
+  palette:
+    scheme: default
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.superfences
+  - pymdownx.highlight:
+      use_pygments: true
+  - pymdownx.inlinehilite
+
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: google
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: true
+            members_order: source
+            filters: ["!^_"]
+            show_if_no_docstring: false
+            heading_level: 2
+            merge_init_into_class: true
+            show_signature_annotations: false
+            separate_signature: true
+
+validation:
+  nav:
+    omitted_files: info
+    not_found: warn
+  links:
+    not_found: warn
+    anchors: warn
+    absolute_links: info
+    unrecognized_links: warn
+
+nav:
+  - Home: index.md
+  - World model: world.md
+  - Gymnasium environments: envs.md
+  - Planners:
+      - planners/index.md
+      - Search (ISAA, A*): planners/search.md
+      - Ant colony (EACO-CSI): planners/aco.md
+      - Fluid flow and G-FCNN: planners/fluid.md
+      - OMPL: planners/ompl.md
+  - Agents and training: agents.md
+  - Benchmark (uav-compare): benchmark.md
+  - Interop (export, HTML): interop.md
+  - Decisions where the papers are ambiguous: decisions.md
+  - Results:
+      - results/index.md
+      - The comparison: results/benchmark.md
+      - What the planners' help buys: results/shaping-study.md
+  - Architecture: architecture.md
+  - API reference:
+      - api/index.md
+      - World model: api/world.md
+      - Input and output: api/io.md
+      - Environments: api/envs.md
+      - Pictures: api/viz.md
+      - Planners: api/planners.md
+      - Agents: api/agents.md
