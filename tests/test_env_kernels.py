@@ -9,7 +9,7 @@ import pytest
 from uav_env import NoFlyZone, Sphere, WeatherCell, load_scenario
 from uav_env.envs import _env_kernels as K
 from uav_env.envs import _step_kernels as S
-from uav_env.envs.world_table import WorldTable, world_of
+from uav_env.envs.world_table import State, WorldTable, world_of
 from uav_env.world.metrics import move_cost
 from uav_env.world.scenario import Scenario
 
@@ -91,13 +91,12 @@ def test_observation_patches_equal_world_model(busy: Scenario, k: int, alt_scale
     pts[:, 2] = busy.terrain.height_at(pts[:, 0], pts[:, 1]) + rng.uniform(0.0, 1200.0, n)
     psi = rng.uniform(-np.pi, np.pi, n)
     steps, t = 7, 7 * busy.limits.step_m / busy.limits.speed_mps
-    fst = np.column_stack([pts, psi, np.zeros(n), np.full(n, t)])
+    fst = np.column_stack([pts, psi, np.zeros(n), np.full(n, t), np.zeros(n)])
     ist = np.zeros((n, 6), dtype=np.int64)
     ist[:, 4], ist[:, 5] = steps, 1
-    cfg = np.array([0.0, 0.0, alt_scale, 10_000.0, k])
+    cfg = np.array([0.0, 0.0, alt_scale, 10_000.0, k, 1.0])
     obs = np.zeros((n, K.N_OWN + 2 * k * k), dtype=np.float32)
-    fpar, ipar, heights, objs, _ = _table(busy).args()
-    S.observe(fpar, ipar, heights, objs, cfg, fst, ist, np.ones(n, dtype=np.bool_), obs)
+    S.observe(_table(busy).tables, cfg, State(fst, ist), np.ones(n, dtype=np.bool_), obs)
     # Slot (r, c): (r - k//2) legs ahead and (c - k//2) legs to the left of the UAV.
     off = (np.arange(k) - k // 2) * busy.limits.step_m
     fwd, left = np.meshgrid(off, off, indexing="ij")
@@ -127,7 +126,6 @@ def test_masks_equal_grid_move_ok() -> None:
     grid = world.grid
     assert grid is not None
     table = WorldTable([world])
-    fpar, ipar, heights, objs, gbits = table.args()
     rng = np.random.default_rng(4)
     free = np.argwhere(grid.free)
     pick = free[rng.integers(0, len(free), 3000)]
@@ -135,7 +133,7 @@ def test_masks_equal_grid_move_ok() -> None:
     ist[:, :3] = pick
     ist[:, 3] = rng.integers(0, 8, 3000)
     out = np.zeros((3000, 9), dtype=np.bool_)
-    S.masks(fpar, ipar, heights, objs, gbits, np.zeros((3000, K.N_FST)), ist, out)
+    S.masks(table.tables, State(np.zeros((3000, K.N_FST)), ist), out)
     m = np.arange(9)
     for e in range(3000):
         h2 = (ist[e, 3] + m // 3 - 1) % 8
@@ -152,7 +150,6 @@ def test_masks_follow_drifting_weather() -> None:
     base = load_scenario("eaco-simple")
     s = base.replace(weather=(WeatherCell((3000.0, 3000.0), 700.0, 1500.0, velocity=(6.0, 4.0)),))
     world = world_of(s, discrete=True)
-    fpar, ipar, heights, objs, gbits = WorldTable([world]).args()
     rng = np.random.default_rng(5)
     for t in (0.0, 600.0):
         grid_t = PlanningGrid.from_scenario(s, t=t)
@@ -163,7 +160,7 @@ def test_masks_follow_drifting_weather() -> None:
         fst = np.zeros((2000, K.N_FST))
         fst[:, 5] = t
         out = np.zeros((2000, 9), dtype=np.bool_)
-        S.masks(fpar, ipar, heights, objs, gbits, fst, ist, out)
+        S.masks(WorldTable([world]).tables, State(fst, ist), out)
         m = np.arange(9)
         for e in range(2000):
             h2 = (ist[e, 3] + m // 3 - 1) % 8

@@ -73,17 +73,34 @@ def test_make_vec_entry_point_and_spaces() -> None:
 
 def test_vector_bad_input() -> None:
     v = UAVTerrainVectorEnv(num_envs=3, scenario="eaco-simple")
-    with pytest.raises(RuntimeError, match="reset"):
+    with pytest.raises(gym.error.ResetNeeded, match="reset"):
         v.step(np.zeros((3, 2)))
-    v.reset(seed=0)
-    for bad in (np.full((3, 2), np.nan), np.full((3, 2), 1.5), np.zeros((2, 2))):
-        with pytest.raises(ValueError, match="actions"):
-            v.step(bad)
     d = UAVTerrainDiscreteVectorEnv(num_envs=3, scenario="eaco-simple")
+    with pytest.raises(gym.error.ResetNeeded, match="reset"):  # as the single env (it was all True before)
+        d.action_masks()
+    v.reset(seed=0)
+    nan, far = np.zeros((3, 2)), np.zeros((3, 2))
+    nan[1, 0], far[2, 1] = np.nan, 1.5
+    cases = [
+        (nan, r"env 1 has \[nan, 0.0\]"),
+        (far, r"env 2 has \[0.0, 1.5\]"),
+        (np.zeros((2, 2)), r"shape \(3, 2\), got shape \(2, 2\)"),  # a shape, not blamed on NaN
+        ("abc", r"actions must be \(3, 2\) numbers"),
+    ]
+    for bad, message in cases:
+        with pytest.raises(ValueError, match=message):
+            v.step(bad)
     d.reset(seed=0)
-    for bad in (np.array([0, 1, 9]), np.array([0.0, 1.0, 2.0]), np.array([0, 1])):
-        with pytest.raises(ValueError, match="actions"):
+    for bad, message in (
+        (np.array([0, 1, 9]), "env 2 has 9"),
+        (np.array([0.0, 1.0, 2.0]), "dtype float64"),
+        (np.array([0, 1]), r"got shape \(2,\)"),
+    ):
+        with pytest.raises(ValueError, match=message):
             d.step(bad)
+    for steps in (1.5, "abc", 0, True):
+        with pytest.raises(ValueError, match=rf"max_episode_steps={steps!r} must be an integer >= 1"):
+            UAVTerrainVectorEnv(num_envs=2, max_episode_steps=steps)
     with pytest.raises(ValueError, match="num_envs"):
         UAVTerrainVectorEnv(num_envs=0)
     with pytest.raises(ValueError, match="unknown env option"):

@@ -7,13 +7,16 @@ These are compiled twins of the world model, not new definitions: ``point_code``
 samples), ``threat`` equals :func:`uav_env.world.weather.threat_at` and ``leg_cost`` equals
 :func:`uav_env.world.metrics.move_cost`; ``tests/test_env_kernels.py`` checks each on many random points.
 
-World table (one row per world w; column indices are the constants below):
+World table (one row per world w; column indices are the constants below), the named tuple
+:class:`uav_env.envs.world_table.Tables`:
     fpar (W, NF) float64, ipar (W, NI) int64, heights (flat float64), objs (rows of 7 float64: weather cells
     [cx, cy, r, R, top, vx, vy], spheres [cx, cy, cz, r, 0, 0, 0], no-fly [cx, cy, r, floor, top, 0, 0]),
-    gbits (flat uint8: bit 0 free, bit 1 layer_ok of the planning grid).
-Per-env state: fst (n, N_FST) [x, y, z, heading psi rad, flight-path angle gamma rad, flight time t s (flown
-distance / speed_mps)]; ist (n, 6) [i, j, k voxel,
-lattice heading h, steps taken, world id].
+    gbits (flat uint8: bit 0 free, bit 1 layer_ok of the planning grid), phi (flat float64: the shaping potential
+    of each world that has one, in legs; see ``ipar[:, I_PHIKIND]``).
+Per-env state, the named tuple :class:`uav_env.envs.world_table.State`: fst (n, N_FST) float64 columns FS_X, FS_Y,
+FS_Z (metres), FS_PSI (heading, rad), FS_GAMMA (flight-path angle, rad), FS_T (flight time s: flown distance /
+speed_mps), FS_PHI (the shaping potential of the current state, 0 without shaping); ist (n, N_IST) int64 columns
+IS_I, IS_J, IS_K (voxel), IS_H (lattice heading), IS_STEP (steps taken), IS_WORLD (world id).
 """
 
 from __future__ import annotations
@@ -27,15 +30,28 @@ import numpy as np
 F_DX, F_DY, F_W, F_H, F_CLEAR, F_CEIL, F_STEP, F_SPEED = 0, 1, 2, 3, 4, 5, 6, 7
 F_TURN, F_CLIMB, F_DIVE, F_SPACING, F_K1, F_K2, F_K3 = 8, 9, 10, 11, 12, 13, 14
 F_GX, F_GY, F_GZ, F_GDX, F_GDY, F_GDZ, F_GZ0, F_SCALE = 15, 16, 17, 18, 19, 20, 21, 22
-NF = 23
+F_PALT = 23  # shaping: legs of potential per layer below the goal's (k2 * layer height / scale; 0: no altitude term)
+NF = 24
 # ipar columns
 I_HOFF, I_NX, I_NY, I_COFF, I_CN, I_SOFF, I_SN, I_NOFF, I_NN = 0, 1, 2, 3, 4, 5, 6, 7, 8
 I_GOFF, I_GNX, I_GNY, I_GNZ, I_GOALI, I_GOALJ, I_GOALK, I_DYNW = 9, 10, 11, 12, 13, 14, 15, 16
-NI = 17
+I_PHIOFF, I_PHIKIND = 17, 18  # offset into phi; PHI_NONE, PHI_COLUMN (gnx, gny) or PHI_STATE (gnx, gny, gnz, 8)
+NI = 19
+PHI_NONE, PHI_COLUMN, PHI_STATE = 0, 1, 2
 # cfg entries (env options shared by all envs of a batch)
-C_BONUS, C_PENALTY, C_ALT, C_DIST, C_K = 0, 1, 2, 3, 4
+C_BONUS, C_PENALTY, C_ALT, C_DIST, C_K, C_GAMMA = 0, 1, 2, 3, 4, 5  # C_GAMMA: the shaping's discount
+N_CFG = 6
 N_OWN = 9  # observation slots before the two patches
-N_FST = 6  # float state columns per env (see the module docstring)
+# per-env state columns (see the module docstring)
+FS_X, FS_Y, FS_Z, FS_PSI, FS_GAMMA, FS_T, FS_PHI = 0, 1, 2, 3, 4, 5, 6
+N_FST = 7
+IS_I, IS_J, IS_K, IS_H, IS_STEP, IS_WORLD = 0, 1, 2, 3, 4, 5
+N_IST = 6
+# step outputs: outf (n, N_OUTF) columns, outi (n, N_OUTI) columns
+O_REWARD, O_COST, O_GOAL, O_CRASH, O_THREAT, O_SHAPING = 0, 1, 2, 3, 4, 5
+N_OUTF = 6
+O_CODE, O_SUCCESS = 0, 1
+N_OUTI = 2
 GRID = 7  # collision code of a discrete move the planning grid forbids (free/layer rule) at a free point
 
 

@@ -15,6 +15,7 @@ from uav_env.envs._env_kernels import (
     C_ALT,
     C_BONUS,
     C_DIST,
+    C_GAMMA,
     C_K,
     C_PENALTY,
     F_CEIL,
@@ -30,11 +31,14 @@ from uav_env.envs._env_kernels import (
     F_GZ,
     F_GZ0,
     F_H,
+    F_PALT,
     F_SCALE,
     F_SPEED,
     F_STEP,
     F_TURN,
     F_W,
+    FS_PHI,
+    FS_T,
     GRID,
     I_CN,
     I_COFF,
@@ -49,7 +53,21 @@ from uav_env.envs._env_kernels import (
     I_HOFF,
     I_NX,
     I_NY,
+    I_PHIKIND,
+    I_PHIOFF,
+    IS_STEP,
+    IS_WORLD,
     N_OWN,
+    O_CODE,
+    O_COST,
+    O_CRASH,
+    O_GOAL,
+    O_REWARD,
+    O_SHAPING,
+    O_SUCCESS,
+    O_THREAT,
+    PHI_COLUMN,
+    PHI_NONE,
     ground,
     leg_code,
     leg_cost,
@@ -222,14 +240,17 @@ def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, out, 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e, wf, wi):  # pragma: no cover - compiled
-    w = ist[e, 5]
-    x, y, z, psi, gamma, t = fst[e, 0], fst[e, 1], fst[e, 2], fst[e, 3], fst[e, 4], fst[e, 5]
+    w = ist[e, IS_WORLD]
+    x, y, z, psi, gamma, t = fst[e, 0], fst[e, 1], fst[e, 2], fst[e, 3], fst[e, 4], fst[e, FS_T]
     observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, obs[e], wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")
-def observe(fpar, ipar, heights, objs, cfg, fst, ist, active, obs):  # pragma: no cover - compiled
-    """Observations of the active envs at their current flight time ``fst[:, 5]``."""
+def observe(tab, cfg, st, active, obs):  # pragma: no cover - compiled
+    """Observations of the active envs (``tab``: :class:`Tables`, ``st``: :class:`State`) at their current flight
+    time, into ``obs`` (n, size) float32."""
+    fpar, ipar, heights, objs = tab.fpar, tab.ipar, tab.heights, tab.objs
+    fst, ist = st.fst, st.ist
     wf, wi = scratch(cfg)
     for e in range(fst.shape[0]):
         if active[e]:
@@ -237,14 +258,39 @@ def observe(fpar, ipar, heights, objs, cfg, fst, ist, active, obs):  # pragma: n
 
 
 @nb.njit(cache=True, error_model="numpy", parallel=True)
-def observe_par(fpar, ipar, heights, objs, cfg, fst, ist, active, obs):  # pragma: no cover - compiled
+def observe_par(tab, cfg, st, active, obs):  # pragma: no cover - compiled
     """:func:`observe` with the envs spread over threads (for large batches), in chunks of ``CHUNK`` envs."""
+    fpar, ipar, heights, objs = tab.fpar, tab.ipar, tab.heights, tab.objs
+    fst, ist = st.fst, st.ist
     n = fst.shape[0]
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
         wf, wi = scratch(cfg)
         for e in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
             if active[e]:
                 _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e, wf, wi)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def potential(tab, w, discrete, x, y, z, psi, i, j, k, h):  # pragma: no cover - compiled
+    """The shaping potential (legs) of world ``w`` at a state: the lattice state (i, j, k, h) when ``discrete``,
+    else the voxel nearest (x, y, z) and the lattice heading nearest psi (``PlanningGrid.to_index`` and
+    ``heading_index``); 0 for a world without shaping."""
+    kind = tab.ipar[w, I_PHIKIND]
+    if kind == PHI_NONE:
+        return 0.0
+    fpar = tab.fpar
+    gnx = tab.ipar[w, I_GNX]
+    gny = tab.ipar[w, I_GNY]
+    gnz = tab.ipar[w, I_GNZ]
+    if not discrete:
+        i = min(max(int(np.rint(x / fpar[w, F_GDX])), 0), gnx - 1)
+        j = min(max(int(np.rint(y / fpar[w, F_GDY])), 0), gny - 1)
+        k = min(max(int(np.rint((z - fpar[w, F_GZ0]) / fpar[w, F_GDZ])), 0), gnz - 1)
+        h = int(np.rint(psi / (math.pi / 4))) % 8
+    off = tab.ipar[w, I_PHIOFF]
+    if kind == PHI_COLUMN:
+        return tab.phi[off + i * gny + j] - fpar[w, F_PALT] * max(tab.ipar[w, I_GOALK] - k, 0)
+    return tab.phi[off + ((i * gny + j) * gnz + k) * 8 + h]
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -288,24 +334,25 @@ def _grid_move(fpar, ipar, heights, objs, gbits, w, i, j, k, m, h, t):  # pragma
 
 
 @nb.njit(cache=True, error_model="numpy")
-def masks(fpar, ipar, heights, objs, gbits, fst, ist, out):  # pragma: no cover - compiled
-    """(n, 9) bool: the discrete actions whose move is allowed from each env's voxel and heading, at its flight
-    time."""
+def masks(tab, st, out):  # pragma: no cover - compiled
+    """(n, 9) bool into ``out``: the discrete actions whose move is allowed from each env's voxel and heading, at
+    its flight time."""
+    fpar, ipar, heights, objs, gbits = tab.fpar, tab.ipar, tab.heights, tab.objs, tab.gbits
+    fst, ist = st.fst, st.ist
     for e in range(ist.shape[0]):
-        w = ist[e, 5]
-        t = fst[e, 5]
+        w = ist[e, IS_WORLD]
+        t = fst[e, FS_T]
         for m in range(9):
             code = _grid_move(fpar, ipar, heights, objs, gbits, w, ist[e, 0], ist[e, 1], ist[e, 2], m, ist[e, 3], t)[0]
             out[e, m] = code == 0
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _step_env(
-    discrete, act_f, act_i, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi, e, wf, wi
-):  # pragma: no cover - compiled
+def _step_env(discrete, act_f, act_i, tab, cfg, fst, ist, obs, outf, outi, e, wf, wi):  # pragma: no cover
     """One leg of env e (see :func:`step`)."""
-    w = ist[e, 5]
-    t = fst[e, 5]
+    fpar, ipar, heights, objs, gbits = tab.fpar, tab.ipar, tab.heights, tab.objs, tab.gbits
+    w = ist[e, IS_WORLD]
+    t = fst[e, FS_T]
     px = fst[e, 0]
     py = fst[e, 1]
     pz = fst[e, 2]
@@ -325,6 +372,7 @@ def _step_env(
         ist[e, 3] = nh
         success = code == 0 and ni == ipar[w, I_GOALI] and nj == ipar[w, I_GOALJ] and nk == ipar[w, I_GOALK]
     else:
+        ni = nj = nk = nh = 0
         psi = fst[e, 3] + act_f[e, 0] * fpar[w, F_TURN]  # wrapped into (-pi, pi]
         if psi > math.pi:
             psi -= 2.0 * math.pi
@@ -348,53 +396,55 @@ def _step_env(
     fst[e, 2] = qz
     fst[e, 3] = psi
     fst[e, 4] = gamma
-    ist[e, 4] += 1
+    ist[e, IS_STEP] += 1
     c_term = -cost / fpar[w, F_SCALE]
     g_term = cfg[C_BONUS] if success else 0.0
     x_term = -cfg[C_PENALTY] if code != 0 else 0.0
-    outf[e, 0] = c_term + g_term + x_term
-    outf[e, 1] = c_term
-    outf[e, 2] = g_term
-    outf[e, 3] = x_term
+    outf[e, O_REWARD] = c_term + g_term + x_term
+    outf[e, O_COST] = c_term
+    outf[e, O_GOAL] = g_term
+    outf[e, O_CRASH] = x_term
+    outf[e, O_SHAPING] = 0.0
+    if ipar[w, I_PHIKIND] != PHI_NONE:  # potential-based shaping F = gamma Phi(s') - Phi(s), Phi = 0 when terminal
+        phi1 = 0.0 if (success or code != 0) else potential(tab, w, discrete, qx, qy, qz, psi, ni, nj, nk, nh)
+        f_term = cfg[C_GAMMA] * phi1 - fst[e, FS_PHI]
+        fst[e, FS_PHI] = phi1
+        outf[e, O_SHAPING] = f_term
+        outf[e, O_REWARD] += f_term
     # The leg takes its length / speed: step_m for every continuous leg, 1 to about 1.5 cells for a lattice move.
     if discrete:
         t1 = t + math.sqrt((qx - px) ** 2 + (qy - py) ** 2 + (qz - pz) ** 2) / fpar[w, F_SPEED]
     else:
         t1 = t + fpar[w, F_STEP] / fpar[w, F_SPEED]
-    fst[e, 5] = t1
-    outf[e, 4] = threat(fpar, ipar, objs, w, qx, qy, qz, t1)
-    outi[e, 0] = code
-    outi[e, 1] = 1 if success else 0
+    fst[e, FS_T] = t1
+    outf[e, O_THREAT] = threat(fpar, ipar, objs, w, qx, qy, qz, t1)
+    outi[e, O_CODE] = code
+    outi[e, O_SUCCESS] = 1 if success else 0
     observe_one(fpar, ipar, heights, objs, cfg, w, qx, qy, qz, psi, gamma, t1, obs[e], wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")
-def step(
-    discrete, act_f, act_i, active, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi
-):  # pragma: no cover - compiled
-    """Advance every active env by one leg, in place.
-
-    outf (n, 5): [reward, cost term, goal term, crash term, threat at the new point]; outi (n, 2): [collision
-    code, success]. The leg is checked and costed with the weather at the departure time; the observation is
-    at the arrival time."""
+def step(discrete, act_f, act_i, active, tab, cfg, st, out):  # pragma: no cover - compiled
+    """Advance every active env by one leg, in place: ``tab`` the :class:`Tables`, ``st`` the :class:`State`,
+    ``out`` the :class:`StepOut` (columns ``O_*``: reward, its cost, goal, crash and shaping terms, the threat at
+    the new point, the collision code and success). The leg is checked and costed with the weather at the
+    departure time; the observation is at the arrival time."""
+    fst, ist = st.fst, st.ist
+    obs, outf, outi = out.obs, out.outf, out.outi
     wf, wi = scratch(cfg)
     for e in range(fst.shape[0]):
         if active[e]:
-            _step_env(
-                discrete, act_f, act_i, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi, e, wf, wi
-            )
+            _step_env(discrete, act_f, act_i, tab, cfg, fst, ist, obs, outf, outi, e, wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy", parallel=True)
-def step_par(
-    discrete, act_f, act_i, active, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi
-):  # pragma: no cover - compiled
+def step_par(discrete, act_f, act_i, active, tab, cfg, st, out):  # pragma: no cover - compiled
     """:func:`step` with the envs spread over threads in chunks of ``CHUNK`` envs (the same result per env)."""
+    fst, ist = st.fst, st.ist
+    obs, outf, outi = out.obs, out.outf, out.outi
     n = fst.shape[0]
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
         wf, wi = scratch(cfg)
         for e in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
             if active[e]:
-                _step_env(
-                    discrete, act_f, act_i, fpar, ipar, heights, objs, gbits, cfg, fst, ist, obs, outf, outi, e, wf, wi
-                )
+                _step_env(discrete, act_f, act_i, tab, cfg, fst, ist, obs, outf, outi, e, wf, wi)

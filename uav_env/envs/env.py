@@ -22,7 +22,7 @@ from gymnasium import spaces
 from uav_env.envs import _env_kernels as K
 from uav_env.envs import _step_kernels as S
 from uav_env.envs.observation import EgocentricObservation
-from uav_env.envs.world_table import WorldTable, reset_states, world_of
+from uav_env.envs.world_table import State, StepOut, WorldTable, reset_states, world_of
 from uav_env.io.dem_readers import SAMPLE_NAMES
 from uav_env.world.generator import generate_scenario
 from uav_env.world.metrics import path_metrics
@@ -249,11 +249,8 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._fixed is not None:
             world_of(self._fixed, self.discrete)  # validate (and cache) now rather than at the first reset
         self._cfg = self.obs_type.cfg(self.config.goal_bonus, self.config.crash_penalty)
-        self._fst = np.zeros((1, K.N_FST))
-        self._ist = np.zeros((1, 6), dtype=np.int64)
-        self._obs = np.zeros((1, self.obs_type.size), dtype=np.float32)
-        self._outf = np.zeros((1, 5))
-        self._outi = np.zeros((1, 2), dtype=np.int64)
+        self._state = State.zeros(1)
+        self._out = StepOut.zeros(1, self.obs_type.size)
         self._act_f = np.zeros((1, 2))
         self._act_i = np.zeros(1, dtype=np.int64)
         self._active = np.ones(1, dtype=np.bool_)
@@ -279,13 +276,13 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._table is None or self._table.worlds[0] is not world:
             self._table = WorldTable([world])
         self.scenario = scenario
-        reset_states(self._table, self._zero_ids, self.discrete, self._fst, self._ist, self._active)
-        self.obs_type.observe(self._table, self._cfg, self._fst, self._ist, self._active, self._obs)
-        self._path = [tuple(self._fst[0, :3].tolist())]
+        reset_states(self._table, self._zero_ids, self.discrete, self._state, self._active)
+        self.obs_type.observe(self._table, self._cfg, self._state, self._active, self._out.obs)
+        self._path = [tuple(self._state.fst[0, :3].tolist())]
         self._done = None
         if self.render_mode == "human":
             self.render()
-        return self._obs[0].copy(), {"scenario": scenario.name}
+        return self._out.obs[0].copy(), {"scenario": scenario.name}
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._table is None:
@@ -295,30 +292,31 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
             gym.logger.warn("step() called after the episode ended (terminated or truncated); call reset() first")
             obs, info = self._last  # type: ignore[misc]
             return obs.copy(), 0.0, self._done[0], self._done[1], copy.deepcopy(info)
-        fpar, ipar, heights, objs, gbits = self._table.args()
-        S.step(self.discrete, self._act_f, self._act_i, self._active, fpar, ipar, heights, objs, gbits, self._cfg,
-               self._fst, self._ist, self._obs, self._outf, self._outi)  # fmt: skip
-        outf, code, steps = self._outf[0], int(self._outi[0, 0]), int(self._ist[0, 4])
-        success = bool(self._outi[0, 1])
+        S.step(self.discrete, self._act_f, self._act_i, self._active, self._table.tables, self._cfg, self._state,
+               self._out)  # fmt: skip
+        outf, outi = self._out.outf[0], self._out.outi[0]
+        code, steps, success = int(outi[K.O_CODE]), int(self._state.ist[0, K.IS_STEP]), bool(outi[K.O_SUCCESS])
         terminated = success or code != 0
         truncated = not terminated and steps >= self.config.max_steps
-        self._path.append(tuple(self._fst[0, :3].tolist()))
+        self._path.append(tuple(self._state.fst[0, :3].tolist()))
         info: dict[str, Any] = {
             "is_success": success,
             "collision": COLLISIONS[code],
-            "threat": float(outf[4]),
-            "reward_terms": {"cost": float(outf[1]), "goal": float(outf[2]), "crash": float(outf[3])},
+            "threat": float(outf[K.O_THREAT]),
+            "reward_terms": {
+                "cost": float(outf[K.O_COST]), "goal": float(outf[K.O_GOAL]), "crash": float(outf[K.O_CRASH])
+            },
             "step": steps,
             "time_s": self.time_s,
-        }
-        obs = self._obs[0].copy()
+        }  # fmt: skip
+        obs = self._out.obs[0].copy()
         if terminated or truncated:
             info["path_metrics"] = LazyPathMetrics(self.scenario, self.path)  # type: ignore[arg-type]
             self._done = (terminated, truncated)
             self._last = (obs, info)
         if self.render_mode == "human":
             self.render()
-        return obs, float(outf[0]), terminated, truncated, info
+        return obs, float(outf[K.O_REWARD]), terminated, truncated, info
 
     def _set_action(self, action: Any) -> None:
         if self.discrete:
@@ -349,7 +347,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
             from uav_env.viz.env_render import FrameRenderer
 
             self._renderer = FrameRenderer(self.render_mode, self.config.render_size, self.config.render_3d)
-        steps, t = int(self._ist[0, 4]), self.time_s
+        steps, t = int(self._state.ist[0, K.IS_STEP]), self.time_s
         return self._renderer.draw(self.scenario, self.path, t, f"{self.scenario.name}: step {steps}, t = {t:.0f} s")
 
     def close(self) -> None:
@@ -366,7 +364,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
     @property
     def time_s(self) -> float:
         """Simulated flight time, seconds: the flown path's length / ``speed_mps`` (the weather's clock)."""
-        return float(self._fst[0, 5])
+        return float(self._state.fst[0, K.FS_T])
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
@@ -393,6 +391,5 @@ class UAVTerrainDiscreteEnv(UAVTerrainEnv):
         if self._table is None:
             raise gym.error.ResetNeeded("call reset() before action_masks()")
         out = np.zeros((1, 9), dtype=np.bool_)
-        fpar, ipar, heights, objs, gbits = self._table.args()
-        S.masks(fpar, ipar, heights, objs, gbits, self._fst, self._ist, out)
+        S.masks(self._table.tables, self._state, out)
         return out[0]

@@ -32,7 +32,7 @@ from gymnasium import spaces
 
 from uav_env.envs import _env_kernels as K
 from uav_env.envs import _step_kernels as S
-from uav_env.envs.world_table import WorldTable
+from uav_env.envs.world_table import State, WorldTable
 
 
 @dataclass(frozen=True)
@@ -70,10 +70,10 @@ class EgocentricObservation:
         high = np.concatenate([[10, 10, 1, 1, 1, 10, 1, 1, 1], np.full(kk, 10.0), np.ones(kk)])
         return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
 
-    def cfg(self, goal_bonus: float, crash_penalty: float) -> np.ndarray:
-        """The kernels' cfg vector (reward terms and observation scales)."""
-        out = np.zeros(5)
-        out[K.C_BONUS], out[K.C_PENALTY] = goal_bonus, crash_penalty
+    def cfg(self, goal_bonus: float, crash_penalty: float, shaping_gamma: float = 1.0) -> np.ndarray:
+        """The kernels' cfg vector (reward terms, the shaping's discount and the observation scales)."""
+        out = np.zeros(K.N_CFG)
+        out[K.C_BONUS], out[K.C_PENALTY], out[K.C_GAMMA] = goal_bonus, crash_penalty, shaping_gamma
         out[K.C_ALT], out[K.C_DIST], out[K.C_K] = self.alt_scale_m, self.dist_scale_m, self.patch_size
         return out
 
@@ -81,13 +81,11 @@ class EgocentricObservation:
         self,
         table: WorldTable,
         cfg: np.ndarray,
-        fst: np.ndarray,
-        ist: np.ndarray,
+        state: State,
         active: np.ndarray,
         out: np.ndarray,
         parallel: bool = False,
     ) -> None:
         """Write the observations of the ``active`` envs (bool (n,)) into ``out`` (n, size) float32, in place;
         ``parallel`` spreads the envs over threads."""
-        fpar, ipar, heights, objs, _ = table.args()
-        (S.observe_par if parallel else S.observe)(fpar, ipar, heights, objs, cfg, fst, ist, active, out)
+        (S.observe_par if parallel else S.observe)(table.tables, cfg, state, active, out)

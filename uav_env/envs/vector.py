@@ -3,13 +3,20 @@ over envs, except to draw new random scenarios for the envs that reset), with Gy
 
 Env i behaves exactly as a single :class:`uav_env.envs.env.UAVTerrainEnv` reset with ``seed + i`` (the same kernels
 and world tables), which ``tests/test_vector_env.py`` checks env by env.
+
+For training: ``pool=`` (a :class:`uav_env.envs.pool.WorldPool`) makes each reset draw one of the pool's packed
+worlds with the env's generator (microseconds, instead of a new random scenario); worlds that carry a shaping
+potential (:func:`uav_env.envs.world_table.with_potential`) add F = gamma Phi(s') - Phi(s) to the reward inside the
+compiled step (``shaping_gamma``); ``autoreset_mode=AutoresetMode.SAME_STEP`` resets an ended env in the step that
+ended it (``info["final_obs"]``), as Stable-Baselines3's vec envs do.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, ClassVar
 
+import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
@@ -18,7 +25,8 @@ from gymnasium.vector.utils import batch_space
 from uav_env.envs import _env_kernels as K
 from uav_env.envs import _step_kernels as S
 from uav_env.envs.env import EnvConfig, action_space, draw_scenario, options_switch_scenario, resolve_scenario
-from uav_env.envs.world_table import WorldTable, reset_states, world_of
+from uav_env.envs.pool import WorldPool
+from uav_env.envs.world_table import State, StepOut, World, WorldTable, reset_states, with_potential, world_of
 from uav_env.world.metrics import path_metrics
 from uav_env.world.scenario import Scenario
 
@@ -34,11 +42,17 @@ class UAVTerrainVectorEnv(VectorEnv):
             ended episode; off by default so that stepping stays array-only.
         threads: spread the envs over numba's threads (same results; pays off only on idle cores: on a busy
             machine the threads' barrier costs more than it saves).
+        pool: draw each reset's world from this pool (with the env's generator) instead of ``scenario``/``dem``.
+        potential: for fresh scenarios (no pool), ``scenario -> (values, palt_legs)`` of the shaping potential
+            (:func:`uav_env.envs.world_table.with_potential`), built at each draw; pool worlds carry their own.
+        shaping_gamma: the discount of the in-kernel shaping (the agent's gamma), in (0, 1].
+        autoreset_mode: ``AutoresetMode.NEXT_STEP`` (Gymnasium's default) or ``AutoresetMode.SAME_STEP``.
         **config: the single env's options (:class:`uav_env.envs.env.EnvConfig`, ``max_steps`` excluded).
 
     Step infos (arrays over envs, each with its ``_key`` mask of the envs that stepped): ``is_success``,
     ``collision_code`` (index into ``uav_env.envs.env.COLLISIONS``), ``threat``, ``reward_terms`` (``cost``,
-    ``goal``, ``crash``), ``step``, ``time_s`` (each env's simulated flight time, as the single env's).
+    ``goal``, ``crash``, and ``shaping`` for shaped worlds), ``step``, ``time_s`` (each env's simulated flight
+    time, as the single env's); with SAME_STEP, ``final_obs`` ((n, size) array, rows of the envs that ended).
     """
 
     metadata: ClassVar[dict[str, Any]] = {
@@ -55,17 +69,43 @@ class UAVTerrainVectorEnv(VectorEnv):
         render_mode: str | None = None,
         final_metrics: bool = False,
         threads: bool = False,
+        pool: WorldPool | None = None,
+        potential: Callable[[Scenario], tuple[np.ndarray, float]] | None = None,
+        shaping_gamma: float = 1.0,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         **config: Any,
     ) -> None:
-        if not (isinstance(num_envs, int | np.integer) and num_envs >= 1):
+        if not (isinstance(num_envs, int | np.integer) and not isinstance(num_envs, bool) and num_envs >= 1):
             raise ValueError(f"num_envs={num_envs!r} must be an integer >= 1")
+        if not (
+            isinstance(max_episode_steps, int | np.integer)
+            and not isinstance(max_episode_steps, bool)
+            and max_episode_steps >= 1
+        ):
+            raise ValueError(f"max_episode_steps={max_episode_steps!r} must be an integer >= 1")
         if "max_steps" in config:
             raise ValueError("pass max_episode_steps to the vector env, not max_steps")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode={render_mode!r} must be None or 'rgb_array'")
+        modes = (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)
+        mode = next((m for m in modes if autoreset_mode in (m, m.value)), None)
+        if mode is None:
+            raise ValueError(f"autoreset_mode={autoreset_mode!r} must be one of {[m.value for m in modes]}")
+        if not (isinstance(shaping_gamma, int | float) and 0.0 < shaping_gamma <= 1.0):
+            raise ValueError(f"shaping_gamma={shaping_gamma!r} must lie in (0, 1]")
+        if pool is not None and not isinstance(pool, WorldPool):
+            raise ValueError(f"pool={pool!r} must be a uav_env.envs.pool.WorldPool")
+        if pool is not None and pool.discrete != self.discrete:
+            raise ValueError(f"pool has discrete={pool.discrete} worlds; {type(self).__name__} needs {self.discrete}")
+        if pool is not None and potential is not None:
+            raise ValueError("give potential= only without a pool (pool worlds carry their own potentials)")
+        self.metadata = {**self.metadata, "autoreset_mode": mode}
+        self.autoreset_mode = mode
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.final_metrics = bool(final_metrics)
+        self.pool = pool
+        self.potential = potential
         self.config = EnvConfig.from_kwargs({**config, "max_steps": int(max_episode_steps)})
         self.max_episode_steps = self.config.max_steps
         self.obs_type = self.config.observation_type()
@@ -73,22 +113,20 @@ class UAVTerrainVectorEnv(VectorEnv):
         self.single_action_space = action_space(self.discrete)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = action_space(self.discrete, self.num_envs)  # what batch_space gives, fast sampling
-        self._fixed = resolve_scenario(self.config.scenario)
+        self._fixed = resolve_scenario(self.config.scenario) if pool is None else None
         if self._fixed is not None:
-            world_of(self._fixed, self.discrete)
-        self._cfg = self.obs_type.cfg(self.config.goal_bonus, self.config.crash_penalty)
+            self._world(self._fixed)
+        self._cfg = self.obs_type.cfg(self.config.goal_bonus, self.config.crash_penalty, float(shaping_gamma))
         n = self.num_envs
         self._rngs: list[np.random.Generator] = [seeding.np_random(None)[0] for _ in range(n)]
-        self._fst = np.zeros((n, K.N_FST))
-        self._ist = np.zeros((n, 6), dtype=np.int64)
-        self._obs = np.zeros((n, self.obs_type.size), dtype=np.float32)
-        self._outf = np.zeros((n, 5))
-        self._outi = np.zeros((n, 2), dtype=np.int64)
+        self._state = State.zeros(n)
+        self._out = StepOut.zeros(n, self.obs_type.size)
         self._act_f = np.zeros((n, 2))
         self._act_i = np.zeros(n, dtype=np.int64)
         self._autoreset = np.zeros(n, dtype=np.bool_)
         self._world_ids = np.zeros(n, dtype=np.int64)
-        self.scenarios: list[Scenario] = []
+        self._scenarios: list[Scenario | None] = []
+        self._pool_version = -1
         self._table: WorldTable | None = None
         self._paths = np.zeros((n, self.max_episode_steps + 1, 3)) if self.final_metrics else None
         self._renderer: Any = None
@@ -96,17 +134,55 @@ class UAVTerrainVectorEnv(VectorEnv):
         self._step_fn = S.step_par if self._parallel else S.step
 
     # ------------------------------------------------------------------ scenarios
+    @property
+    def scenarios(self) -> list[Scenario]:
+        """The scenario each env flies now."""
+        if self.pool is not None and self._table is not None:
+            return [self._table.worlds[w].scenario for w in self._world_ids]
+        return list(self._scenarios)  # type: ignore[arg-type]
+
+    def _world(self, s: Scenario) -> World:
+        """The packed world of a scenario (with its potential when ``potential`` is set), cached on it."""
+        if self.potential is None:
+            return world_of(s, self.discrete)
+        fn = self.potential
+        return s.cached(
+            ("env_world_shaped", self.discrete, id(fn)), lambda: with_potential(world_of(s, self.discrete), *fn(s))
+        )
+
     def _draw(self, envs: Sequence[int] | np.ndarray) -> None:
         """New scenarios for ``envs`` (random draws from their own generators, or the fixed one) and the table."""
+        if self.pool is not None:
+            self._draw_from_pool(np.asarray(envs, dtype=np.int64))
+            return
         for i in envs:
-            old = self.scenarios[i]
+            old = self._scenarios[i]
             if old is not None and old is not self._fixed:  # a random draw of ours: free its grids now
                 old.clear_cache()
-            self.scenarios[i] = draw_scenario(self.config, self._fixed, self._rngs[i])
-        worlds = [world_of(s, self.discrete) for s in self.scenarios]
+            self._scenarios[i] = draw_scenario(self.config, self._fixed, self._rngs[i])
+        worlds = [self._world(s) for s in self._scenarios]  # type: ignore[arg-type]
         if self._table is None or len(self._table.worlds) != 1 or any(w is not self._table.worlds[0] for w in worlds):
             self._table = WorldTable(worlds)
         self._world_ids = np.array([self._table.index[id(w)] for w in worlds], dtype=np.int64)
+
+    def _draw_from_pool(self, envs: np.ndarray) -> None:
+        """Each env of ``envs`` draws a pool slot with its own generator; the table follows the pool's contents."""
+        pool = self.pool
+        assert pool is not None
+        if self._table is None or self._pool_version != pool.version:
+            # worlds still flown by envs that are not resetting stay in the table (after the pool's slots)
+            resetting = np.zeros(self.num_envs, dtype=np.bool_)
+            resetting[envs] = True
+            flying = [] if self._table is None else [self._table.worlds[w] for w in self._world_ids]
+            kept = [w for i, w in enumerate(flying) if not resetting[i]]
+            self._table = WorldTable(pool.worlds + kept)
+            if flying:
+                self._world_ids = np.array([self._table.index[id(w)] for w in flying], dtype=np.int64)
+                self._state.ist[:, K.IS_WORLD] = self._world_ids
+            self._pool_version = pool.version
+        size = pool.size
+        for i in envs:
+            self._world_ids[i] = self._rngs[i].integers(size)
 
     def reset(
         self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None
@@ -124,90 +200,117 @@ class UAVTerrainVectorEnv(VectorEnv):
             if s is not None:
                 self._rngs[i] = seeding.np_random(s)[0]
         if options_switch_scenario(options):
+            if self.pool is not None:
+                raise ValueError("reset(options={'scenario': ...}) switches the scenario of an env without a pool")
             self._fixed = resolve_scenario(options["scenario"])  # type: ignore[index]
-        if self._fixed is None or len(self.scenarios) != n or any(s is not self._fixed for s in self.scenarios):
-            self.scenarios = [self._fixed] * n if self._fixed is not None else [None] * n  # type: ignore[list-item]
+        if self.pool is not None:
+            self._draw(np.arange(n))
+        elif self._fixed is None or len(self._scenarios) != n or any(s is not self._fixed for s in self._scenarios):
+            self._scenarios = [self._fixed] * n if self._fixed is not None else [None] * n
             self._draw(range(n))
         everyone = np.ones(n, dtype=np.bool_)
         assert self._table is not None
-        reset_states(self._table, self._world_ids, self.discrete, self._fst, self._ist, everyone)
-        self.obs_type.observe(self._table, self._cfg, self._fst, self._ist, everyone, self._obs, self._parallel)
+        reset_states(self._table, self._world_ids, self.discrete, self._state, everyone)
+        self.obs_type.observe(self._table, self._cfg, self._state, everyone, self._out.obs, self._parallel)
         if self._paths is not None:
-            self._paths[:, 0] = self._fst[:, :3]
+            self._paths[:, 0] = self._state.fst[:, :3]
         self._autoreset[:] = False
-        return self._obs.copy(), {}
+        return self._out.obs.copy(), {}
 
     # ------------------------------------------------------------------ stepping
     def _set_actions(self, actions: Any) -> None:
         n = self.num_envs
         if self.discrete:
             a = np.asarray(actions)
-            if a.shape != (n,) or a.dtype.kind not in "iu" or a.min() < 0 or a.max() > 8:
-                raise ValueError(f"actions must be {n} integers in [0, 9), got shape {a.shape} dtype {a.dtype}")
+            if a.shape != (n,) or a.dtype.kind not in "iu":
+                raise ValueError(f"actions must be ({n},) integers in [0, 9), got shape {a.shape} dtype {a.dtype}")
+            bad = np.flatnonzero((a < 0) | (a > 8))
+            if bad.size:
+                raise ValueError(f"actions must be integers in [0, 9): env {bad[0]} has {a[bad[0]].item()!r}")
             self._act_i[:] = a
             return
-        a = np.asarray(actions, dtype=np.float64)
-        if a.shape != (n, 2) or not np.abs(a).max() <= 1.0:  # NaN fails the comparison too
-            raise ValueError(f"actions must be ({n}, 2) finite numbers in [-1, 1] (NaN or out of range found)")
+        try:
+            a = np.asarray(actions, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"actions must be ({n}, 2) numbers in [-1, 1], got {actions!r:.80}") from None
+        if a.shape != (n, 2):
+            raise ValueError(f"actions must have shape ({n}, 2), got shape {a.shape}")
+        if not np.abs(a).max() <= 1.0:  # NaN fails the comparison too
+            e = int(np.flatnonzero(~(np.abs(a) <= 1.0).all(axis=1))[0])
+            raise ValueError(f"actions must be finite numbers in [-1, 1]: env {e} has {a[e].tolist()}")
         self._act_f[:] = a
+
+    def _reset_envs(self, mask: np.ndarray, obs: np.ndarray) -> None:
+        """Start new episodes in the envs of the bool ``mask``, writing their observations into ``obs``."""
+        idx = np.flatnonzero(mask)
+        if self._fixed is None:
+            self._draw(idx)
+        assert self._table is not None
+        reset_states(self._table, self._world_ids, self.discrete, self._state, idx)
+        self.obs_type.observe(self._table, self._cfg, self._state, mask, obs, self._parallel)
+        if self._paths is not None:
+            self._paths[idx, 0] = self._state.fst[idx, :3]
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if self._table is None:
-            raise RuntimeError("call reset() before step()")
+            raise gym.error.ResetNeeded("call reset() before step()")
         self._set_actions(actions)
         # A fresh array each step (every row is written below: stepped or reset), instead of copying a buffer.
-        self._obs = np.empty_like(self._obs)
+        out = self._out = StepOut(np.empty_like(self._out.obs), self._out.outf, self._out.outi)
         resetting = self._autoreset
         if resetting.any():
-            idx = np.flatnonzero(resetting)
-            if self._fixed is None:
-                self._draw(idx)
-            reset_states(self._table, self._world_ids, self.discrete, self._fst, self._ist, idx)
-            self.obs_type.observe(self._table, self._cfg, self._fst, self._ist, resetting, self._obs, self._parallel)
-            if self._paths is not None:
-                self._paths[idx, 0] = self._fst[idx, :3]
+            self._reset_envs(resetting, out.obs)
         active = ~resetting
-        fpar, ipar, heights, objs, gbits = self._table.args()
-        self._step_fn(self.discrete, self._act_f, self._act_i, active, fpar, ipar, heights, objs, gbits, self._cfg,
-               self._fst, self._ist, self._obs, self._outf, self._outi)  # fmt: skip
-        outf, outi = self._outf, self._outi
-        success = active & (outi[:, 1] != 0)
-        terminated = active & (success | (outi[:, 0] != 0))
-        steps = self._ist[:, 4]
+        self._step_fn(self.discrete, self._act_f, self._act_i, active, self._table.tables, self._cfg, self._state, out)
+        outf, outi, fst = out.outf, out.outi, self._state.fst
+        success = active & (outi[:, K.O_SUCCESS] != 0)
+        terminated = active & (success | (outi[:, K.O_CODE] != 0))
+        steps = self._state.ist[:, K.IS_STEP]
         truncated = active & ~terminated & (steps >= self.max_episode_steps)
-        rewards = np.where(active, outf[:, 0], 0.0)
+        rewards = np.where(active, outf[:, K.O_REWARD], 0.0)
+        terms = {"cost": outf[:, K.O_COST].copy(), "goal": outf[:, K.O_GOAL].copy(), "crash": outf[:, K.O_CRASH].copy()}
+        if self.potential is not None or self.pool is not None:
+            terms["shaping"] = outf[:, K.O_SHAPING].copy()
         infos: dict[str, Any] = {
             "is_success": success,
             "_is_success": active,
-            "collision_code": np.where(active, outi[:, 0], 0),
+            "collision_code": np.where(active, outi[:, K.O_CODE], 0),
             "_collision_code": active,
-            "threat": outf[:, 4].copy(),
+            "threat": outf[:, K.O_THREAT].copy(),
             "_threat": active,
-            "reward_terms": {"cost": outf[:, 1].copy(), "goal": outf[:, 2].copy(), "crash": outf[:, 3].copy()},
+            "reward_terms": terms,
             "_reward_terms": active,
             "step": steps.copy(),
             "_step": active,
-            "time_s": self._fst[:, 5].copy(),
+            "time_s": fst[:, K.FS_T].copy(),
             "_time_s": active,
         }
         done = terminated | truncated
         if self._paths is not None:
             idx = np.flatnonzero(active)
-            self._paths[idx, steps[idx]] = self._fst[idx, :3]
+            self._paths[idx, steps[idx]] = fst[idx, :3]
             if done.any():
                 metrics = np.full(self.num_envs, None, dtype=object)
+                scenarios = self.scenarios
                 for i in np.flatnonzero(done):
-                    metrics[i] = path_metrics(self.scenarios[i], self._paths[i, : steps[i] + 1]).as_dict()
+                    metrics[i] = path_metrics(scenarios[i], self._paths[i, : steps[i] + 1]).as_dict()
                 infos["path_metrics"], infos["_path_metrics"] = metrics, done.copy()
-        self._autoreset = done
-        return self._obs, rewards, terminated, truncated, infos
+        if self.autoreset_mode == AutoresetMode.SAME_STEP:
+            if done.any():
+                infos["final_obs"], infos["_final_obs"] = out.obs.copy(), done
+                self._reset_envs(done, out.obs)
+            self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
+        else:
+            self._autoreset = done
+        return out.obs, rewards, terminated, truncated, infos
 
     def action_masks(self) -> np.ndarray:
         """(num_envs, 9) bool allowed discrete moves (all True for continuous actions)."""
+        if self._table is None:
+            raise gym.error.ResetNeeded("call reset() before action_masks()")
         out = np.ones((self.num_envs, 9), dtype=np.bool_)
-        if self.discrete and self._table is not None:
-            fpar, ipar, heights, objs, gbits = self._table.args()
-            S.masks(fpar, ipar, heights, objs, gbits, self._fst, self._ist, out)
+        if self.discrete:
+            S.masks(self._table.tables, self._state, out)
         return out
 
     def render(self) -> tuple[np.ndarray, ...] | None:
@@ -219,9 +322,9 @@ class UAVTerrainVectorEnv(VectorEnv):
         if self._renderer is None:
             self._renderer = FrameRenderer("rgb_array", self.config.render_size, self.config.render_3d)
         s = self.scenarios[0]
-        steps = int(self._ist[0, 4])
-        path = self._paths[0, : steps + 1] if self._paths is not None else self._fst[:1, :3]
-        t = float(self._fst[0, 5])
+        steps = int(self._state.ist[0, K.IS_STEP])
+        path = self._paths[0, : steps + 1] if self._paths is not None else self._state.fst[:1, :3]
+        t = float(self._state.fst[0, K.FS_T])
         return (self._renderer.draw(s, path, t, f"env 0 of {self.num_envs}: step {steps}"),)
 
     def close_extras(self, **kwargs: Any) -> None:

@@ -1,20 +1,77 @@
 """World table for the compiled env kernels: scenarios (and, for discrete actions, their planning grids) packed
 into a few flat arrays that :mod:`uav_env.envs._env_kernels` steps many UAVs over at once.
 
-A :class:`World` is one scenario's packed parts (built once per scenario and cached while the scenario lives);
-:class:`WorldTable` concatenates several worlds so that each env of a batch can fly its own scenario.
+A :class:`World` is one scenario's packed parts (built once per scenario and cached while the scenario lives),
+optionally with a shaping potential (:func:`with_potential`); :class:`WorldTable` concatenates several worlds so
+that each env of a batch can fly its own scenario. The kernels take the named tuples :class:`Tables` (the world
+table), :class:`State` (per-env state) and :class:`StepOut` (per-env outputs) instead of rows of positional arrays.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from uav_env.envs import _env_kernels as K
 from uav_env.world.grid import PlanningGrid, heading_index, planning_grid
 from uav_env.world.scenario import Scenario
+
+
+class Tables(NamedTuple):
+    """The world table as the kernels take it (see :mod:`uav_env.envs._env_kernels` for the layout)."""
+
+    fpar: np.ndarray
+    ipar: np.ndarray
+    heights: np.ndarray
+    objs: np.ndarray
+    gbits: np.ndarray
+    phi: np.ndarray
+
+
+class State(NamedTuple):
+    """Per-env state: ``fst`` (n, N_FST) float64 and ``ist`` (n, N_IST) int64, columns ``FS_*`` and ``IS_*``."""
+
+    fst: np.ndarray
+    ist: np.ndarray
+
+    @classmethod
+    def zeros(cls, n: int) -> State:
+        return cls(np.zeros((n, K.N_FST)), np.zeros((n, K.N_IST), dtype=np.int64))
+
+    @property
+    def position(self) -> np.ndarray:
+        """(n, 3) metres."""
+        return self.fst[:, K.FS_X : K.FS_Z + 1]
+
+    @property
+    def time_s(self) -> np.ndarray:
+        """(n,) flight time, seconds."""
+        return self.fst[:, K.FS_T]
+
+    @property
+    def steps(self) -> np.ndarray:
+        """(n,) steps taken in the episode."""
+        return self.ist[:, K.IS_STEP]
+
+
+class StepOut(NamedTuple):
+    """Per-env outputs of a step: ``obs`` (n, size) float32, ``outf`` (n, N_OUTF) float64 columns ``O_REWARD``,
+    ``O_COST``, ``O_GOAL``, ``O_CRASH``, ``O_THREAT``, ``O_SHAPING`` and ``outi`` (n, N_OUTI) int64 columns
+    ``O_CODE`` (collision code), ``O_SUCCESS``."""
+
+    obs: np.ndarray
+    outf: np.ndarray
+    outi: np.ndarray
+
+    @classmethod
+    def zeros(cls, n: int, obs_size: int) -> StepOut:
+        return cls(
+            np.zeros((n, obs_size), dtype=np.float32), np.zeros((n, K.N_OUTF)), np.zeros((n, K.N_OUTI), np.int64)
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -28,8 +85,10 @@ class World:
         heights: flat float64 terrain heights (row-major ``heights[i, j]``).
         objs: (n_objects, 7) float64 weather cells, then spheres, then no-fly zones.
         gbits: flat uint8 grid bits (bit 0 free, bit 1 layer_ok), empty without a grid.
-        reset_f: (N_FST,) start state [x, y, z, psi, gamma, t = 0] for continuous actions; reset_fd for discrete ones.
+        reset_f: (N_FST,) start state [x, y, z, psi, gamma, t = 0, phi] for continuous actions; reset_fd for
+            discrete ones.
         reset_i: (4,) start voxel and lattice heading [i, j, k, h] (zeros without a grid).
+        phi: flat float64 shaping potential in legs (empty without shaping; layout ``ipar[I_PHIKIND]``).
     """
 
     scenario: Scenario
@@ -42,6 +101,7 @@ class World:
     reset_f: np.ndarray
     reset_fd: np.ndarray
     reset_i: np.ndarray
+    phi: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
 
 
 def world_of(scenario: Scenario, discrete: bool) -> World:
@@ -82,7 +142,7 @@ def _build_world(s: Scenario, discrete: bool) -> World:
     ipar[K.I_DYNW] = int(moving)
     d = s.goal - s.start
     bearing = math.atan2(d[1], d[0])
-    reset_f = np.array([*s.start, bearing, 0.0, 0.0])
+    reset_f = np.array([*s.start, bearing, 0.0, 0.0, 0.0])
     reset_fd = reset_f.copy()
     reset_i = np.zeros(4, dtype=np.int64)
     grid = None
@@ -102,7 +162,7 @@ def _build_world(s: Scenario, discrete: bool) -> World:
         fpar[K.F_GZ0] = grid.origin[2]
         h0 = heading_index(bearing)
         reset_i = np.array([*start, h0], dtype=np.int64)
-        reset_fd = np.array([*grid.to_point(np.array(start)), h0 * math.pi / 4, 0.0, 0.0])
+        reset_fd = np.array([*grid.to_point(np.array(start)), h0 * math.pi / 4, 0.0, 0.0, 0.0])
     heights = np.ascontiguousarray(ter.heights, dtype=np.float64).ravel()
     return World(s, grid, fpar, ipar, heights, objs, gbits, reset_f, reset_fd, reset_i)
 
@@ -132,21 +192,59 @@ class WorldTable:
         if len(self.objs) == 0:
             self.objs = np.zeros((1, 7))
         self.gbits = np.concatenate([w.gbits for w in unique] + [np.zeros(1, dtype=np.uint8)])
+        p_off = np.cumsum([0] + [w.phi.size for w in unique[:-1]])
+        self.ipar[:, K.I_PHIOFF] = p_off
+        self.phi = np.concatenate([w.phi for w in unique] + [np.zeros(1)])
         self.reset_f = np.stack([w.reset_f for w in unique])
         self.reset_fd = np.stack([w.reset_fd for w in unique])
         self.reset_i = np.stack([w.reset_i for w in unique])
 
+        self.tables = Tables(self.fpar, self.ipar, self.heights, self.objs, self.gbits, self.phi)
+
     def args(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(fpar, ipar, heights, objs, gbits) as the kernels take them."""
+        """(fpar, ipar, heights, objs, gbits), the leaf kernels' arrays."""
         return self.fpar, self.ipar, self.heights, self.objs, self.gbits
 
 
-def reset_states(
-    table: WorldTable, world_ids: np.ndarray, discrete: bool, fst: np.ndarray, ist: np.ndarray, idx: np.ndarray
-) -> None:
+def with_potential(world: World, values: np.ndarray, palt_legs: float = 0.0) -> World:
+    """``world`` with a shaping potential: ``values`` in legs (higher is closer to the goal, finite), either
+    (gnx, gny) per column of the planning grid (PHI_COLUMN, plus ``-palt_legs`` per layer below the goal's) or
+    (gnx, gny, gnz, 8) per voxel and lattice heading (PHI_STATE). The world's planning grid geometry is filled in
+    (a continuous world has none otherwise); the start states get their potential."""
+    from uav_env.envs import _step_kernels as S
+
+    grid = world.grid if world.grid is not None else planning_grid(world.scenario)
+    v = np.ascontiguousarray(values, dtype=np.float64)
+    if v.shape == grid.shape[:2]:
+        kind = K.PHI_COLUMN
+    elif v.shape == (*grid.shape, 8):
+        kind = K.PHI_STATE
+    else:
+        raise ValueError(f"potential shape {v.shape} must be the grid's columns {grid.shape[:2]} or {(*grid.shape, 8)}")
+    if not np.isfinite(v).all() or not math.isfinite(palt_legs):
+        raise ValueError("potential values and palt_legs must be finite (replace unreachable states first)")
+    fpar, ipar = world.fpar.copy(), world.ipar.copy()
+    ipar[[K.I_GNX, K.I_GNY, K.I_GNZ]] = grid.shape
+    fpar[[K.F_GDX, K.F_GDY, K.F_GDZ]] = grid.cell
+    fpar[K.F_GZ0] = grid.origin[2]
+    if world.grid is None:  # the goal voxel of the altitude term (a discrete world has it already)
+        goal = grid.nearest_free(world.scenario.goal)
+        ipar[[K.I_GOALI, K.I_GOALJ, K.I_GOALK]] = goal if goal is not None else grid.to_index(world.scenario.goal)
+    ipar[K.I_PHIKIND] = kind
+    fpar[K.F_PALT] = palt_legs if kind == K.PHI_COLUMN else 0.0
+    out = dataclasses.replace(
+        world, fpar=fpar, ipar=ipar, phi=v.ravel(), reset_f=world.reset_f.copy(), reset_fd=world.reset_fd.copy()
+    )
+    one = WorldTable([out]).tables
+    for rf, discrete in ((out.reset_f, False), (out.reset_fd, True)):
+        rf[K.FS_PHI] = S.potential(one, 0, discrete, rf[0], rf[1], rf[2], rf[3], *out.reset_i)
+    return out
+
+
+def reset_states(table: WorldTable, world_ids: np.ndarray, discrete: bool, state: State, idx: np.ndarray) -> None:
     """Put envs ``idx`` (index array or bool mask) at the start of their worlds ``world_ids[idx]``, in place."""
     wid = world_ids[idx]
-    fst[idx] = (table.reset_fd if discrete else table.reset_f)[wid]
-    ist[idx, :4] = table.reset_i[wid]
-    ist[idx, 4] = 0
-    ist[idx, 5] = wid
+    state.fst[idx] = (table.reset_fd if discrete else table.reset_f)[wid]
+    state.ist[idx, : K.IS_H + 1] = table.reset_i[wid]
+    state.ist[idx, K.IS_STEP] = 0
+    state.ist[idx, K.IS_WORLD] = wid
