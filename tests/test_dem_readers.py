@@ -460,3 +460,52 @@ def test_real_big_tujunga_projected(dem_file: Callable[[str], Path]) -> None:
     np.testing.assert_allclose(
         crop.height_at(*crop.from_lonlat(lon, lat)), t.height_at(*t.from_lonlat(lon, lat)), rtol=0, atol=1e-6
     )
+
+
+# ---------------------------------------------------------------------------------------------- bad files, said
+def test_zip_with_two_tiles_is_refused_naming_them(tmp_path: Path, tile_bytes: bytes) -> None:
+    zpath = tmp_path / "two.zip"
+    with zipfile.ZipFile(zpath, "w") as zf:
+        zf.writestr("N10E020.hgt", tile_bytes)
+        zf.writestr("sub/N11E020.hgt", tile_bytes)
+    with pytest.raises(ValueError, match=r"two\.zip.*2 \.hgt members \['N10E020\.hgt', 'sub/N11E020\.hgt'\]"):
+        read_dem(zpath)
+
+
+def test_out_of_range_srtm_samples_are_voids(tmp_path: Path) -> None:
+    grid = pattern(N3)
+    grid[300, 300], grid[800, 900], grid[1000, 100] = 32767, -32000, 9500  # faults, not heights
+    t = read_dem(write_hgt(tmp_path / "N10E020.hgt", grid))
+    assert t.void_fraction == 3 / N3**2
+    lo, hi = 1000 - 2 * 1200, 1000 + 3 * 1200  # the pattern's range
+    assert lo - 1.0 <= t.min_height and t.max_height <= hi + 1.0
+    lon, lat = 20.0 + np.array([300, 900, 100]) / 1200, 11.0 - np.array([300, 800, 1000]) / 1200
+    np.testing.assert_allclose(t.height_at(*t.from_lonlat(lon, lat)), pattern_at(lon, lat, 20.0, 10.0), atol=1.0)
+
+
+def test_a_nearly_all_void_tile_is_refused_quickly(tmp_path: Path) -> None:
+    grid = np.full((N3, N3), -32768, dtype=np.int16)
+    grid[:, :36] = 500  # 3 % land: the rest would be invented
+    with pytest.raises(ValueError, match=r"N10E020\.hgt.*\(nearly\) all void \(97\.0\d % .*more than 95 %"):
+        read_dem(write_hgt(tmp_path / "N10E020.hgt", grid))
+
+
+def test_a_text_file_named_tif_is_named(tmp_path: Path) -> None:
+    fake = tmp_path / "notes.tif"
+    fake.write_text("not a raster\n")
+    with pytest.raises(ValueError, match=r"notes\.tif' is not a readable GeoTIFF"):
+        read_dem(fake)
+    bad_zip = tmp_path / "N10E020.hgt.zip"
+    bad_zip.write_bytes(b"PK\x03\x04 truncated")
+    with pytest.raises(ValueError, match=r"N10E020\.hgt\.zip' is not a valid zip archive"):
+        read_dem(bad_zip)
+
+
+def test_latitudes_beyond_90_degrees_are_named() -> None:
+    from uav_env.io.dem_readers import geographic_grid_to_terrain
+
+    grid = np.zeros((100, 100))
+    with pytest.raises(ValueError, match=r"src: the grid spans .*lat=\[94\.01\d*, 95\.0+\] deg, beyond the Earth"):
+        geographic_grid_to_terrain(grid, 10.0, 95.0, (0.01, 0.01), None, None, "src")
+    with pytest.raises(ValueError, match=r"bounds lat_max=95\.0 deg is outside \[-90, 90\]"):
+        read_sample("jacksboro", bounds=(-84.2, 36.5, -84.1, 95.0))

@@ -160,3 +160,13 @@ def test_utm_projection_none_for_other_codes(epsg: int) -> None:
 def test_tm_rejects_bad_parameters(kwargs: dict[str, float], field: str) -> None:
     with pytest.raises(ValueError, match=field):
         TransverseMercator(**kwargs)
+
+
+def test_latitudes_beyond_the_poles_are_named() -> None:
+    tm = TransverseMercator(0.0)
+    with pytest.raises(ValueError, match=r"lat=95\.0 deg is outside \[-90, 90\] deg"):
+        tm.forward(np.array([0.0, 1.0]), np.array([10.0, 95.0]))
+    with pytest.raises(ValueError, match=r"lat0=-91\.0 deg is outside \[-90, 90\]"):
+        GeoReference.local(10.0, -91.0)
+    with pytest.raises(ValueError, match=r"lon0=190\.0 deg is outside \[-180, 180\]"):
+        GeoReference.local(190.0, 10.0)

@@ -143,3 +143,19 @@ def test_replace_validates_and_rejects_unknown_fields():
 def test_summary_names_the_essentials():
     text = make(weather=(WeatherCell((500.0, 500.0), 100.0, 300.0),)).summary()
     assert "1.00 x 1.00 km" in text and "weather cells: 1" in text and "clearance 50 m" in text
+
+
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        (dict(start="abc"), r"start='abc' must be three finite numbers"),
+        (dict(goal=[[1, 2], [3]]), r"goal=\[\[1, 2\], \[3\]\] must be three finite numbers"),
+        (dict(weights=("a", 0.5, 0.5)), r"weights=\('a', 0.5, 0.5\) must be three finite numbers"),
+        (dict(weights=5), r"weights=5 must be three finite numbers"),
+        (dict(weather=5), r"weather=5 must be a sequence of WeatherCell"),
+        (dict(name=5), r"name=5 must be a str"),
+    ],
+)
+def test_replace_with_a_bad_value_names_the_field(kw, match):
+    with pytest.raises(ValueError, match=match):
+        make().replace(**kw)

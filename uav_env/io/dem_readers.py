@@ -5,6 +5,11 @@ its south-west sample). A north-up lon/lat grid (SRTM, a geographic GeoTIFF, the
 requested box in index space, its voids are filled, and it is projected once: a transverse Mercator centred
 on the window, metric nodes at the native spacing inside the box, heights sampled bilinearly from the
 lon/lat grid. A projected GeoTIFF is already metric and is only re-ordered to ``[x, y]``.
+
+Voids are the file's nodata samples (SRTM: -32768) and, in SRTM tiles, any sample outside
+:data:`HGT_VALID_RANGE_M` (-1500 to 9000 m: the lowest and highest land, -430 and 8849 m, with a margin; a
+sample such as 32767 or -32000 is a fault, not a height). They are counted in ``Terrain.void_fraction`` and
+filled; a window more than :data:`MAX_VOID_FRACTION` void is refused (too little terrain to interpolate from).
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ import gzip
 import os
 import re
 import zipfile
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -29,18 +35,20 @@ Bounds = tuple[float, float, float, float]
 SAMPLE_NAMES: tuple[str, ...] = ("jacksboro",)
 SUPPORTED_SUFFIXES: tuple[str, ...] = (".hgt", ".zip", ".gz", ".tif", ".tiff")
 HGT_VOID = -32768
+HGT_VALID_RANGE_M: tuple[float, float] = (-1500.0, 9000.0)  # SRTM samples outside are voids
+MAX_VOID_FRACTION = 0.95  # a window with a larger share of voids is refused
 _HGT_SIDES: dict[int, int] = {2 * 1201**2: 1201, 2 * 3601**2: 3601}  # byte size -> samples per side
 _TILE_RE = re.compile(r"([NS])(\d{2})([EW])(\d{3})(?!\d)", re.IGNORECASE)
 _BOUNDS_TOL_DEG = 1e-6
-_MAX_VOID_FRACTION = 0.99
 
 
 # ---------------------------------------------------------------------------------------------- dispatch
 def read_dem(path: str | os.PathLike[str], bounds: Bounds | None = None) -> Terrain:
     """Read a DEM file into a metric Terrain.
 
-    ``path`` ends in ``.hgt``, ``.zip`` (holding a ``.hgt``), ``.gz`` (gzip of a ``.hgt``), ``.tif`` or
-    ``.tiff``; ``bounds`` = (lon_min, lat_min, lon_max, lat_max) in degrees, or None for the whole file.
+    ``path`` ends in ``.hgt``, ``.zip`` (holding exactly one ``.hgt``), ``.gz`` (gzip of a ``.hgt``), ``.tif`` or
+    ``.tiff``; ``bounds`` = (lon_min, lat_min, lon_max, lat_max) in degrees (longitudes in [-180, 180], latitudes
+    in [-90, 90]), or None for the whole file. A file that is not what its suffix says raises ValueError naming it.
     """
     p = Path(path)
     name = p.name.lower()
@@ -74,6 +82,9 @@ def _validate_bounds(bounds: Bounds) -> Bounds:
             f"bounds={bounds!r} must be 4 finite numbers (lon_min, lat_min, lon_max, lat_max) deg "
             "with lon_min < lon_max and lat_min < lat_max"
         )
+    for name, v, lim in (("lon_min", b[0], 180), ("lat_min", b[1], 90), ("lon_max", b[2], 180), ("lat_max", b[3], 90)):
+        if abs(v) > lim:
+            raise ValueError(f"bounds {name}={v} deg is outside [-{lim}, {lim}] deg")
     return b  # type: ignore[return-value]
 
 
@@ -94,15 +105,20 @@ def parse_tile_name(name: str) -> tuple[float, float]:
 
 
 def _read_zip_member(path: Path) -> tuple[bytes, str]:
-    """Bytes and name of the first ``.hgt`` member of a zip archive."""
+    """Bytes and name of the ``.hgt`` member of a zip archive; none, or more than one, is an error naming them."""
     try:
         with zipfile.ZipFile(path) as zf:
             names = zf.namelist()
             members = [n for n in names if n.lower().endswith(".hgt") and not n.endswith("/")]
             if not members:
                 raise ValueError(f"{str(path)!r} holds no .hgt member; its members are {names}")
+            if len(members) > 1:
+                raise ValueError(
+                    f"{str(path)!r} holds {len(members)} .hgt members {members}; a zip must hold one tile "
+                    "(extract the one you mean and read it, or zip each tile on its own)"
+                )
             return zf.read(members[0]), members[0]
-    except zipfile.BadZipFile as exc:
+    except (zipfile.BadZipFile, EOFError, zlib.error) as exc:
         raise ValueError(f"{str(path)!r} is not a valid zip archive: {exc}") from exc
 
 
@@ -117,7 +133,9 @@ def _hgt_terrain(data: bytes, tile_name: str, bounds: Bounds | None, source: str
     lon0, lat0 = parse_tile_name(tile_name)
     grid = np.frombuffer(data, dtype=">i2").reshape(n, n)
     step = 1.0 / (n - 1)
-    return geographic_grid_to_terrain(grid, lon0, lat0 + 1.0, (step, step), bounds, HGT_VOID, source)
+    return geographic_grid_to_terrain(
+        grid, lon0, lat0 + 1.0, (step, step), bounds, HGT_VOID, source, valid_range=HGT_VALID_RANGE_M
+    )
 
 
 # ---------------------------------------------------------------------------------------------- geographic grids
@@ -129,16 +147,24 @@ def geographic_grid_to_terrain(
     bounds: Bounds | None,
     nodata: float | None,
     source: str,
+    valid_range: tuple[float, float] | None = None,
 ) -> Terrain:
     """Project a north-up lon/lat grid onto a local metric Terrain.
 
     ``grid`` rows run north -> south and columns west -> east; sample (r, c) lies at
     lon = ``lon_first`` + c * dlon, lat = ``lat_first`` - r * dlat with ``step_deg`` = (dlon, dlat) > 0 degrees.
-    Samples equal to ``nodata`` or NaN are voids: counted over the cropped window and filled.
+    Samples equal to ``nodata``, NaN, or outside ``valid_range`` (metres) are voids: counted over the cropped
+    window and filled. A grid reaching beyond latitude +-90 or longitude +-180 deg raises ValueError.
     """
     dlon, dlat = float(step_deg[0]), float(step_deg[1])
     nrows, ncols = grid.shape
     full = (lon_first, lat_first - (nrows - 1) * dlat, lon_first + (ncols - 1) * dlon, lat_first)
+    tol = _BOUNDS_TOL_DEG
+    if not (-90 - tol <= full[1] and full[3] <= 90 + tol and -180 - tol <= full[0] and full[2] <= 180 + tol):
+        raise ValueError(
+            f"{source}: the grid spans lon=[{full[0]:.6f}, {full[2]:.6f}], lat=[{full[1]:.6f}, {full[3]:.6f}] deg, "
+            "beyond the Earth's lon [-180, 180], lat [-90, 90] deg (a wrong geo-reference?)"
+        )
     box = full if bounds is None else _box_inside(bounds, full, source)
 
     # (1) the index window whose samples cover the box
@@ -153,11 +179,14 @@ def geographic_grid_to_terrain(
     void = ~np.isfinite(window)
     if nodata is not None and np.isfinite(nodata):
         void |= window == nodata
+    if valid_range is not None:
+        void |= (window < valid_range[0]) | (window > valid_range[1])
     void_fraction = float(void.mean())
-    if void_fraction > _MAX_VOID_FRACTION:
+    if void_fraction > MAX_VOID_FRACTION:
         raise ValueError(
             f"{source}: the window lon=[{box[0]:.6f}, {box[2]:.6f}], lat=[{box[1]:.6f}, {box[3]:.6f}] deg is "
-            f"(nearly) all void ({100 * void_fraction:.2f} % of {void.size} samples); nothing to interpolate from"
+            f"(nearly) all void ({100 * void_fraction:.2f} % of {void.size} samples, more than "
+            f"{100 * MAX_VOID_FRACTION:.0f} %): too little terrain to interpolate from; choose a window with more land"
         )
     if void.any():
         window = fill_voids(window, void)
@@ -202,13 +231,16 @@ def _box_inside(bounds: Bounds, full: Bounds, source: str) -> Bounds:
 def _read_geotiff(path: Path, bounds: Bounds | None) -> Terrain:
     """First band of a GeoTIFF: geographic CRS -> projected like SRTM; projected CRS -> re-ordered as is."""
     rasterio = import_rasterio()
-    with rasterio.open(path) as ds:
-        crs, t, nodata = ds.crs, ds.transform, ds.nodata
-        if crs is None:
-            raise ValueError(f"{path.name}: GeoTIFF has no CRS; a geographic or projected CRS is required")
-        if t.b != 0 or t.d != 0:
-            raise ValueError(f"{path.name}: rotated or sheared transform {tuple(t)[:6]} is not supported")
-        grid = ds.read(1)
+    try:
+        with rasterio.open(path) as ds:
+            crs, t, nodata = ds.crs, ds.transform, ds.nodata
+            if crs is None:
+                raise ValueError(f"{path.name}: GeoTIFF has no CRS; a geographic or projected CRS is required")
+            if t.b != 0 or t.d != 0:
+                raise ValueError(f"{path.name}: rotated or sheared transform {tuple(t)[:6]} is not supported")
+            grid = ds.read(1)
+    except rasterio.errors.RasterioError as exc:  # not a GeoTIFF (a text file named .tif), truncated, unreadable
+        raise ValueError(f"{str(path)!r} is not a readable GeoTIFF: {' '.join(str(exc).split())}") from None
     nrows, ncols = grid.shape
     if crs.is_geographic:
         # pixel centre (r, c) = transform * (c + 0.5, r + 0.5); make it north-up, west -> east
@@ -234,9 +266,10 @@ def _read_geotiff(path: Path, bounds: Bounds | None) -> Terrain:
     if nodata is not None and np.isfinite(nodata):
         void |= hxy == nodata
     void_fraction = float(void.mean())
-    if void_fraction > _MAX_VOID_FRACTION:
+    if void_fraction > MAX_VOID_FRACTION:
         raise ValueError(
-            f"{path.name}: the raster is (nearly) all void ({100 * void_fraction:.2f} % of {void.size} samples)"
+            f"{path.name}: the raster is (nearly) all void ({100 * void_fraction:.2f} % of {void.size} samples, "
+            f"more than {100 * MAX_VOID_FRACTION:.0f} %): too little terrain to interpolate from"
         )
     cell = (abs(t.a), abs(t.e))
     terrain = Terrain(fill_voids(hxy, void), cell, georef, void_fraction, path.name)

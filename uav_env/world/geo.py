@@ -69,8 +69,11 @@ class TransverseMercator:
             raise ValueError(f"k0={self.k0} must lie in (0, 2]")
 
     def forward(self, lon: np.ndarray, lat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Degrees -> (easting, northing) in metres; vectorised, any matching shapes."""
-        phi = np.radians(np.asarray(lat, dtype=float))
+        """Degrees -> (easting, northing) in metres; vectorised, any matching shapes. A latitude beyond +-90 deg
+        raises ValueError (it names no point on the Earth)."""
+        lat_deg = np.asarray(lat, dtype=float)
+        check_latitude(lat_deg)
+        phi = np.radians(lat_deg)
         dlam = np.radians(np.asarray(lon, dtype=float) - self.lon0_deg)
         s = np.sin(phi)
         t = np.sinh(np.arctanh(s) - _TWO_SQRT_N * np.arctanh(_TWO_SQRT_N * s))
@@ -98,6 +101,14 @@ class TransverseMercator:
             phi += d * np.sin(2 * j * chi)
         lam = np.arctan2(np.sinh(eta_p), np.cos(xi_p))
         return self.lon0_deg + np.degrees(lam), np.degrees(phi)
+
+
+def check_latitude(lat: np.ndarray | float, name: str = "lat") -> None:
+    """Raise ValueError naming ``name`` and the worst value when a latitude lies beyond +-90 degrees."""
+    a = np.abs(np.asarray(lat, dtype=float))
+    if a.size and np.nanmax(a, initial=0.0) > 90.0:
+        worst = np.asarray(lat, dtype=float).reshape(-1)[int(np.nanargmax(a.reshape(-1)))]
+        raise ValueError(f"{name}={worst} deg is outside [-90, 90] deg")
 
 
 def utm_projection(epsg: int) -> TransverseMercator | None:
@@ -142,7 +153,11 @@ class GeoReference:
 
     @classmethod
     def local(cls, lon0: float, lat0: float, lon_c: float | None = None) -> GeoReference:
-        """A frame with origin at (lon0, lat0) deg, on a transverse Mercator centred on meridian ``lon_c``."""
+        """A frame with origin at (lon0, lat0) deg, on a transverse Mercator centred on meridian ``lon_c``;
+        lon0 must lie in [-180, 180] and lat0 in [-90, 90] deg."""
+        if not -180.0 <= float(lon0) <= 180.0:
+            raise ValueError(f"lon0={lon0} deg is outside [-180, 180] deg")
+        check_latitude(lat0, "lat0")
         tm = TransverseMercator(lon0 if lon_c is None else lon_c)
         e0, n0 = tm.forward(np.array(lon0), np.array(lat0))
         return cls(tm, float(e0), float(n0))

@@ -33,7 +33,10 @@ class Violation(IntEnum):
 
 
 def _point(value: Sequence[float], name: str) -> np.ndarray:
-    p = np.array(value, dtype=float).reshape(-1)
+    try:
+        p = np.array(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        p = np.zeros(0)
     if p.shape != (3,) or not np.all(np.isfinite(p)):
         raise ValueError(f"{name}={value!r} must be three finite numbers (x, y, z) in metres")
     p.setflags(write=False)
@@ -108,8 +111,13 @@ class Scenario:
             raise ValueError(f"terrain must be a Terrain, got {type(self.terrain).__name__}")
         if not isinstance(self.limits, UAVLimits):
             raise ValueError(f"limits must be a UAVLimits, got {type(self.limits).__name__}")
+        if not isinstance(self.name, str):
+            raise ValueError(f"name={self.name!r} must be a str")
         for attr, cls in (("weather", WeatherCell), ("spheres", Sphere), ("no_fly", NoFlyZone)):
-            items = tuple(getattr(self, attr))
+            value = getattr(self, attr)
+            if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+                raise ValueError(f"{attr}={value!r} must be a sequence of {cls.__name__}")
+            items = tuple(value)
             for k, item in enumerate(items):
                 if not isinstance(item, cls):
                     raise ValueError(f"{attr}[{k}] must be a {cls.__name__}, got {type(item).__name__}")
@@ -284,7 +292,10 @@ def _fmt(p: np.ndarray) -> str:
 
 
 def _validate_weights(weights: Sequence[float]) -> tuple[float, float, float]:
-    w = tuple(float(v) for v in weights)
+    try:
+        w = tuple(float(v) for v in weights)
+    except (TypeError, ValueError):
+        raise ValueError(f"weights={weights!r} must be three finite numbers (k1, k2, k3)") from None
     if len(w) != 3 or not all(map(math.isfinite, w)):
         raise ValueError(f"weights={tuple(weights)} must be three finite numbers (k1, k2, k3)")
     if min(w) < 0 or abs(sum(w) - 1.0) > 1e-9:
