@@ -26,6 +26,7 @@ import numpy as np
 from planners.base import PlanResult, available, parameters, plan
 from uav_env.io.atomic import atomic_path
 from uav_env.io.cli_args import parse_key_values
+from uav_env.io.cli_errors import check_writable, user_errors_exit_2
 from uav_env.world.presets import available_scenarios, load_scenario
 from uav_env.world.scenario import Scenario
 
@@ -90,13 +91,38 @@ def metrics_table(result: PlanResult) -> str:
     return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
 
 
-def _check_outputs(args: argparse.Namespace, scenario: Scenario) -> None:
-    """Fail before planning when an output cannot be written: export extensions, geo-reference, plotly."""
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+"""Extensions of ``--out`` and ``--convergence`` (matplotlib writes the format the extension names)."""
+OUTPUT_SUFFIXES: dict[str, tuple[str, ...]] = {
+    "--out": FIGURE_SUFFIXES, "--convergence": FIGURE_SUFFIXES, "--json": (".json",), "--html": (".html", ".htm"),
+}  # fmt: skip
+
+
+def check_suffix(path: Path, flag: str, allowed: tuple[str, ...]) -> None:
+    """ValueError naming ``flag``, the path and the allowed extensions unless ``path`` ends in one of them."""
+    if path.suffix.lower() not in allowed:
+        raise ValueError(f"{flag} {str(path)!r}: extension {path.suffix or '(none)'!r} is not one of {list(allowed)}")
+
+
+def _check_outputs(args: argparse.Namespace, scenario: Scenario, names: list[str]) -> None:
+    """Fail before planning when an output cannot be written: every path's extension and directory (one file per
+    planner where a flag writes one plan), the export formats and geo-reference, plotly for ``--html``."""
+    several = len(names) > 1
+    for flag, suffixes in OUTPUT_SUFFIXES.items():
+        path = getattr(args, flag[2:])
+        if path is None:
+            continue
+        check_suffix(path, flag, suffixes)
+        per_plan = flag in ("--out", "--json")
+        for dest in [per_planner(path, n, several) for n in names] if per_plan else [path]:
+            check_writable(dest, flag)
     if args.export:
         from uav_env.io.export import export_format, require_georef
 
         for dest in args.export:
             export_format(dest)
+            for name in names:
+                check_writable(per_planner(dest, name, several), "--export")
         require_georef(scenario)
     if args.html:
         from uav_env.viz.html import plotly_go
@@ -115,7 +141,7 @@ def _write_figures(args: argparse.Namespace, scenario: Scenario, results: dict[s
         for name, result in results.items():
             dest = per_planner(args.out, name, several)
             with atomic_path(dest) as tmp:
-                plan_figure(scenario, result, name).savefig(tmp, dpi=110, format="png")
+                plan_figure(scenario, result, name).savefig(tmp, dpi=110, format=dest.suffix.lower()[1:])
             print(f"wrote {dest}")
     if args.convergence:
         histories = {n: [r.stats["history"]] for n, r in results.items() if "history" in r.stats}
@@ -125,10 +151,10 @@ def _write_figures(args: argparse.Namespace, scenario: Scenario, results: dict[s
                 msg = f"planner {names} records no convergence history"
             else:
                 msg = f"planners {names}: none records a convergence history"
-            print(f"error: {msg}", file=sys.stderr)
+            print(f"uav-plan: error: {msg}", file=sys.stderr)
             return 2
         with atomic_path(args.convergence) as tmp:
-            convergence_figure(histories).savefig(tmp, dpi=110, format="png")
+            convergence_figure(histories).savefig(tmp, dpi=110, format=args.convergence.suffix.lower()[1:])
         print(f"wrote {args.convergence}")
     return 0
 
@@ -145,6 +171,7 @@ def _write_json(dest: Path, name: str, scenario: Scenario, seed: int, params: di
         tmp.write_text(json.dumps(record, indent=1, default=str))
 
 
+@user_errors_exit_2("uav-plan")
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="uav-plan", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -160,8 +187,10 @@ def main(argv: list[str] | None = None) -> int:
         "--param", action="append", default=[], metavar="[PLANNER:]KEY=VALUE",
         help="planner parameter, for every planner or, with a prefix, for one",
     )  # fmt: skip
-    parser.add_argument("--out", type=Path, help="write the plan figure (contour map + 3D view) as PNG")
-    parser.add_argument("--convergence", type=Path, help="write the convergence curve (planners with a history)")
+    parser.add_argument("--out", type=Path, help="write the plan figure (contour map + 3D view); .png, .pdf or .svg")
+    parser.add_argument(
+        "--convergence", type=Path, help="write the convergence curve (planners with a history); .png, .pdf or .svg"
+    )
     parser.add_argument("--json", type=Path, help="write the metrics, stats and path as JSON")
     parser.add_argument(
         "--export", type=Path, action="append", default=[], metavar="FILE",
@@ -171,21 +200,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--html", type=Path, help="write an interactive 3D view (plotly, the 'html' extra)")
     args = parser.parse_args(argv)
     names = list(dict.fromkeys(args.planner))  # in order, each once
-    try:
-        scenario = load_scenario(args.scenario, **({"dem": args.dem} if args.dem else {}))
-        params = {name: params_for(args.param, name, names) for name in names}
-        _check_outputs(args, scenario)
-    except (ValueError, FileNotFoundError, ImportError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    scenario = load_scenario(args.scenario, **({"dem": args.dem} if args.dem else {}))
+    params = {name: params_for(args.param, name, names) for name in names}
+    _check_outputs(args, scenario, names)
     results: dict[str, PlanResult] = {}
     for name in names:
         t0 = time.perf_counter()
-        try:
-            results[name] = plan(name, scenario, seed=args.seed, **params[name])
-        except ValueError as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            return 2
+        results[name] = plan(name, scenario, seed=args.seed, **params[name])
         print(f"{name} on {scenario.name} (seed {args.seed})")
         print(metrics_table(results[name]))
         if len(names) > 1:

@@ -45,7 +45,7 @@ def test_impossible_requests_fail_clearly_within_the_budget():
     lim = UAVLimits(step_m=100.0, ceiling_m=250.0, min_clearance_m=50.0)
     hills = Terrain.peaks(np.random.default_rng(0), n_peaks=30, size_m=(4000.0, 4000.0), height_range_m=(150, 300))
     with pytest.raises(RuntimeError, match="no connected scenario in 5 tries"):
-        generate_scenario(np.random.default_rng(0), dem=hills, limits=lim, max_tries=5)
+        generate_scenario(np.random.default_rng(0), dem=hills, limits=lim, max_tries=5, size_m=(4000.0, 4000.0))
 
 
 @pytest.mark.parametrize(
@@ -86,3 +86,33 @@ def test_drifting_weather_crosses_the_route_and_static_draws_do_not_change():
             assert -np.sign(side) * np.dot(v, normal) >= np.cos(np.pi / 6) * np.linalg.norm(v) - 1e-9
     with pytest.raises(ValueError, match=r"drift_speed_mps=\(5.0, 1.0\) must satisfy 0 <= low <= high"):
         GeneratorConfig(drift_speed_mps=(5.0, 1.0))
+
+
+def test_window_larger_than_the_dem_is_an_error_naming_both() -> None:
+    t = Terrain.peaks(np.random.default_rng(0), n_peaks=4, size_m=(3000.0, 2000.0), cell_m=100.0)
+    msg = r"size_m=\(5000, 5000\) m is larger than the DEM .* extent is \(3000.0, 2000.0\) m"
+    with pytest.raises(ValueError, match=msg):
+        generate_scenario(np.random.default_rng(0), dem=t, size_m=(5000.0, 5000.0))
+    s = generate_scenario(np.random.default_rng(0), dem=t, size_m=(3000.0, 2000.0), n_weather=0)
+    assert s.terrain.extent == (3000.0, 2000.0)  # the whole DEM, asked for exactly
+
+
+@pytest.mark.parametrize("dem", ["jacksboro", "peaks10m"])
+def test_leg_is_the_uavs_whatever_the_dem_resolution(dem: str) -> None:
+    """The generator's leg is UAVLimits' default (100 m), not the DEM's cell; the grid is built at the leg."""
+    if dem == "peaks10m":
+        terrain = Terrain.peaks(np.random.default_rng(2), n_peaks=10, size_m=(12_000.0, 12_000.0), cell_m=10.0)
+    else:
+        terrain = dem
+    s = generate_scenario(np.random.default_rng(3), dem=terrain, size_m=(6000.0, 6000.0), n_weather=1)
+    assert s.limits.step_m == UAVLimits().step_m == 100.0
+    grid = PlanningGrid.from_scenario(s)
+    assert grid.cell[:2] == (100.0, 100.0) and grid.shape[:2] == (
+        int(s.terrain.extent[0] // 100) + 1,
+        int(s.terrain.extent[1] // 100) + 1,
+    )
+    # the ground of a column is the highest fine sample inside its footprint, not a coarse sample
+    i, j = grid.shape[0] // 2, grid.shape[1] // 2
+    x, y = i * 100.0, j * 100.0
+    xs, ys = np.meshgrid(np.linspace(x - 50, x + 50, 41), np.linspace(y - 50, y + 50, 41))
+    assert grid.ground[i, j] >= float(s.terrain.height_at(xs, ys).max()) - 1e-6

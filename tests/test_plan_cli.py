@@ -1,6 +1,7 @@
 """The ``uav-plan`` command: metrics table, figure, JSON and clear errors."""
 
 import json
+import re
 
 import pytest
 
@@ -34,3 +35,33 @@ def test_uav_plan_errors(tmp_path, capsys):
     assert parse_params(["tension=0.5", "heuristic=zero", "cell_m=None"], "isaa") == {
         "tension": 0.5, "heuristic": "zero", "cell_m": None,
     }  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("flag", "name", "match"),
+    [
+        ("--out", "plan.badext", r"--out '.*plan.badext': extension '.badext' is not one of \['.png', '.pdf', '.svg'"),
+        ("--json", "plan.txt", r"--json '.*plan.txt': extension '.txt' is not one of \['.json'\]"),
+        ("--convergence", "c", r"--convergence '.*c': extension '\(none\)' is not one of"),
+        ("--html", "v.png", r"--html '.*v.png': extension '.png' is not one of \['.html', '.htm'\]"),
+        ("--export", "m.docx", r"export file '.*m.docx': extension '.docx' is not one of"),
+    ],
+)
+def test_uav_plan_refuses_unknown_extensions_before_planning(tmp_path, capsys, flag, name, match):
+    rc = main(["--scenario", "eaco-simple", "--planner", "astar", flag, str(tmp_path / name)])
+    out, err = capsys.readouterr()
+    assert rc == 2 and "astar on" not in out  # refused before planning
+    assert err.startswith("uav-plan: error: ") and err.count("\n") == 1
+    assert re.search(match, err)
+    assert not (tmp_path / name).exists()
+
+
+@pytest.mark.parametrize("flag", ["--out", "--json", "--export", "--html", "--convergence"])
+def test_uav_plan_checks_every_output_path_before_planning(tmp_path, capsys, flag):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")  # a regular file cannot hold a directory entry (the machine runs as root)
+    ext = {"--out": "png", "--json": "json", "--export": "geojson", "--html": "html", "--convergence": "png"}[flag]
+    rc = main(["--scenario", "jacksboro", "--planner", "isaa", "astar", flag, str(blocker / f"o.{ext}")])
+    out, err = capsys.readouterr()
+    assert rc == 2 and "isaa on" not in out
+    assert err.startswith(f"uav-plan: error: {flag} ") and "is not a directory" in err and err.count("\n") == 1

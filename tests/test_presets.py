@@ -81,4 +81,7 @@ def test_overrides_replace_fields_and_unknown_names_list_the_valid_ones():
         load_scenario("jacksboro", wind=3.0)
     with pytest.raises(ValueError, match="preset options \\['dem'\\]"):
         load_scenario("isaa-paper", dme="x.hgt")
+    with pytest.raises(ValueError, match=r"unknown override\(s\) \['_cache'\]") as info:
+        load_scenario("jacksboro", _cache={})
+    assert "'_cache'" not in str(info.value).partition("valid:")[2]  # the private cache is not offered as a field
     assert set(available_scenarios()) == {"jacksboro", "isaa-paper", "eaco-simple", "eaco-complex", "fluid-paper"}

@@ -145,3 +145,16 @@ def test_fill_voids_is_exact_on_planes_and_bounded():
     np.testing.assert_array_equal(f[~v], r[~v])
     with pytest.raises(ValueError, match="shape"):
         fill_voids(r, v[:5])
+
+
+@pytest.mark.parametrize("path", [None, 3, True, ["a.hgt"]])
+def test_from_file_names_a_bad_path(path: object) -> None:
+    with pytest.raises(ValueError, match=r"path=.* must be the path of a DEM file \(str or os.PathLike"):
+        Terrain.from_file(path)  # type: ignore[arg-type]
+
+
+def test_crop_larger_than_the_terrain_names_window_and_extent():
+    t = Terrain.from_array(np.zeros((11, 21)), 100.0)  # 1000 x 2000 m
+    msg = r"crop window x=\[0.0, 5000.0\], y=\[0.0, 5000.0\] m .* extent x=\[0, 1000.0\]"
+    with pytest.raises(ValueError, match=msg):
+        t.crop(0.0, 0.0, 5000.0, 5000.0)

@@ -41,7 +41,8 @@ class GeneratorConfig:
     """What :func:`generate_scenario` draws.
 
     Attributes:
-        size_m: (width, height) of the terrain window, metres, rounded to whole DEM cells (clipped to the DEM).
+        size_m: (width, height) of the terrain window, metres, rounded to whole DEM cells; a window larger than
+            the DEM is an error (it names both).
         n_weather: number of weather cells.
         core_radius_m: (low, high) core radius r, metres.
         influence_factor: (low, high) of R / r.
@@ -104,8 +105,13 @@ def generate_scenario(
     base_limits = limits or UAVLimits()  # the UAV's own leg, whatever the DEM's resolution
     # The window is whole samples: cw x ch cells, placed at a random sample of the DEM.
     (nx, ny), (dx, dy) = full.shape, full.cell_size
-    cw = min(nx - 1, max(1, round(cfg.size_m[0] / dx)))
-    ch = min(ny - 1, max(1, round(cfg.size_m[1] / dy)))
+    cw, ch = max(1, round(cfg.size_m[0] / dx)), max(1, round(cfg.size_m[1] / dy))
+    if cw > nx - 1 or ch > ny - 1:
+        w, h = full.extent
+        raise ValueError(
+            f"size_m=({cfg.size_m[0]:g}, {cfg.size_m[1]:g}) m is larger than the DEM {full.source!r}, whose extent "
+            f"is ({w:.1f}, {h:.1f}) m; ask for a window inside it (or use a larger DEM / a mosaic of tiles)"
+        )
     reasons: list[str] = []
     for _ in range(cfg.max_tries):
         i0, j0 = int(rng.integers(0, nx - cw)), int(rng.integers(0, ny - ch))

@@ -155,7 +155,7 @@ def load_scenario(name: str, **overrides: Any) -> Scenario:
     if name not in PRESETS:
         raise ValueError(f"unknown scenario {name!r}; valid names: {list(PRESETS)}")
     build, options = PRESETS[name]
-    field_names = [f.name for f in fields(Scenario)]
+    field_names = [f.name for f in fields(Scenario) if f.init and not f.name.startswith("_")]
     unknown = sorted(set(overrides) - set(field_names) - set(options))
     if unknown:
         raise ValueError(

@@ -7,6 +7,7 @@ converted once, in its reader (:mod:`uav_env.io.dem_readers`).
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -97,6 +98,11 @@ class Terrain:
         lon_max, lat_max) in degrees crops before projecting to the local metric frame."""
         from uav_env.io.dem_readers import read_dem
 
+        if isinstance(path, bool) or not isinstance(path, str | os.PathLike):
+            raise ValueError(
+                f"path={path!r} must be the path of a DEM file (str or os.PathLike: .hgt, .zip, .gz, .tif, .tiff), "
+                f"not a {type(path).__name__}"
+            )
         return read_dem(path, bounds=bounds)
 
     @classmethod
