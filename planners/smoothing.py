@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TypedDict
 
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
@@ -33,6 +34,17 @@ from uav_env.world.scenario import Scenario, as_points
 
 METHODS = ("cardinal", "natural")
 _TOL_DEG = 1e-6
+
+
+class SmoothingStats(TypedDict):
+    """``PlanResult.stats["smoothing"]``, the one summary of a smoothing every planner reports (a planner may add
+    keys of its own, such as the OMPL adapter's ``corner_rounds``)."""
+
+    ok: bool
+    reason: str
+    method: str
+    refinements: int
+    n_controls: int
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,15 +67,22 @@ class Smoothed:
     refinements: int
     n_controls: int
 
-    def as_stats(self) -> dict[str, object]:
+    def as_stats(self) -> SmoothingStats:
         """The summary planners put in ``PlanResult.stats["smoothing"]``."""
         return {
-            "ok": self.ok,
+            "ok": bool(self.ok),
             "reason": self.reason,
             "method": self.method,
-            "refinements": self.refinements,
-            "n_controls": self.n_controls,
+            "refinements": int(self.refinements),
+            "n_controls": int(self.n_controls),
         }
+
+    @classmethod
+    def unsmoothed(cls, waypoints: np.ndarray, ok: bool, reason: str) -> Smoothed:
+        """The waypoints kept as they are (method "none"), for a planner that skips smoothing; ``ok`` says whether
+        they pass every check, ``reason`` why they were kept."""
+        p = as_points(waypoints)
+        return cls(p, bool(ok), reason, "none", 0, len(p))
 
 
 def check_tension(tension: float) -> None:

@@ -13,6 +13,7 @@ from worlds import flat, scen
 
 import planners.base as base
 from planners import PlanResult, available, parameters, plan
+from planners.smoothing import METHODS, Smoothed, SmoothingStats
 from uav_env.world.limits import UAVLimits
 from uav_env.world.metrics import path_cost
 from uav_env.world.obstacles import NoFlyZone
@@ -146,3 +147,29 @@ def test_the_register_decorator_still_works(open_world: Scenario, monkeypatch: p
     assert r.success and r.stats["time_s"] >= 0.0  # written by plan(), not by the planner
     with pytest.raises(TypeError, match="must be a dataclass"):
         base.register("test-bad", int)
+
+
+_OWN_SMOOTHING_DICT = {"eaco-csi"}  # planners/aco/colony.py still writes its own dict, not Smoothed.as_stats()
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(n, marks=pytest.mark.xfail(reason="colony.py: use Smoothed.as_stats()", strict=False))
+        if n in _OWN_SMOOTHING_DICT
+        else n
+        for n in NAMES
+    ],
+)
+def test_smoothing_stats_are_the_one_type(name: str, open_world: Scenario) -> None:
+    st = _first_plan(name, open_world).stats.get("smoothing")
+    if st is None:
+        pytest.skip(f"{name} does not smooth by default")
+    assert set(SmoothingStats.__annotations__) <= set(st), st
+    assert isinstance(st["ok"], bool) and isinstance(st["reason"], str) and st["method"] in ("none", *METHODS)
+
+
+def test_unsmoothed_is_a_smoothing_of_method_none(open_world: Scenario) -> None:
+    w = np.vstack([open_world.start, open_world.goal])
+    st = Smoothed.unsmoothed(w, True, "smoothing off").as_stats()
+    assert st == {"ok": True, "reason": "smoothing off", "method": "none", "refinements": 0, "n_controls": 2}
