@@ -2,7 +2,9 @@
 export them.
 
 Examples: ``uav-plan --scenario jacksboro --planner isaa --out plan.png``;
-``uav-plan --scenario jacksboro --planner isaa eaco-csi fluid --html view.html --export mission.plan``.
+``uav-plan --scenario jacksboro --planner isaa eaco-csi fluid --html view.html --export mission.plan``;
+``uav-plan --bbox 86.6,27.3,87.4,27.7 --dem-dir ../shared/data/dem`` (a mission over a box of SRTM-named tiles,
+mosaicked across their edges; ``--start LON,LAT`` / ``--goal LON,LAT``, default 4 % and 96 % of the box).
 
 With several planners, every file option that holds one plan (``--out``, ``--json``, ``--export``) writes one
 file per planner, named with the planner inserted before the extension (``mission.plan`` -> ``mission-isaa.plan``,
@@ -27,7 +29,7 @@ from planners.base import PlanResult, available, parameters, plan
 from uav_env.io.atomic import atomic_path
 from uav_env.io.cli_args import parse_key_values
 from uav_env.io.cli_errors import check_writable, user_errors_exit_2
-from uav_env.world.presets import available_scenarios, load_scenario
+from uav_env.world.presets import available_scenarios, load_scenario, mission_scenario
 from uav_env.world.scenario import Scenario
 
 
@@ -171,13 +173,50 @@ def _write_json(dest: Path, name: str, scenario: Scenario, seed: int, params: di
         tmp.write_text(json.dumps(record, indent=1, default=str))
 
 
+def _lonlat_list(n: int, flag: str) -> Any:
+    def parse(text: str) -> tuple[float, ...]:
+        try:
+            values = tuple(float(v) for v in text.split(","))
+        except ValueError:
+            values = ()
+        if len(values) != n or not all(np.isfinite(values)):
+            raise argparse.ArgumentTypeError(f"{flag} {text!r} must be {n} comma-separated numbers (degrees)")
+        return values
+
+    return parse
+
+
+def _scenario(args: argparse.Namespace) -> Scenario:
+    """The preset of ``--scenario``, or with ``--bbox`` a mission over the mosaic of ``--dem-dir``'s tiles."""
+    if args.bbox is None:
+        for flag in ("dem_dir", "start", "goal"):
+            if getattr(args, flag) is not None:
+                raise ValueError(f"--{flag.replace('_', '-')} needs --bbox")
+        return load_scenario(args.scenario or "jacksboro", **({"dem": args.dem} if args.dem else {}))
+    if args.scenario is not None or args.dem is not None:
+        raise ValueError("--bbox plans its own mission; it takes --dem-dir, not --scenario or --dem")
+    if args.dem_dir is None:
+        raise ValueError("--bbox needs --dem-dir DIR, the folder of the SRTM-named tiles of the box")
+    from uav_env.world.terrain import Terrain
+
+    terrain = Terrain.from_dem_dir(args.dem_dir, args.bbox)
+    return mission_scenario(terrain, args.start, args.goal, name=f"mission {args.bbox}")
+
+
 @user_errors_exit_2("uav-plan")
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="uav-plan", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("--scenario", default="jacksboro", choices=available_scenarios())
+    parser.add_argument("--scenario", choices=available_scenarios(), help="a preset scenario (default jacksboro)")
     parser.add_argument("--dem", help="DEM file for scenarios that take one (isaa-paper)")
+    parser.add_argument(
+        "--bbox", type=_lonlat_list(4, "--bbox"), metavar="LON0,LAT0,LON1,LAT1",
+        help="plan a mission over this lon/lat box (degrees), mosaicked from the tiles of --dem-dir",
+    )  # fmt: skip
+    parser.add_argument("--dem-dir", type=Path, help="folder of SRTM-named tiles (N27E086.hgt, ...) for --bbox")
+    parser.add_argument("--start", type=_lonlat_list(2, "--start"), metavar="LON,LAT", help="start of a --bbox mission")
+    parser.add_argument("--goal", type=_lonlat_list(2, "--goal"), metavar="LON,LAT", help="goal of a --bbox mission")
     parser.add_argument(
         "--planner", nargs="+", default=["isaa"], choices=available(), metavar="NAME",
         help=f"one or more planners, run in order (default isaa); any of {', '.join(available())}",
@@ -200,7 +239,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--html", type=Path, help="write an interactive 3D view (plotly, the 'html' extra)")
     args = parser.parse_args(argv)
     names = list(dict.fromkeys(args.planner))  # in order, each once
-    scenario = load_scenario(args.scenario, **({"dem": args.dem} if args.dem else {}))
+    scenario = _scenario(args)
     params = {name: params_for(args.param, name, names) for name in names}
     _check_outputs(args, scenario, names)
     results: dict[str, PlanResult] = {}

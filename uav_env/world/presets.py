@@ -144,6 +144,37 @@ PRESETS: dict[str, tuple[Callable[..., Scenario], tuple[str, ...]]] = {
 }
 
 
+def mission_scenario(
+    terrain: Terrain,
+    start_lonlat: tuple[float, float] | None = None,
+    goal_lonlat: tuple[float, float] | None = None,
+    limits: UAVLimits | None = None,
+    height_m: float = 150.0,
+    name: str = "mission",
+) -> Scenario:
+    """A mission over a geo-referenced ``terrain`` (a tile, a window or a mosaic): start and goal at (lon, lat)
+    degrees (default: 4 % and 96 % of the window's width and height, as isaa-paper), ``height_m`` above the
+    terrain + clearance; ``limits`` default to :class:`UAVLimits` (its own 100 m leg) with the ceiling 1000 m above
+    the highest terrain, rounded up to 100 m."""
+    if not height_m >= 0:
+        raise ValueError(f"height_m={height_m} must be >= 0 metres")
+    lim = limits or UAVLimits(ceiling_m=float(np.ceil((terrain.max_height + 1000.0) / 100.0) * 100.0))
+    w, h = terrain.extent
+
+    def place(lonlat: tuple[float, float] | None, frac: float, what: str) -> tuple[float, float, float]:
+        if lonlat is None:
+            x, y = frac * w, frac * h
+        else:
+            x, y = (float(v) for v in terrain.from_lonlat(*lonlat))
+            if not terrain.contains(x, y):
+                raise ValueError(f"{what}={tuple(lonlat)} (lon, lat) deg lies outside the terrain {terrain.source!r}")
+        return _above_ground(terrain, x, y, lim.min_clearance_m + height_m)
+
+    return Scenario(
+        terrain, place(start_lonlat, 0.04, "start"), place(goal_lonlat, 0.96, "goal"), limits=lim, name=name
+    )
+
+
 def available_scenarios() -> tuple[str, ...]:
     """The preset names."""
     return tuple(PRESETS)

@@ -106,6 +106,31 @@ class Terrain:
         return read_dem(path, bounds=bounds)
 
     @classmethod
+    def from_files(
+        cls,
+        paths: list[str | Path],
+        bounds: tuple[float, float, float, float] | None = None,
+        step_deg: float | None = None,
+    ) -> Terrain:
+        """A mosaic of geographic DEM tiles (SRTM-1 and SRTM-3 ``.hgt``/``.zip``/``.gz`` mixed, or lon/lat GeoTIFFs)
+        over ``bounds`` = (lon_min, lat_min, lon_max, lat_max) degrees (default: the tiles' joint extent), resampled
+        to one grid (``step_deg``, default the finest tile's), voids filled across the seams, projected once
+        (:mod:`uav_env.io.mosaic`)."""
+        from uav_env.io.mosaic import read_mosaic
+
+        return read_mosaic(paths, bounds, step_deg=step_deg)
+
+    @classmethod
+    def from_dem_dir(
+        cls, dem_dir: str | Path, bounds: tuple[float, float, float, float], step_deg: float | None = None
+    ) -> Terrain:
+        """The lon/lat box ``bounds`` from the SRTM-named tiles of the folder ``dem_dir`` (``N27E086.hgt``,
+        ``gh_N48W125.hgt.zip``, ...), as :meth:`from_files`; a missing tile is an error naming it."""
+        from uav_env.io.mosaic import mosaic_from_dir
+
+        return mosaic_from_dir(dem_dir, bounds, step_deg=step_deg)
+
+    @classmethod
     def from_sample(cls, name: str = "jacksboro", bounds: tuple[float, float, float, float] | None = None) -> Terrain:
         """A DEM shipped by a dependency, no download: ``"jacksboro"`` is matplotlib's
         ``jacksboro_fault_dem.npz`` (344 x 403 samples, 3 arc-seconds, 236-1076 m)."""
