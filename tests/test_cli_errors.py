@@ -1,0 +1,142 @@
+"""The console commands as a user meets them (subprocesses of the installed entry points): a user's error is one
+line on stderr naming the cause and the file, exit status 2, no traceback; outputs are checked before the work."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from agents.compare_cli import main as compare_main
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+# run the console_scripts entry point exactly as the installed command does
+LAUNCH = (
+    "import sys; from importlib.metadata import entry_points; "
+    "sys.exit(entry_points(group='console_scripts')[sys.argv.pop(1)].load()(sys.argv[1:]))"
+)
+QUICK = ["--quick", "--n", "1", "--no-agents", "--policies", "random", "--workers", "1"]
+
+
+def run_cli(command: str, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-c", LAUNCH, command, *args], capture_output=True, text=True, timeout=300, cwd=REPO_ROOT
+    )
+
+
+def assert_one_line_error(r: subprocess.CompletedProcess, command: str, *needles: str) -> str:
+    err = r.stderr.strip()
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
+    assert err.startswith(f"{command}: error:") or err.startswith("error:"), err
+    for needle in needles:
+        assert needle in err, (needle, err)
+    return err
+
+
+def _compare_case(case: str, tmp: Path) -> tuple[list[str], tuple[str, ...]]:
+    """(arguments, words the message must hold) of one uav-compare user error."""
+    out = tmp / "cmp"
+    if case == "missing --models":
+        return ["--quick", "--n", "1", "--out", str(out), "--models", str(tmp / "nope")], ("nope", "does not exist")
+    if case == "--dem with presets":
+        return ["--suite", "presets", "--dem", "x.hgt", "--out", str(out)], ("--dem 'x.hgt'", "presets")
+    if case == "text file named .tif":
+        (tmp / "notes.tif").write_text("not a raster\n")
+        return [*QUICK, "--dem", str(tmp / "notes.tif"), "--out", str(out)], ("notes.tif", "not a readable GeoTIFF")
+    if case == "--out is a file":
+        (tmp / "taken").write_text("x")
+        return [*QUICK, "--out", str(tmp / "taken")], ("--out", "taken", "not a directory")
+    if case == "--html under a file":
+        (tmp / "taken").write_text("x")
+        return [*QUICK, "--out", str(out), "--html", str(tmp / "taken" / "page.html")], ("--html", "taken")
+    if case == "bad records.jsonl line":
+        out.mkdir()
+        (out / "records.jsonl").write_text('{"policy": "random"}\n{"policy": "random"}\n')
+        return [*QUICK, "--out", str(out)], ("records.jsonl: line 1", "missing field")
+    if case == "truncated manifest.json":
+        out.mkdir()
+        (out / "manifest.json").write_text('{"scenarios": {"quick/000": "sc')
+        return [*QUICK, "--out", str(out)], ("manifest.json is not valid JSON",)
+    raise AssertionError(case)
+
+
+COMPARE_CASES = [
+    "missing --models",
+    "--dem with presets",
+    "text file named .tif",
+    "--out is a file",
+    "bad records.jsonl line",
+    "truncated manifest.json",
+]
+
+
+@pytest.mark.parametrize("case", COMPARE_CASES)
+def test_uav_compare_user_errors_are_one_line_exit_2(case, tmp_path):
+    args, needles = _compare_case(case, tmp_path)
+    assert_one_line_error(run_cli("uav-compare", *args), "uav-compare", *needles)
+    assert not (tmp_path / "cmp" / "report.md").exists()  # nothing ran
+
+
+@pytest.mark.parametrize("case", ["--html under a file", "--out is a file"])
+def test_uav_compare_checks_every_output_before_the_work(case, tmp_path, capsys, monkeypatch):
+    import agents.compare
+
+    def no_work(*a, **kw):
+        raise AssertionError("the comparison ran before its outputs were checked")
+
+    monkeypatch.setattr(agents.compare, "run_comparison", no_work)
+    monkeypatch.setattr(agents.compare, "planner_specs", no_work)
+    args, needles = _compare_case(case, tmp_path)
+    assert compare_main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and all(n in err for n in needles), err
+
+
+def test_uav_compare_names_a_corrupt_agent_config(tmp_path, capsys):
+    bad = tmp_path / "models" / "ppo-x"
+    bad.mkdir(parents=True)
+    (bad / "model.zip").write_bytes(b"PK")
+    for text, needle in (("config: [1, 2\n", "corrupt model config"), ("config:\n  algo: ppo\n", "'env_id'")):
+        (bad / "config.yaml").write_text(text)
+        assert (
+            compare_main(["--quick", "--n", "1", "--out", str(tmp_path / "o"), "--models", str(tmp_path / "models")])
+            == 2
+        )
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and needle in err and "config.yaml" in err, err
+    (tmp_path / "empty").mkdir()
+    assert compare_main(["--quick", "--n", "1", "--out", str(tmp_path / "o"), "--models", str(tmp_path / "empty")]) == 2
+    assert "holds no model" in capsys.readouterr().err
+
+
+def test_uav_compare_a_bad_record_value_is_named_with_its_line(tmp_path, capsys):
+    out = tmp_path / "cmp"
+    out.mkdir()
+    good = {"policy": "random", "scenario": "quick/000", "success": False, "collision": "", "episode_return": 1.0}
+    good |= {k: 0.0 for k in ("cost", "cost_ratio_isaa", "length_m", "max_climb_deg", "threat_exposure")}
+    good |= {"min_clearance_m": 1.0, "steps": 3, "decision_s": 0.0, "planning_s": 0.0}
+    lines = [json.dumps(good), json.dumps({**good, "cost": None}), json.dumps(good)]
+    (out / "records.jsonl").write_text("\n".join(lines) + "\n")
+    assert compare_main([*QUICK, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "records.jsonl: line 2 is not a valid record (record field cost=None must be of type float)" in err, err
+    assert len(err.splitlines()) == 1
+
+
+# ------------------------------------------------------------------ the other commands' cases that already work
+
+
+def test_uav_plan_unknown_parameter_is_one_line_exit_2():
+    r = run_cli("uav-plan", "--scenario", "eaco-simple", "--planner", "astar", "--param", "foo=1")
+    assert_one_line_error(r, "uav-plan", "unknown parameter(s) ['foo']", "astar")
+
+
+def test_uav_train_workers_without_seeds_is_one_line_exit_2(tmp_path):
+    args = ["--algo", "ppo", "--env", "UAVTerrain-v0", "--timesteps", "64", "--out", str(tmp_path / "run")]
+    r = run_cli("uav-train", *args, "--workers", "2")
+    assert_one_line_error(r, "uav-train", "--workers", "--seeds")
+    assert not (tmp_path / "run").exists()
