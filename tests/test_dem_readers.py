@@ -509,3 +509,13 @@ def test_latitudes_beyond_90_degrees_are_named() -> None:
         geographic_grid_to_terrain(grid, 10.0, 95.0, (0.01, 0.01), None, None, "src")
     with pytest.raises(ValueError, match=r"bounds lat_max=95\.0 deg is outside \[-90, 90\]"):
         read_sample("jacksboro", bounds=(-84.2, 36.5, -84.1, 95.0))
+
+
+def test_geotiff_samples_beyond_the_earths_range_are_voids(tmp_path: Path) -> None:
+    n, step = 241, 1 / 240
+    data = pattern(n)  # int16 with no nodata declared, as some exports are
+    data[50, 60], data[120, 130] = -32768, 32767
+    transform = Affine(step, 0.0, 8.0 - step / 2, 0.0, -step, 47.0 + step / 2)
+    t = read_dem(_write_tif(tmp_path / "raw.tif", data, "EPSG:4326", transform, None))
+    assert t.void_fraction == 2 / n**2
+    assert 1000 - 2 * 240 - 1.0 <= t.min_height and t.max_height <= 1000 + 3 * 240 + 1.0

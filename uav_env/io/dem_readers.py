@@ -8,8 +8,10 @@ lon/lat grid. A projected GeoTIFF is already metric and is only re-ordered to ``
 
 Voids are the file's nodata samples (SRTM: -32768) and, in SRTM tiles, any sample outside
 :data:`HGT_VALID_RANGE_M` (-1500 to 9000 m: the lowest and highest land, -430 and 8849 m, with a margin; a
-sample such as 32767 or -32000 is a fault, not a height). They are counted in ``Terrain.void_fraction`` and
-filled; a window more than :data:`MAX_VOID_FRACTION` void is refused (too little terrain to interpolate from).
+sample such as 32767 or -32000 is a fault, not a height) and, in GeoTIFFs, any sample outside
+:data:`EARTH_RANGE_M` (-11,500 to 9,000 m: the ocean's deepest point to the highest peak, so bathymetry
+stays). They are counted in ``Terrain.void_fraction`` and filled; a window more than :data:`MAX_VOID_FRACTION`
+void is refused (too little terrain to interpolate from).
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ SAMPLE_NAMES: tuple[str, ...] = ("jacksboro",)
 SUPPORTED_SUFFIXES: tuple[str, ...] = (".hgt", ".zip", ".gz", ".tif", ".tiff")
 HGT_VOID = -32768
 HGT_VALID_RANGE_M: tuple[float, float] = (-1500.0, 9000.0)  # SRTM samples outside are voids
+EARTH_RANGE_M: tuple[float, float] = (-11_500.0, 9_000.0)  # GeoTIFF samples outside are voids
 MAX_VOID_FRACTION = 0.95  # a window with a larger share of voids is refused
 _HGT_SIDES: dict[int, int] = {2 * 1201**2: 1201, 2 * 3601**2: 3601}  # byte size -> samples per side
 _TILE_RE = re.compile(r"([NS])(\d{2})([EW])(\d{3})(?!\d)", re.IGNORECASE)
@@ -249,7 +252,9 @@ def _read_geotiff(path: Path, bounds: Bounds | None) -> Terrain:
             grid, lon_first = grid[:, ::-1], t.c + (ncols - 0.5) * t.a
         if t.e > 0:
             grid, lat_first = grid[::-1, :], t.f + (nrows - 0.5) * t.e
-        return geographic_grid_to_terrain(grid, lon_first, lat_first, (abs(t.a), abs(t.e)), bounds, nodata, path.name)
+        return geographic_grid_to_terrain(
+            grid, lon_first, lat_first, (abs(t.a), abs(t.e)), bounds, nodata, path.name, valid_range=EARTH_RANGE_M
+        )
 
     # projected: heights[i, j] with i east, j north
     hxy = np.asarray(grid, dtype=float).T
@@ -262,7 +267,7 @@ def _read_geotiff(path: Path, bounds: Bounds | None) -> Terrain:
     epsg = crs.to_epsg()
     projection = utm_projection(epsg) if epsg is not None else None
     georef = GeoReference(projection if projection is not None else ProjCRS(crs.to_wkt()), float(e0), float(n0))
-    void = ~np.isfinite(hxy)
+    void = ~np.isfinite(hxy) | (hxy < EARTH_RANGE_M[0]) | (hxy > EARTH_RANGE_M[1])
     if nodata is not None and np.isfinite(nodata):
         void |= hxy == nodata
     void_fraction = float(void.mean())
