@@ -69,7 +69,10 @@ class ISAAParams:
     """Parameters of ``isaa``: ``heuristic`` "bestcost", "euclidean" or "zero"; ``close_on`` "state" (exact) or "voxel"
     (fast, paper-style); ``start_heading_deg`` (default: the bearing to the goal, counter-clockwise from east);
     ``max_expanded`` state budget; ``cell_m`` horizontal grid cell; ``smoothing`` "cardinal" (ISAA's, with
-    ``tension``), "natural" or "none"; ``max_memory_gb`` as for A*."""
+    ``tension``), "natural" or "none"; ``max_memory_gb`` as for A*; ``coarse_factor`` > 1 plans long missions
+    coarse (cell ``coarse_factor`` x leg) then refines at the leg in a corridor around the coarse path, in pieces
+    of about ``piece_m`` metres with ``corridor_m`` (default max(2 km, 3 coarse cells)) to spare
+    (``planners.search.corridor``; feasible, not optimal)."""
 
     heuristic: str = "bestcost"
     close_on: str = "state"
@@ -79,9 +82,18 @@ class ISAAParams:
     smoothing: str = "cardinal"
     tension: float = 0.0
     max_memory_gb: float | None = None
+    coarse_factor: int = 1
+    piece_m: float = 10_000.0
+    corridor_m: float | None = None
 
     def __post_init__(self) -> None:
         _check_memory(self.max_memory_gb)
+        if isinstance(self.coarse_factor, bool) or not isinstance(self.coarse_factor, int) or self.coarse_factor < 1:
+            raise ValueError(f"coarse_factor={self.coarse_factor!r} must be an integer >= 1 (1 = no coarse stage)")
+        if not (isinstance(self.piece_m, int | float) and math.isfinite(self.piece_m) and self.piece_m > 0):
+            raise ValueError(f"piece_m={self.piece_m!r} must be a positive length in metres")
+        if self.corridor_m is not None and not (math.isfinite(self.corridor_m) and self.corridor_m > 0):
+            raise ValueError(f"corridor_m={self.corridor_m!r} must be a positive length in metres (or None)")
         _check_choice("heuristic", self.heuristic, HEURISTICS)
         _check_choice("close_on", self.close_on, ("state", "voxel"))
         _check_budget(self.max_expanded)
@@ -150,26 +162,46 @@ def grid_search(scenario: Scenario, cell_m: float | None = None, max_memory_gb: 
     )
 
 
-def _search(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool, dijkstra: bool) -> PlanResult:
-    t0 = time.perf_counter()
-    gs = grid_search(scenario, params.cell_m, params.max_memory_gb)
+UNREACHABLE = 3  # a query status beside the kernel's FOUND, EXHAUSTED, BUDGET: refused by the connectivity check
+
+
+@dataclass(frozen=True, eq=False)
+class GridQuery:
+    """One search on a GridSearch: ``status`` (kernel.FOUND, EXHAUSTED, BUDGET or UNREACHABLE), the path's voxels
+    (N, 3) int64 from start to goal (empty unless found), expanded states, cost, seconds for the heuristic and the
+    search, and the reason of a failure ("" when found)."""
+
+    status: int
+    voxels: np.ndarray
+    expanded: int
+    cost: float
+    heuristic_s: float
+    search_s: float
+    reason: str
+
+
+def grid_query(
+    gs: GridSearch,
+    scenario: Scenario,
+    start: tuple[int, int, int],
+    goal: tuple[int, int, int],
+    params: AStarParams | ISAAParams,
+    isaa: bool,
+    dijkstra: bool,
+    heading: int = 0,
+) -> GridQuery:
+    """Search from voxel ``start`` (ISAA: arriving with lattice heading ``heading``) to voxel ``goal`` of ``gs``'s
+    grid: the connectivity check first (:meth:`PlanningGrid.reachable`), then the compiled search."""
     grid = gs.grid
-    start, goal = grid.nearest_free(scenario.start), grid.nearest_free(scenario.goal)
-    if start is None or goal is None:
-        which = "start" if start is None else "goal"
-        return PlanResult(False, f"no free voxel near the {which}", stats={"expanded": 0, "time_s": 0.0})
+    empty = np.empty((0, 3), dtype=np.int64)
     if not grid.reachable(start, goal, max_visits=REACH_CHECK_VISITS, max_memory_gb=params.max_memory_gb):
-        elapsed = time.perf_counter() - t0
         reason = (
             f"no path: the goal is unreachable: the start voxel {start} and the goal voxel {goal} lie in different "
             "components of the planning grid (3D connectivity under the move rule, checked before the search)"
         )
-        return PlanResult(False, reason, stats={"expanded": 0, "time_s": elapsed, "grid_shape": grid.shape})
-    heading, turn_steps, close_voxel = 0, 0, False
+        return GridQuery(UNREACHABLE, empty, 0, math.inf, 0.0, 0.0, reason)
+    turn_steps, close_voxel = 0, False
     if isinstance(params, ISAAParams):
-        d = scenario.goal - scenario.start
-        bearing = math.atan2(d[1], d[0]) if params.start_heading_deg is None else math.radians(params.start_heading_deg)
-        heading = heading_index(bearing)
         turn_steps = math.floor(scenario.limits.max_turn_deg / 45.0 + 1e-9)
         close_voxel = params.close_on == "voxel"
     h_weight = 0.0 if (dijkstra or params.heuristic == "zero") else scenario.weights[0]
@@ -185,28 +217,64 @@ def _search(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool, di
         heading, np.asarray(goal), isaa, close_voxel, turn_steps, VOXEL_MOVES, h_weight,
         hgrid, use_hgrid, params.max_expanded, g, parent, closed, head,
     )  # fmt: skip
-    elapsed = time.perf_counter() - t0
-    stats = {
-        "expanded": int(expanded), "time_s": elapsed, "heuristic_s": t_h, "search_s": elapsed - (t_s - t0),
-        "grid_shape": grid.shape,
-    }  # fmt: skip
+    t_s = time.perf_counter() - t_s
     if status != kernel.FOUND:
         reason = _STATUS[status]
         if status == kernel.BUDGET:
             reason = f"budget: expanded {expanded} states, max_expanded={params.max_expanded}"
-        return PlanResult(False, reason, stats=stats)
+        return GridQuery(int(status), empty, int(expanded), math.inf, t_h, t_s, reason)
     voxels = states // 8 if per_heading else states
-    waypoints = grid.to_point(np.column_stack(np.unravel_index(voxels, grid.shape)))
+    idx = np.column_stack(np.unravel_index(voxels, grid.shape)).astype(np.int64)
+    return GridQuery(int(status), idx, int(expanded), float(cost), t_h, t_s, "")
+
+
+def start_heading(scenario: Scenario, params: AStarParams | ISAAParams) -> int:
+    """ISAA's start heading: ``start_heading_deg``, else the bearing from start to goal (0 for A*)."""
+    if not isinstance(params, ISAAParams):
+        return 0
+    d = scenario.goal - scenario.start
+    bearing = math.atan2(d[1], d[0]) if params.start_heading_deg is None else math.radians(params.start_heading_deg)
+    return heading_index(bearing)
+
+
+def finish(
+    scenario: Scenario,
+    params: AStarParams | ISAAParams,
+    waypoints: np.ndarray,
+    cost: float,
+    stats: dict,
+    t0: float,
+    t: float = 0.0,
+) -> PlanResult:
+    """A found plan: smoothing (``params.smoothing``), metrics and the total time."""
     path = waypoints.copy()
     if params.smoothing != "none":
         t_sm = time.perf_counter()
-        smoothed = smooth(scenario, waypoints, params.smoothing, params.tension, t=grid.t)
+        smoothed = smooth(scenario, waypoints, params.smoothing, params.tension, t=t)
         path = smoothed.path
         stats["smoothing"] = smoothed.as_stats()
         stats["smoothing_s"] = time.perf_counter() - t_sm
-    metrics = path_metrics(scenario, path, t=grid.t)
+    metrics = path_metrics(scenario, path, t=t)
     stats["time_s"] = time.perf_counter() - t0
     return PlanResult(True, "", waypoints, path, float(cost), metrics, stats)
+
+
+def _search(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool, dijkstra: bool) -> PlanResult:
+    t0 = time.perf_counter()
+    gs = grid_search(scenario, params.cell_m, params.max_memory_gb)
+    grid = gs.grid
+    start, goal = grid.nearest_free(scenario.start), grid.nearest_free(scenario.goal)
+    if start is None or goal is None:
+        which = "start" if start is None else "goal"
+        return PlanResult(False, f"no free voxel near the {which}", stats={"expanded": 0, "time_s": 0.0})
+    q = grid_query(gs, scenario, start, goal, params, isaa, dijkstra, start_heading(scenario, params))
+    stats = {
+        "expanded": q.expanded, "time_s": time.perf_counter() - t0, "heuristic_s": q.heuristic_s,
+        "search_s": q.search_s, "grid_shape": grid.shape,
+    }  # fmt: skip
+    if q.status != kernel.FOUND:
+        return PlanResult(False, q.reason, stats=stats)
+    return finish(scenario, params, grid.to_point(q.voxels), q.cost, stats, t0, grid.t)
 
 
 @register("astar", AStarParams)
@@ -223,5 +291,9 @@ def plan_dijkstra(scenario: Scenario, params: AStarParams, rng: np.random.Genera
 
 @register("isaa", ISAAParams)
 def plan_isaa(scenario: Scenario, params: ISAAParams, rng: np.random.Generator) -> PlanResult:
-    """ISAA over (voxel, heading) states."""
+    """ISAA over (voxel, heading) states (coarse, then refined in a corridor, when ``coarse_factor`` > 1)."""
+    if params.coarse_factor > 1:
+        from planners.search.corridor import plan_coarse_refine
+
+        return plan_coarse_refine(scenario, params)
     return _search(scenario, params, isaa=True, dijkstra=False)

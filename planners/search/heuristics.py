@@ -27,14 +27,14 @@ def best_cost_grid(grid: PlanningGrid, goal: tuple[int, int, int], weights: tupl
 
 def _columns(grid: PlanningGrid) -> tuple[np.ndarray, np.ndarray]:
     """(columns with a free voxel, their lowest threat among free voxels (0 where closed)), cached on the
-    grid's scenario (a grid is determined by its scenario, cell and time)."""
+    grid's scenario (a grid is determined by its scenario, cell, time and, for a window, origin and shape)."""
 
     def make() -> tuple[np.ndarray, np.ndarray]:
         open_col = grid.free.any(axis=2)
         w_min = np.where(grid.free, grid.threat, np.inf).min(axis=2)
         return open_col, np.where(open_col, w_min, 0.0)
 
-    return grid.scenario.cached(("bestcost_columns", grid.cell, grid.t), make)
+    return grid.scenario.cached(("bestcost_columns", grid.cell, grid.t, grid.origin, grid.shape), make)
 
 
 def best_cost_grid_csgraph(

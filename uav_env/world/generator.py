@@ -14,8 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from uav_env.world.grid import planning_grid
+from uav_env.world.grid import grid_shape, planning_grid
 from uav_env.world.limits import UAVLimits
+from uav_env.world.memory import GRID_BYTES_PER_VOXEL, memory_budget_bytes
 from uav_env.world.scenario import Scenario
 from uav_env.world.terrain import Terrain
 from uav_env.world.weather import WeatherCell
@@ -123,7 +124,7 @@ def generate_scenario(
         if scenario is None:
             reasons.append("no valid start/goal/weather placement")
             continue
-        grid = planning_grid(scenario)
+        grid = planning_grid(scenario, cell_m=_check_cell(scenario))
         if grid.connected(scenario.start, scenario.goal):
             return scenario
         scenario.clear_cache()
@@ -132,6 +133,17 @@ def generate_scenario(
         f"generate_scenario: no connected scenario in {cfg.max_tries} tries over {full.source!r} "
         f"({reasons[-1] if reasons else 'no tries'}); enlarge size_m, lower n_weather or raise the ceiling"
     )
+
+
+def _check_cell(scenario: Scenario) -> float | None:
+    """The cell of the connectivity check: the leg (None) when that grid fits half the memory budget, else the
+    smallest whole multiple of the leg that does (a long mission is planned coarse first, on such a grid)."""
+    leg = scenario.limits.step_m
+    half = memory_budget_bytes() / 2
+    for f in range(1, 65):
+        if math.prod(grid_shape(scenario, leg * f)) * GRID_BYTES_PER_VOXEL <= half:
+            return None if f == 1 else leg * f
+    return leg * 64
 
 
 def _drift_towards_line(

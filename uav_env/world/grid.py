@@ -76,27 +76,29 @@ class PlanningGrid:
         layer_m: float | None = None,
         t: float = 0.0,
         max_memory_gb: float | None = None,
+        window: tuple[float, float, float, float] | None = None,
     ) -> PlanningGrid:
         """Build the grid: horizontal cell ``cell_m`` (default ``limits.step_m``, the UAV's leg, whatever the
         DEM's resolution), layer ``layer_m`` (default ISAA's rule), weather at time ``t`` seconds. The ground of a
         column is the exact footprint maximum over the terrain's own (fine) samples. Raises ValueError before
-        allocating when the grid would exceed the memory budget (:mod:`uav_env.world.memory`)."""
+        allocating when the grid would exceed the memory budget (:mod:`uav_env.world.memory`).
+
+        ``window`` = (x_min, y_min, x_max, y_max) metres builds only the columns of the full grid's lattice that
+        cover it (snapped outwards, clipped to the terrain): the same voxels, at the same places and layers, as the
+        full grid has there (the corridor refinement of long missions plans in such windows)."""
         lim = scenario.limits
-        dx, dy = np.broadcast_to(np.asarray(lim.step_m if cell_m is None else cell_m, dtype=float), (2,))
-        if not (dx > 0 and dy > 0 and np.isfinite(dx) and np.isfinite(dy)):
-            raise ValueError(f"cell_m={cell_m} must be one or two positive lengths in metres")
-        dz = min(dx, dy) * math.tan(min(lim.max_climb, lim.max_dive)) if layer_m is None else float(layer_m)
-        if not (dz > 0 and math.isfinite(dz)):
-            raise ValueError(f"layer_m={layer_m} must be a positive length in metres")
+        (dx, dy, dz), (nx, ny, nz), z0 = _layout(scenario, cell_m, layer_m)
         w, h = scenario.terrain.extent
-        nx, ny = math.floor(w / dx + 1e-9) + 1, math.floor(h / dy + 1e-9) + 1
-        z0 = scenario.terrain.min_height + lim.min_clearance_m
-        if z0 > lim.ceiling_m:
-            raise ValueError(
-                f"ceiling {lim.ceiling_m:.1f} m is below the lowest flyable altitude {z0:.1f} m "
-                "(terrain minimum + clearance)"
-            )
-        nz = math.floor((lim.ceiling_m - z0) / dz + 1e-9) + 1
+        i0 = j0 = 0
+        if window is not None:
+            x_min, y_min, x_max, y_max = (float(v) for v in window)
+            if not (x_min < x_max and y_min < y_max):
+                raise ValueError(f"window={tuple(window)} must be (x_min, y_min, x_max, y_max) metres with min < max")
+            i0, j0 = max(0, math.floor(x_min / dx + 1e-9)), max(0, math.floor(y_min / dy + 1e-9))
+            i1, j1 = min(nx - 1, math.ceil(x_max / dx - 1e-9)), min(ny - 1, math.ceil(y_max / dy - 1e-9))
+            if i1 <= i0 or j1 <= j0:
+                raise ValueError(f"window={tuple(window)} m holds fewer than 2 x 2 grid columns of the terrain")
+            nx, ny = i1 - i0 + 1, j1 - j0 + 1
         check_allocation(
             "planning grid (nx, ny, nz voxels)", (nx, ny, nz), GRID_BYTES_PER_VOXEL,
             f"raise cell_m (now {dx:g} x {dy:g} m; the UAV's leg limits.step_m={lim.step_m:g} m is the default), "
@@ -104,8 +106,8 @@ class PlanningGrid:
             f"({w / 1000:.1f} x {h / 1000:.1f} km)",
             max_memory_gb=max_memory_gb,
         )  # fmt: skip
-        x = np.arange(nx) * dx
-        y = np.arange(ny) * dy
+        x = (i0 + np.arange(nx)) * dx
+        y = (j0 + np.arange(ny)) * dy
         z = z0 + np.arange(nz) * dz
         ground = footprint_max_height(scenario.terrain, x, y, dx, dy)
         xb, yb, zb = x[:, None, None], y[None, :, None], z[None, None, :]
@@ -116,7 +118,7 @@ class PlanningGrid:
         for a in (free, threat, ground, layer_ok):
             a.setflags(write=False)
         cell = (float(dx), float(dy), float(dz))
-        return cls(scenario, (0.0, 0.0, float(z0)), cell, free, threat, ground, layer_ok, t)
+        return cls(scenario, (float(i0 * dx), float(j0 * dy), float(z0)), cell, free, threat, ground, layer_ok, t)
 
     @property
     def shape(self) -> tuple[int, int, int]:
@@ -211,6 +213,35 @@ class PlanningGrid:
             f"{self.cell[1]:.1f} x {self.cell[2]:.1f} m, z from {self.origin[2]:.0f} m, "
             f"{100 * self.free.mean():.1f} % free"
         )
+
+
+def _layout(
+    scenario: Scenario, cell_m: float | tuple[float, float] | None, layer_m: float | None
+) -> tuple[tuple[float, float, float], tuple[int, int, int], float]:
+    """((dx, dy, dz) metres, (nx, ny, nz) voxels, z0 metres) of the full grid of ``scenario``."""
+    lim = scenario.limits
+    dx, dy = np.broadcast_to(np.asarray(lim.step_m if cell_m is None else cell_m, dtype=float), (2,))
+    if not (dx > 0 and dy > 0 and np.isfinite(dx) and np.isfinite(dy)):
+        raise ValueError(f"cell_m={cell_m} must be one or two positive lengths in metres")
+    dz = min(dx, dy) * math.tan(min(lim.max_climb, lim.max_dive)) if layer_m is None else float(layer_m)
+    if not (dz > 0 and math.isfinite(dz)):
+        raise ValueError(f"layer_m={layer_m} must be a positive length in metres")
+    w, h = scenario.terrain.extent
+    nx, ny = math.floor(w / dx + 1e-9) + 1, math.floor(h / dy + 1e-9) + 1
+    z0 = scenario.terrain.min_height + lim.min_clearance_m
+    if z0 > lim.ceiling_m:
+        raise ValueError(
+            f"ceiling {lim.ceiling_m:.1f} m is below the lowest flyable altitude {z0:.1f} m "
+            "(terrain minimum + clearance)"
+        )
+    nz = math.floor((lim.ceiling_m - z0) / dz + 1e-9) + 1
+    return (float(dx), float(dy), float(dz)), (nx, ny, nz), float(z0)
+
+
+def grid_shape(scenario: Scenario, cell_m: float | tuple[float, float] | None = None) -> tuple[int, int, int]:
+    """(nx, ny, nz) of the scenario's full planning grid at ``cell_m`` (default the leg), without building it (for
+    memory estimates: ``uav_env.world.memory``)."""
+    return _layout(scenario, cell_m, None)[1]
 
 
 def planning_grid(
