@@ -140,3 +140,36 @@ def test_uav_train_workers_without_seeds_is_one_line_exit_2(tmp_path):
     r = run_cli("uav-train", *args, "--workers", "2")
     assert_one_line_error(r, "uav-train", "--workers", "--seeds")
     assert not (tmp_path / "run").exists()
+
+
+# ------------------------------------------------------------------ the shared helpers
+
+
+def test_user_errors_exit_2_folds_the_message_and_keeps_bugs(capsys):
+    from uav_env.io.cli_errors import user_errors_exit_2
+
+    @user_errors_exit_2("prog")
+    def main(exc: BaseException) -> int:
+        raise exc
+
+    assert main(ValueError("bad\nvalue  here")) == 2
+    assert capsys.readouterr().err == "prog: error: bad value here\n"
+    assert main(FileNotFoundError("missing.tif")) == 2 and "missing.tif" in capsys.readouterr().err
+    assert main(KeyboardInterrupt()) == 130 and capsys.readouterr().err == "prog: interrupted\n"
+    with pytest.raises(RuntimeError):
+        main(RuntimeError("a bug keeps its traceback"))
+
+
+def test_check_writable_finds_what_cannot_be_written(tmp_path):
+    from uav_env.io.cli_errors import check_writable
+
+    (tmp_path / "file").write_text("x")
+    (tmp_path / "dir").mkdir()
+    assert check_writable(tmp_path / "new" / "deeper" / "out.png", "--out") == tmp_path / "new" / "deeper" / "out.png"
+    assert not (tmp_path / "new").exists()  # creates nothing
+    with pytest.raises(ValueError, match=r"--out '.*dir' is a directory, not a file"):
+        check_writable(tmp_path / "dir", "--out")
+    with pytest.raises(ValueError, match=r"--out '.*file' exists and is not a directory"):
+        check_writable(tmp_path / "file", "--out", directory=True)
+    with pytest.raises(ValueError, match=r"--html '.*file/page.html': '.*file' is not a directory"):
+        check_writable(tmp_path / "file" / "page.html", "--html")

@@ -21,7 +21,8 @@ def one_line(exc: BaseException) -> str:
 
 def user_errors_exit_2(prog: str) -> Callable[[Callable[..., int]], Callable[..., int]]:
     """Decorator for a console ``main(argv) -> int``: a :data:`USER_ERRORS` exception becomes
-    ``"<prog>: error: <message>"`` on stderr and exit status 2; anything else (a bug) keeps its traceback."""
+    ``"<prog>: error: <message>"`` on stderr and exit status 2; Ctrl-C becomes ``"<prog>: interrupted"`` and exit
+    status 130 (the shell's code for SIGINT); anything else (a bug) keeps its traceback."""
 
     def deco(main: Callable[..., int]) -> Callable[..., int]:
         @functools.wraps(main)
@@ -31,6 +32,9 @@ def user_errors_exit_2(prog: str) -> Callable[[Callable[..., int]], Callable[...
             except USER_ERRORS as exc:
                 print(f"{prog}: error: {one_line(exc)}", file=sys.stderr)
                 return 2
+            except KeyboardInterrupt:
+                print(f"{prog}: interrupted", file=sys.stderr)
+                return 130
 
         return wrapped
 
