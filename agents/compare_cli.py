@@ -67,6 +67,11 @@ def main(argv: list[str] | None = None) -> int:
     entries = suite(name, dem=None if name == "presets" else dem, n=args.n)
     drifting = name in SUITES and SUITES[name].drift_speed_mps[1] > 0
     specs = planner_specs(drifting) + ([] if args.no_agents else model_specs(args.models))
+    if not args.no_agents:  # the agents' learning curves are drawn at the end: read them now
+        from agents.plots import read_learning_curve
+
+        for f in sorted(args.models.glob("*/learning_curve.csv")):
+            read_learning_curve(f)
     if args.policies:
         unknown = sorted(set(args.policies) - {s.name for s in specs})
         if unknown:

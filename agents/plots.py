@@ -53,6 +53,30 @@ def trajectories_figure(scenario: Scenario, paths: Mapping[str, np.ndarray]) -> 
     return fig
 
 
+CURVE_COLUMNS = ("timesteps", "mean_return", "success_rate")
+
+
+def read_learning_curve(path: Path) -> dict[str, list[float]]:
+    """The columns :data:`CURVE_COLUMNS` of a ``learning_curve.csv``; a missing column or a value that is not a
+    number raises ValueError naming the file (and the line)."""
+    try:
+        with open(path, newline="") as fh:
+            reader = csv.DictReader(fh)
+            missing = [c for c in CURVE_COLUMNS if c not in (reader.fieldnames or [])]
+            if missing:
+                raise ValueError(f"{path}: learning curve lacks the column(s) {missing}; it has {reader.fieldnames}")
+            out: dict[str, list[float]] = {c: [] for c in CURVE_COLUMNS}
+            for k, row in enumerate(reader, start=2):
+                for c in CURVE_COLUMNS:
+                    try:
+                        out[c].append(float(row[c]))
+                    except (TypeError, ValueError):
+                        raise ValueError(f"{path}: line {k}: {c}={row[c]!r} is not a number") from None
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise ValueError(f"{path} is not a CSV learning curve: {exc}") from None
+    return out
+
+
 def learning_curves_figure(run_dirs: Sequence[Path]) -> Figure:
     """Validation return and success rate against timesteps for each run directory's ``learning_curve.csv``."""
     import matplotlib.pyplot as plt
@@ -62,11 +86,10 @@ def learning_curves_figure(run_dirs: Sequence[Path]) -> Figure:
         f = Path(d) / "learning_curve.csv"
         if not f.is_file():
             continue
-        with open(f) as fh:
-            rows = list(csv.DictReader(fh))
-        t = [float(r["timesteps"]) for r in rows]
-        axes[0].plot(t, [float(r["mean_return"]) for r in rows], marker="o", label=Path(d).name)
-        axes[1].plot(t, [float(r["success_rate"]) for r in rows], marker="o", label=Path(d).name)
+        curve = read_learning_curve(f)
+        t = curve["timesteps"]
+        axes[0].plot(t, curve["mean_return"], marker="o", label=Path(d).name)
+        axes[1].plot(t, curve["success_rate"], marker="o", label=Path(d).name)
     for ax, label in zip(axes, ("validation mean return", "validation success rate"), strict=True):
         ax.set_xlabel("timesteps")
         ax.set_ylabel(label)

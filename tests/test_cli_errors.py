@@ -173,3 +173,19 @@ def test_check_writable_finds_what_cannot_be_written(tmp_path):
         check_writable(tmp_path / "file", "--out", directory=True)
     with pytest.raises(ValueError, match=r"--html '.*file/page.html': '.*file' is not a directory"):
         check_writable(tmp_path / "file" / "page.html", "--html")
+
+
+def test_uav_compare_reads_the_agents_learning_curves_before_the_work(tmp_path, capsys, monkeypatch):
+    import shutil
+
+    import agents.compare
+
+    src = agents.compare.MODELS_DIR / "ppo-continuous"
+    dst = tmp_path / "models" / "ppo-continuous"
+    shutil.copytree(src, dst)
+    (dst / "learning_curve.csv").write_text("timesteps,mean_return,success_rate\n2048,-3.5,0.2\n4096,oops,0.4\n")
+    monkeypatch.setattr(agents.compare, "run_comparison", lambda *a, **kw: pytest.fail("ran before the check"))
+    argv = ["--quick", "--n", "1", "--out", str(tmp_path / "o"), "--models", str(tmp_path / "models")]
+    assert compare_main([*argv, "--policies", "random"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "learning_curve.csv: line 3: mean_return='oops' is not a number" in err and len(err.splitlines()) == 1
