@@ -38,8 +38,13 @@ def _edge_cost(i, j, k, ni, nj, nk, dx, dy, dz, threat, k1, k2, k3):  # pragma: 
 
 
 @nb.njit(cache=True)
-def _heuristic(i, j, k, goal, dx, dy, dz, h_weight, hgrid, use_hgrid):  # pragma: no cover - compiled
+def _heuristic(i, j, k, goal, dx, dy, dz, h_weight, hgrid, use_hgrid, climb):  # pragma: no cover - compiled
     if use_hgrid:
+        if climb[0] > 0.0:  # climb = (k2, z0, then the (nx, ny) altitude each column must still climb to, raveled)
+            ny = hgrid.shape[1]
+            rise = climb[2 + i * ny + j] - (climb[1] + k * dz)
+            if rise > 0.0:
+                return hgrid[i, j] + climb[0] * rise
         return hgrid[i, j]
     ex = (goal[0] - i) * dx
     ey = (goal[1] - j) * dy
@@ -64,6 +69,7 @@ def search(
     h_weight,
     hgrid,
     use_hgrid,
+    climb,
     max_expanded,
     g,
     parent,
@@ -85,7 +91,7 @@ def search(
         head[v0] = start_heading
     touched = [s0]
     g[s0] = 0.0
-    h0 = _heuristic(start[0], start[1], start[2], goal, dx, dy, dz, h_weight, hgrid, use_hgrid)
+    h0 = _heuristic(start[0], start[1], start[2], goal, dx, dy, dz, h_weight, hgrid, use_hgrid, climb)
     heap = [(h0, 0.0, s0)]
     status = EXHAUSTED
     goal_state = -1
@@ -134,7 +140,7 @@ def search(
                 parent[ns] = s
                 if isaa and close_on_voxel:
                     head[nv] = nh_
-                hv = _heuristic(ni, nj, nk, goal, dx, dy, dz, h_weight, hgrid, use_hgrid)
+                hv = _heuristic(ni, nj, nk, goal, dx, dy, dz, h_weight, hgrid, use_hgrid, climb)
                 heapq.heappush(heap, (ng + hv, ng, ns))
     cost = np.inf
     path = np.empty(0, dtype=np.int64)
@@ -220,6 +226,35 @@ def backward_dijkstra(
         if out[s] > max_cost:
             out[s] = np.inf
     return settled
+
+
+@nb.njit(cache=True)
+def bottleneck_field(open_col, zmin, gi, gj):  # pragma: no cover - compiled
+    """Minimax 2D Dijkstra from column (gi, gj) over the eight horizontal moves: the lowest altitude b(c) such
+    that some column path from c to the goal never needs a column whose lowest free voxel is above b; (nx, ny)
+    float64, inf where cut off (see ``planners.search.heuristics.climb_bound_grid``)."""
+    nx, ny = open_col.shape
+    best = np.full((nx, ny), np.inf)
+    done = np.zeros((nx, ny), dtype=np.bool_)
+    best[gi, gj] = zmin[gi, gj]
+    heap = [(zmin[gi, gj], gi * ny + gj)]
+    while len(heap) > 0:
+        b, c = heapq.heappop(heap)
+        i = c // ny
+        j = c % ny
+        if done[i, j]:
+            continue
+        done[i, j] = True
+        for h in range(8):
+            ni = i + HEADINGS[h, 0]
+            nj = j + HEADINGS[h, 1]
+            if ni < 0 or nj < 0 or ni >= nx or nj >= ny or done[ni, nj] or not open_col[ni, nj]:
+                continue
+            nb_ = max(b, zmin[ni, nj])
+            if nb_ < best[ni, nj]:
+                best[ni, nj] = nb_
+                heapq.heappush(heap, (nb_, ni * ny + nj))
+    return best
 
 
 @nb.njit(cache=True)

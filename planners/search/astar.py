@@ -23,7 +23,7 @@ import numpy as np
 
 from planners.base import PlanResult, register
 from planners.search import _kernel as kernel
-from planners.search.heuristics import best_cost_grid
+from planners.search.heuristics import best_cost_grid, climb_bound_grid
 from planners.smoothing import METHODS, check_tension, smooth
 from uav_env.world.grid import PlanningGrid, heading_index, planning_grid
 from uav_env.world.memory import SEARCH_BYTES_PER_STATE, check_allocation
@@ -35,7 +35,7 @@ VOXEL_MOVES = np.array(
     dtype=np.int64,
 )  # 24 moves: the 26-neighbourhood without straight up and straight down
 
-HEURISTICS = ("bestcost", "euclidean", "zero")
+HEURISTICS = ("bestcost", "climb", "euclidean", "zero")
 REACH_CHECK_VISITS = 500_000
 """Voxels the connectivity check before a search may visit (about 25 ms): an enclosed start or goal whose component
 is smaller is refused at once; beyond it the search itself decides."""
@@ -45,7 +45,8 @@ _STATUS = {kernel.EXHAUSTED: "no path: the goal is unreachable on the planning g
 @dataclass(frozen=True)
 class AStarParams:
     """Parameters of ``astar`` and ``dijkstra``: ``heuristic`` "bestcost" (the best-cost grid,
-    ``planners.search.heuristics``), "euclidean" (k1 * distance) or "zero" (dijkstra ignores it);
+    ``planners.search.heuristics``), "climb" (the best-cost grid plus an admissible climb bound, for mountains),
+    "euclidean" (k1 * distance) or "zero" (dijkstra ignores it);
     ``max_expanded`` node budget; ``cell_m`` horizontal grid cell (default: the UAV's leg); ``smoothing``
     "cardinal" (with ``tension``), "natural" or "none" (``planners.smoothing``); ``max_memory_gb`` the memory
     budget of the grid and the work arrays (default ``$UAV_MEMORY_BUDGET_GB`` or 2 GB, ``uav_env.world.memory``)."""
@@ -66,13 +67,13 @@ class AStarParams:
 
 @dataclass(frozen=True)
 class ISAAParams:
-    """Parameters of ``isaa``: ``heuristic`` "bestcost", "euclidean" or "zero"; ``close_on`` "state" (exact) or "voxel"
-    (fast, paper-style); ``start_heading_deg`` (default: the bearing to the goal, counter-clockwise from east);
-    ``max_expanded`` state budget; ``cell_m`` horizontal grid cell; ``smoothing`` "cardinal" (ISAA's, with
-    ``tension``), "natural" or "none"; ``max_memory_gb`` as for A*; ``coarse_factor`` > 1 plans long missions
-    coarse (cell ``coarse_factor`` x leg) then refines at the leg in a corridor around the coarse path, in pieces
-    of about ``piece_m`` metres with ``corridor_m`` (default max(2 km, 3 coarse cells)) to spare
-    (``planners.search.corridor``; feasible, not optimal)."""
+    """Parameters of ``isaa``: ``heuristic`` "bestcost", "climb", "euclidean" or "zero"; ``close_on`` "state"
+    (exact) or "voxel" (fast, paper-style); ``start_heading_deg`` (default: the bearing to the goal,
+    counter-clockwise from east); ``max_expanded`` state budget; ``cell_m`` horizontal grid cell; ``smoothing``
+    "cardinal" (ISAA's, with ``tension``), "natural" or "none"; ``max_memory_gb`` as for A*; ``coarse_factor`` > 1
+    plans long missions coarse (cell ``coarse_factor`` x leg) then refines at the leg in a corridor around the
+    coarse path, in pieces of about ``piece_m`` metres with ``corridor_m`` (default max(2 km, 3 coarse cells)) to
+    spare (``planners.search.corridor``; feasible, not optimal)."""
 
     heuristic: str = "bestcost"
     close_on: str = "state"
@@ -205,9 +206,12 @@ def grid_query(
         turn_steps = math.floor(scenario.limits.max_turn_deg / 45.0 + 1e-9)
         close_voxel = params.close_on == "voxel"
     h_weight = 0.0 if (dijkstra or params.heuristic == "zero") else scenario.weights[0]
-    use_hgrid = not dijkstra and params.heuristic == "bestcost"
+    use_hgrid = not dijkstra and params.heuristic in ("bestcost", "climb")
     t_h = time.perf_counter()
     hgrid = best_cost_grid(grid, goal, scenario.weights) if use_hgrid else np.zeros((1, 1))
+    climb = np.zeros(2)
+    if use_hgrid and params.heuristic == "climb" and scenario.weights[1] > 0:
+        climb = np.concatenate([[scenario.weights[1], grid.origin[2]], climb_bound_grid(grid, goal).ravel()])
     t_h = time.perf_counter() - t_h
     per_heading = isaa and not close_voxel
     g, parent, closed, head = gs.arrays(per_heading, params.max_memory_gb)
@@ -215,7 +219,7 @@ def grid_query(
     status, states, expanded, cost = kernel.search(
         grid.free, grid.layer_ok, grid.threat, np.asarray(grid.cell), np.asarray(scenario.weights), np.asarray(start),
         heading, np.asarray(goal), isaa, close_voxel, turn_steps, VOXEL_MOVES, h_weight,
-        hgrid, use_hgrid, params.max_expanded, g, parent, closed, head,
+        hgrid, use_hgrid, climb, params.max_expanded, g, parent, closed, head,
     )  # fmt: skip
     t_s = time.perf_counter() - t_s
     if status != kernel.FOUND:

@@ -5,6 +5,14 @@ cost any free layer allows: k1 * L + k3 * L * (min W(p) + min W(q)) / 2 with L t
 the smallest threat among a column's free voxels (climb ignored); a column with no free voxel is impassable.
 Every 3D move costs at least its projection's price, so this is the exact cost-to-go of a relaxed problem:
 admissible and consistent, and it sees weather and ridges that the Euclidean distance does not.
+
+It ignores climb, so over mountains it guides little. ``heuristic="climb"`` adds a climb bound that stays
+admissible and consistent: every path from a column to the goal crosses columns whose lowest free voxel is at
+least b(c), the minimax ("bottleneck") altitude of the column graph from c to the goal (:func:`climb_bound_grid`),
+and ends at the goal's altitude z_g, so it climbs at least max(0, max(b(c), z_g) - z), each metre priced k2. The
+two bounds may come from different column paths, and the sum of two minima is at most the minimum of the sums:
+h = best-cost(c) + k2 max(0, max(b(c), z_g) - z) <= the true cost. A move u -> v changes the climb term by at
+most k2 max(0, z_v - z_u), because b(u) <= max(zmin(u), b(v)) and z_u >= zmin(u): consistent.
 """
 
 from __future__ import annotations
@@ -23,6 +31,17 @@ def best_cost_grid(grid: PlanningGrid, goal: tuple[int, int, int], weights: tupl
     open_col, w_min = _columns(grid)
     k1, _, k3 = weights
     return kernel.best_cost_field(open_col, w_min, grid.cell[0], grid.cell[1], k1, k3, goal[0], goal[1])
+
+
+def climb_bound_grid(grid: PlanningGrid, goal: tuple[int, int, int]) -> np.ndarray:
+    """(nx, ny) float64 altitude (metres) that any path from each column to the goal voxel must reach at least:
+    max(bottleneck altitude of the lowest free voxels, the goal's altitude); 0 where cut off (the best-cost grid is
+    inf there)."""
+    open_col = grid.free.any(axis=2)
+    zmin = grid.origin[2] + grid.cell[2] * np.argmax(grid.free, axis=2).astype(float)
+    b = kernel.bottleneck_field(open_col, zmin, goal[0], goal[1])
+    zg = grid.origin[2] + grid.cell[2] * goal[2]
+    return np.where(np.isfinite(b), np.maximum(b, zg), 0.0)
 
 
 def _columns(grid: PlanningGrid) -> tuple[np.ndarray, np.ndarray]:
