@@ -161,9 +161,16 @@ def test_plan_succeeds_with_a_feasible_path(name: str) -> None:
 
 def test_streamline_breaking_a_limit_is_rejected() -> None:
     s = load_scenario("fluid-paper", limits={"max_climb_deg": 1.0, "max_dive_deg": 1.0, "ceiling_m": 2000.0})
-    r = plan("fluid", s, seed=0)
+    r = plan("fluid", s, seed=0, terrain="band")
     assert not r.success and ("max_climb_deg" in r.reason or "max_dive_deg" in r.reason)
     assert not any(r.stats["feasible"]) and np.all(r.stats["grades"] == -1)
+
+
+def test_the_ifds_flow_bends_streamlines_into_the_limits_the_band_breaks() -> None:
+    s = load_scenario("fluid-paper", limits={"max_climb_deg": 1.0, "max_dive_deg": 1.0, "ceiling_m": 2000.0})
+    r = plan("fluid", s, seed=0)  # auto: the band's bundle breaks the 1 deg limits, the IFDS bundle keeps them
+    assert r.success and r.metrics.feasible and r.metrics.max_climb_deg <= 1.0 and r.metrics.max_dive_deg <= 1.0
+    assert "auto: no feasible band streamline" in r.stats["world"][-1]
 
 
 def test_lateral_acceleration_sets_the_virtual_radius_and_the_turn_check() -> None:

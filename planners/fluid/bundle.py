@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,6 +34,8 @@ STATUS_TEXT = {
     kernel.STAGNATION: "stagnation point",
     kernel.INSIDE: "entered an obstacle",
     kernel.OUTSIDE: "left the area",
+    kernel.TERRAIN: "went below terrain + clearance",
+    kernel.CEILING: "went above the ceiling",
 }
 
 
@@ -98,7 +101,7 @@ def start_points(world: FlowWorld, n: int, radius: float, lead: float, rng: np.r
     return pts
 
 
-Integrated = tuple[np.ndarray, np.ndarray, np.ndarray, int]
+Integrated = tuple  # (points, counts, status, steps) and optionally (n, 3) heads
 
 
 def integrate(
@@ -201,20 +204,25 @@ def objectives(scenario: Scenario, dense: np.ndarray, path: np.ndarray, m: PathM
 def make_bundle(
     scenario: Scenario, world: FlowWorld, starts: np.ndarray, ds: float, max_steps: int, ds_safe: float,
     manoeuvre_deg: float, integrator: str = "rk4", min_radius_m: float = 0.0,
+    run: Callable[[np.ndarray, np.ndarray], Integrated] | None = None,
 ) -> Bundle:  # fmt: skip
     """Integrate, map back, resample, check and score every streamline from ``starts`` (n, 3) flow frame;
-    ``min_radius_m`` > 0 also rejects paths whose tightest turn (Menger, at ``step_m`` legs) is sharper."""
+    ``min_radius_m`` > 0 also rejects paths whose tightest turn (Menger, at ``step_m`` legs) is sharper.
+    ``run(lo, hi)``, when given, integrates instead of ``integrator`` (the IFDS integrator); it may add (n, 3)
+    heads, the point each line starts from (default the start)."""
     w, h = scenario.terrain.extent
     lo, hi = np.array([0.0, 0.0, -1e7]), np.array([w, h, 1e7])
     t0 = time.perf_counter()
-    out, counts, status, steps = INTEGRATORS[integrator](world, starts, ds, max_steps, lo, hi)
+    res = run(lo, hi) if run is not None else INTEGRATORS[integrator](world, starts, ds, max_steps, lo, hi)
+    out, counts, status, steps = res[:4]
+    heads = res[4] if len(res) > 4 else np.tile(scenario.start, (len(starts), 1))
     t_int = time.perf_counter() - t0
     n = len(starts)
     lines, paths, reasons, mets = [], [], [], []
     feasible = np.zeros(n, dtype=bool)
     raw, energy = np.full((n, 4), np.nan), np.full(n, np.nan)
     for i in range(n):
-        dense = np.vstack([scenario.start, world.to_world(out[i, : counts[i]])])
+        dense = np.vstack([heads[i], world.to_world(out[i, : counts[i]])])
         dense[-1] = scenario.goal if status[i] == kernel.REACHED else dense[-1]
         lines.append(dense)
         if status[i] != kernel.REACHED:

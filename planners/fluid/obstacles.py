@@ -55,6 +55,8 @@ class FlowWorld:
         start, goal: (3,) in the flow frame.
         top: the band's top (m AMSL).
         notes: what the conversion did (human-readable).
+        identity: the flow frame is the world frame (the IFDS terrain obstacle of ``planners.fluid.ifds``:
+            ``floor`` is then its surface S and ``ground`` the terrain + clearance).
     """
 
     sphere_centers: np.ndarray
@@ -66,6 +68,8 @@ class FlowWorld:
     goal: np.ndarray
     top: float = np.inf
     notes: tuple[str, ...] = ()
+    identity: bool = False
+    ground: Terrain | None = None
 
     @property
     def height(self) -> float:
@@ -81,6 +85,8 @@ class FlowWorld:
     def to_world(self, pts: np.ndarray) -> np.ndarray:
         """(N, 3) flow-frame points -> metres AMSL: z = F + zeta (top - F) / H."""
         out = np.array(pts, dtype=float).reshape(-1, 3)
+        if self.identity:
+            return out
         f, k = self._scale(out[:, 0], out[:, 1])
         out[:, 2] = f + out[:, 2] * k
         return out
@@ -88,6 +94,8 @@ class FlowWorld:
     def to_flow(self, pts: np.ndarray) -> np.ndarray:
         """(N, 3) metres AMSL -> flow frame: zeta = (z - F) H / (top - F)."""
         out = np.array(pts, dtype=float).reshape(-1, 3)
+        if self.identity:
+            return out
         f, k = self._scale(out[:, 0], out[:, 1])
         out[:, 2] = (out[:, 2] - f) / k
         return out
@@ -195,7 +203,12 @@ def _above_band(scenario: Scenario, margin_m: float, top: float) -> tuple[np.nda
 
 
 def build_flow_world(scenario: Scenario, params: FluidParams) -> FlowWorld:
-    """The FlowWorld of a scenario under resolved FluidParams ``params`` (see the module docstring)."""
+    """The FlowWorld of a scenario under resolved FluidParams ``params`` (see the module docstring; with
+    ``params.terrain == "ifds"`` the world frame and the terrain obstacle of ``planners.fluid.ifds``)."""
+    if params.terrain == "ifds":
+        from planners.fluid.ifds import build_ifds_world
+
+        return build_ifds_world(scenario, params)
     lim = scenario.limits
     slope = math.tan(params.floor_slope_frac * min(lim.max_climb, lim.max_dive))
     top = lim.ceiling_m - params.ceiling_margin_m
@@ -204,6 +217,20 @@ def build_flow_world(scenario: Scenario, params: FluidParams) -> FlowWorld:
     frame = FlowWorld(
         np.zeros((0, 3)), np.zeros(0), np.zeros((0, 2)), np.zeros(0), floor, np.zeros(3), np.zeros(3), top
     )
+    bc, br = _above_band(scenario, params.floor_margin_m, top)
+    if len(br):
+        notes.append(f"{len(br)} terrain patch(es) above the band as cylinders")
+    sc, sr, cc, cr, start, goal = virtual_obstacles(scenario, params, frame, float(floor.heights.min()), bc, br, notes)
+    return FlowWorld(sc, sr, cc, cr, floor, start, goal, top, tuple(notes))
+
+
+def virtual_obstacles(
+    scenario: Scenario, params: FluidParams, frame: FlowWorld, low: float, bc: np.ndarray, br: np.ndarray,
+    notes: list[str],
+) -> tuple[np.ndarray, ...]:  # fmt: skip
+    """The virtual spheres and cylinders in ``frame`` (merged, offset, grown; see the module docstring), with the
+    extra cylinders (bc (k, 2), br (k,)); cells and zones whose top is below ``low`` (m AMSL) are dropped.
+    Returns (sphere centres, radii, cylinder centres, radii, start, goal) in the frame; appends to ``notes``."""
     start, goal = frame.to_flow(scenario.start)[0], frame.to_flow(scenario.goal)[0]
     ends = np.vstack([start, goal])
     keep = 2.0 * params.ds_m
@@ -216,15 +243,11 @@ def build_flow_world(scenario: Scenario, params: FluidParams) -> FlowWorld:
     sc, sr = merge_overlaps(sc, sr, ends, keep)
     sc, sr, n_stag = stagnation_offset(sc, sr, start, goal, max(r_lat, r_lon), params.r0_frac)
     sr = _grow(sc, sr, max(r_lat, r_lon), ends, keep)
-    # cylinders: weather cores, no-fly zones, terrain above the band
-    low = float(floor.heights.min())
+    # cylinders: weather cores, no-fly zones, the extra ones
     cyl = [(c.center, c.core_radius) for c in scenario.weather if c.top is None or c.top > low]
     cyl += [(z.center, z.radius) for z in scenario.no_fly if z.top > low]
     cc = np.array([c for c, _ in cyl], dtype=float).reshape(-1, 2)
     cr = np.array([r * (1.0 + params.cylinder_margin_frac) for _, r in cyl], dtype=float)
-    bc, br = _above_band(scenario, params.floor_margin_m, top)
-    if len(br):
-        notes.append(f"{len(br)} terrain patch(es) above the band as cylinders")
     cc, cr = np.vstack([cc, bc]), np.concatenate([cr, br])
     cc, cr = merge_overlaps(cc, cr, ends, keep)
     cc, cr, n_stag_c = stagnation_offset(cc, cr, start, goal, r_lat, params.r0_frac)
@@ -232,7 +255,7 @@ def build_flow_world(scenario: Scenario, params: FluidParams) -> FlowWorld:
     if n_stag + n_stag_c:
         notes.append(f"{n_stag + n_stag_c} stagnation offset(s)")
     notes.append(f"{len(sr)} virtual sphere(s), {len(cr)} cylinder(s); R_lat={r_lat:.0f} m, R_lon={r_lon:.0f} m")
-    return FlowWorld(sc, sr, cc, cr, floor, start, goal, top, tuple(notes))
+    return sc, sr, cc, cr, start, goal
 
 
 def _grow(c: np.ndarray, r: np.ndarray, r_min: float, ends: np.ndarray, keep: float) -> np.ndarray:

@@ -13,19 +13,20 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from planners.base import PlanResult, register
-from planners.fluid.bundle import Bundle, make_bundle, start_points
+from planners.fluid.bundle import Bundle, Integrated, make_bundle, start_points
 from planners.fluid.labels import label_bundle
 from planners.fluid.obstacles import FlowWorld, build_flow_world
 from uav_env.world.metrics import path_cost
 from uav_env.world.scenario import Scenario
 
 EVALUATORS = ("gfcnn", "labeller")
+TERRAIN_MODELS = ("auto", "ifds", "band")
 
 
 @dataclass(frozen=True)
@@ -40,7 +41,16 @@ class FluidParams:
     sphere_margin_m, cylinder_margin_frac, floor_margin_m, floor_slope_frac, ceiling_margin_m, r0_frac: the
     virtual obstacles (``planners.fluid.obstacles``). safe_distance_m: Ds of f2. manoeuvre_deg: alpha_s of
     f3/f4. evaluator: "gfcnn" (the network, weights ``model_path`` or the shipped ones) or "labeller".
-    integrator: "rk4" (compiled fixed step, the default) or "solve_ivp" (scipy RK45 with a terminal goal event).
+    integrator: "rk4" (compiled fixed step, the default) or "solve_ivp" (scipy RK45 with a terminal goal event);
+    the band model only.
+    terrain: "ifds" (the terrain as an obstacle of the flow in the world frame, ``planners.fluid.ifds``, with the
+    limits in the flow), "band" (the terrain-following band with cylinders for the ridges above it) or "auto" (the
+    default: the band's bundle, and the IFDS bundle when no band streamline is feasible).
+    ifds_scale_m, ifds_rho, ifds_tangent: the terrain obstacle's Gamma length scale (m), repulsive reaction
+    coefficient rho and tangential gain. climb_frac: the flight-path angle saturates at this share of the climb
+    and dive limits; turn_frac: the heading turns at most this share of max_turn per step_m; spread_deg: initial
+    heading offsets of the bundle (ifds); ifds_both_ways: half the bundle runs from the goal to the start
+    (reversed), so that a goal deep in a valley is reached as a start is left.
     """
 
     n_streamlines: int = 34
@@ -61,6 +71,14 @@ class FluidParams:
     evaluator: str = "gfcnn"
     model_path: str | None = None
     integrator: str = "rk4"
+    terrain: str = "auto"
+    ifds_scale_m: float = 100.0
+    ifds_rho: float = 2.0
+    ifds_tangent: float = 0.5
+    climb_frac: float = 0.8
+    turn_frac: float = 0.7
+    spread_deg: float = 45.0
+    ifds_both_ways: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.n_streamlines, int) or self.n_streamlines < 1:
@@ -69,6 +87,7 @@ class FluidParams:
             raise ValueError(f"max_steps={self.max_steps!r} must be a positive integer or None")
         if self.integrator not in ("rk4", "solve_ivp"):
             raise ValueError(f"integrator={self.integrator!r} is not one of ['rk4', 'solve_ivp']")
+        self._check_ifds()
         if self.evaluator not in EVALUATORS:
             raise ValueError(f"evaluator={self.evaluator!r} is not one of {list(EVALUATORS)}")
         for name in ("disc_radius_m", "ds_m", "lat_accel_mps2", "lon_accel_mps2"):
@@ -86,10 +105,22 @@ class FluidParams:
         if self.manoeuvre_deg < 0:
             raise ValueError(f"manoeuvre_deg={self.manoeuvre_deg} must be >= 0 degrees")
 
+    def _check_ifds(self) -> None:
+        if self.terrain not in TERRAIN_MODELS:
+            raise ValueError(f"terrain={self.terrain!r} is not one of {list(TERRAIN_MODELS)}")
+        for name in ("ifds_scale_m", "ifds_rho"):
+            if not (math.isfinite(getattr(self, name)) and getattr(self, name) > 0):
+                raise ValueError(f"{name}={getattr(self, name)!r} must be > 0")
+        for name in ("climb_frac", "turn_frac"):
+            if not 0.0 < getattr(self, name) <= 1.0:
+                raise ValueError(f"{name}={getattr(self, name)!r} must lie in (0, 1]")
+        if not (self.ifds_tangent >= 0 and 0 <= self.spread_deg <= 180):
+            raise ValueError(
+                f"ifds_tangent={self.ifds_tangent!r} must be >= 0 and spread_deg={self.spread_deg!r} in [0, 180]"
+            )
+
     def resolved(self, scenario: Scenario) -> FluidParams:
         """A copy with the None defaults filled in for ``scenario``."""
-        from dataclasses import replace
-
         dist = float(np.linalg.norm(scenario.goal - scenario.start))
         ds = self.ds_m or scenario.limits.step_m / 5.0
         disc = self.disc_radius_m or min(0.05 * dist, 4.0 * scenario.limits.step_m)
@@ -133,11 +164,40 @@ def flow_velocity(world: FlowWorld, p: np.ndarray) -> np.ndarray:
 def compute_bundle(scenario: Scenario, params: FluidParams, rng: np.random.Generator) -> tuple[FlowWorld, Bundle]:
     """The virtual obstacles and the checked, scored bundle of a scenario (``params`` resolved here)."""
     p = params.resolved(scenario)
+    if p.terrain == "auto":  # the band first (today's paths where it works), the IFDS obstacle where it does not
+        world, bundle = compute_bundle(scenario, replace(p, terrain="band"), rng)
+        if not bundle.feasible.any():
+            world, bundle = compute_bundle(scenario, replace(p, terrain="ifds"), rng)
+            world = replace(world, notes=(*world.notes, "auto: no feasible band streamline, IFDS terrain obstacle"))
+        return world, bundle
     world = build_flow_world(scenario, p)
-    starts = start_points(world, p.n_streamlines, p.disc_radius_m, p.lead_frac * p.disc_radius_m, rng)
     r_acc = scenario.limits.speed_mps**2 / p.lat_accel_mps2 if p.lat_accel_mps2 else 0.0
+    run = None
+    if p.terrain == "ifds":
+        from planners.fluid.ifds import integrate_ifds, start_directions
+
+        n_back = p.n_streamlines // 2 if p.ifds_both_ways else 0
+        fwd = start_directions(scenario, p, p.n_streamlines - n_back, rng)
+        back = start_directions(scenario, p, n_back, rng, reverse=True)
+        starts = np.vstack([fwd[0], back[0]])
+
+        def run(lo: np.ndarray, hi: np.ndarray) -> Integrated:
+            a = integrate_ifds(scenario, world, p, *fwd, lo, hi)
+            if n_back == 0:
+                return a
+            b = integrate_ifds(scenario, world, p, *back, lo, hi, reverse=True)
+            width = max(a[0].shape[1], b[0].shape[1])
+            return (
+                np.concatenate([a[0], b[0]])[:, :width],
+                np.concatenate([a[1], b[1]]),
+                np.concatenate([a[2], b[2]]),
+                a[3] + b[3],
+                np.concatenate([a[4], b[4]]),
+            )
+    else:
+        starts = start_points(world, p.n_streamlines, p.disc_radius_m, p.lead_frac * p.disc_radius_m, rng)
     bundle = make_bundle(
-        scenario, world, starts, p.ds_m, p.max_steps, p.safe_distance_m, p.manoeuvre_deg, p.integrator, r_acc
+        scenario, world, starts, p.ds_m, p.max_steps, p.safe_distance_m, p.manoeuvre_deg, p.integrator, r_acc, run
     )
     return world, bundle
 
