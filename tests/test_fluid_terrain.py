@@ -55,7 +55,7 @@ def test_flat_terrain_modulation_matches_the_formula() -> None:
     p_up, w_up = _flat_params(s_up)
     d = (s_up.goal - up) / np.linalg.norm(s_up.goal - up)
     k_top = (1.0 + (w_up.top - up[2]) / p_up.ifds_scale_m) ** (-1.0 / p_up.ifds_rho)
-    np.testing.assert_allclose(modulated_velocity(s_up, w_up, p_up, up), [d[0], d[1], d[2] * (1.0 - k_top)])
+    np.testing.assert_allclose(modulated_velocity(s_up, w_up, p_up, up), [d[0], d[1], d[2] * (1.0 - k_top) ** 2])
 
 
 def test_limit_direction_saturates_the_climb_and_the_turn_rate() -> None:
