@@ -143,15 +143,14 @@ def dagger(
     return data, log
 
 
-def pretrain_from_planner(model: BaseAlgorithm, cfg: Any, planner: str) -> list[DaggerRound]:
-    """Clone ``PlannerPolicy(planner)`` in the run's env (its shaping included, so the critic learns the returns
-    PPO will see): ``cfg.bc_episodes`` demonstrations, then ``cfg.dagger_rounds`` rounds of DAgger with an expert
-    that replans once the UAV is 200 m (two of the generator's legs) off its plan."""
+def pretrain_from_planner(
+    model: BaseAlgorithm, make_env: Any, planner: str, episodes: int, rounds: int, seed: int, gamma: float
+) -> list[DaggerRound]:
+    """Clone ``PlannerPolicy(planner)`` in ``make_env()`` (the run's env with its shaping, so the critic learns the
+    returns PPO will see): ``episodes`` demonstrations, then ``rounds`` rounds of DAgger with an expert that
+    replans once the UAV is 200 m (two of the generator's legs) off its plan."""
     from agents.reference import PlannerPolicy
-    from agents.train import env_factory
 
-    gamma = float(cfg.resolved().get("gamma", 0.99))
     expert = PlannerPolicy(planner, replan_off_path_m=200.0)
-    _, log = dagger(model, expert, env_factory(cfg, 0), cfg.bc_episodes, cfg.dagger_rounds,
-                    seed=cfg.seed + 10_000, gamma=gamma)  # fmt: skip
+    _, log = dagger(model, expert, make_env, episodes, rounds, seed=seed, gamma=gamma)
     return log

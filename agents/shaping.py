@@ -3,13 +3,19 @@ which leaves the optimal policy unchanged. Phi is in legs (the reward's scale, `
 
 - ``"isaa-field"``: -cost_to_go / (k1 * step_m) at the UAV's voxel and lattice heading (the ISAA field of
   ``planners.search.cost_to_go``; states the field cannot reach get the field's worst finite value);
-- ``"bestcost-field"``: the same with ISAA's best-cost grid heuristic (``planners.search.heuristics``), a lower bound of
-  the cost to go per column that costs milliseconds instead of the exact field's second;
+- ``"bestcost-field"``: ISAA's best-cost grid heuristic (``planners.search.heuristics``) per column plus its altitude
+  term k2 * (climb still needed to the goal's layer), a lower bound of the cost to go that costs milliseconds instead
+  of the exact field's second;
 - ``"<planner>-path"`` (``isaa-path``, ``eaco-path``, ``fluid-path``): progress along that planner's path,
   -(remaining arc length + distance to the path) / step_m.
 
 Both are computed once per reset (cached per scenario). Phi of a terminal state is 0, as the theorem asks for
 episodic tasks; truncation keeps Phi. The term goes into ``info["reward_terms"]["shaping"]``.
+
+The two field shapings also run inside the env's compiled step (no Python per step): :func:`potential_arrays` gives
+the arrays that ``uav_env.envs.world_table.with_potential`` packs, and the Python potentials here read the same
+arrays the same way, so the wrapper and the kernel agree bit for bit. The ``*-path`` shapings stay Python wrappers
+(the slow ones: a projection on the path per step).
 """
 
 from __future__ import annotations
@@ -27,41 +33,71 @@ from uav_env.world.scenario import Scenario
 
 Potential = Callable[[np.ndarray, float], float]
 _PATH_PLANNERS = {"isaa-path": "isaa", "eaco-path": "eaco-csi", "fluid-path": "fluid"}
-KINDS = ("isaa-field", "bestcost-field", *_PATH_PLANNERS)
+FIELD_KINDS = ("isaa-field", "bestcost-field")
+KINDS = (*FIELD_KINDS, *_PATH_PLANNERS)
 
 
-def field_potential(scenario: Scenario) -> Potential:
-    """Phi(p, psi) from the ISAA cost-to-go field, in legs."""
-    from planners.search.cost_to_go import cost_to_go
-
-    ctg = cost_to_go(scenario, "isaa")
-    finite = ctg.values[np.isfinite(ctg.values)]
-    worst = float(finite.max()) if finite.size else 0.0
-    scale = scenario.weights[0] * scenario.limits.step_m or scenario.limits.step_m
-    values = np.where(np.isfinite(ctg.values), ctg.values, worst)
-
-    def phi(p: np.ndarray, psi: float) -> float:
-        i, j, k = ctg.grid.to_index(p)
-        return -float(values[i, j, k, heading_index(psi)]) / scale
-
-    return phi
+def _scale(scenario: Scenario) -> float:
+    return scenario.weights[0] * scenario.limits.step_m or scenario.limits.step_m
 
 
-def bestcost_potential(scenario: Scenario) -> Potential:
-    """Phi(p, psi) = -(best-cost grid at p's column) / (k1 * step_m): ISAA's admissible heuristic as a potential."""
+def _finite(values: np.ndarray) -> np.ndarray:
+    """Unreachable (infinite) entries get the worst finite value (0 when there is none)."""
+    finite = values[np.isfinite(values)]
+    return np.where(np.isfinite(values), values, float(finite.max()) if finite.size else 0.0)
+
+
+def potential_arrays(scenario: Scenario, kind: str) -> tuple[np.ndarray, float]:
+    """(values, palt_legs) of a field shaping, in legs, as ``uav_env.envs.world_table.with_potential`` packs them:
+    ``"isaa-field"`` (gnx, gny, gnz, 8) = -cost_to_go / scale; ``"bestcost-field"`` (gnx, gny) = -best-cost grid /
+    scale with ``palt_legs`` = k2 * layer height / scale per layer below the goal's. Cached on the scenario."""
+    if kind not in FIELD_KINDS:
+        raise ValueError(f"shaping={kind!r} has no in-kernel field; field shapings are {list(FIELD_KINDS)}")
+    return scenario.cached(("potential_arrays", kind), lambda: _potential_arrays(scenario, kind))
+
+
+def _potential_arrays(scenario: Scenario, kind: str) -> tuple[np.ndarray, float]:
+    scale = _scale(scenario)
+    if kind == "isaa-field":
+        from planners.search.cost_to_go import cost_to_go
+
+        return -_finite(cost_to_go(scenario, "isaa").values) / scale, 0.0
     from planners.search.heuristics import best_cost_grid
     from uav_env.world.grid import planning_grid
 
     grid = planning_grid(scenario)
     goal = grid.nearest_free(scenario.goal)
     h = best_cost_grid(grid, goal, scenario.weights) if goal is not None else np.zeros(grid.shape[:2])
-    finite = h[np.isfinite(h)]
-    h = np.where(np.isfinite(h), h, float(finite.max()) if finite.size else 0.0)
-    scale = scenario.weights[0] * scenario.limits.step_m or scenario.limits.step_m
+    return -_finite(h) / scale, scenario.weights[1] * grid.cell[2] / scale
+
+
+def field_potential(scenario: Scenario) -> Potential:
+    """Phi(p, psi) from the ISAA cost-to-go field, in legs (the voxel nearest p, the lattice heading nearest psi)."""
+    from uav_env.world.grid import planning_grid
+
+    values, _ = potential_arrays(scenario, "isaa-field")
+    grid = planning_grid(scenario)
 
     def phi(p: np.ndarray, psi: float) -> float:
-        i, j, _k = grid.to_index(p)
-        return -float(h[i, j]) / scale
+        i, j, k = grid.to_index(p)
+        return float(values[i, j, k, heading_index(psi)])
+
+    return phi
+
+
+def bestcost_potential(scenario: Scenario) -> Potential:
+    """Phi(p, psi) = -(best-cost grid at p's column + k2 * climb to the goal's layer) / (k1 * step_m): ISAA's
+    admissible heuristic, with the climb it ignores, as a potential."""
+    from uav_env.world.grid import planning_grid
+
+    col, palt = potential_arrays(scenario, "bestcost-field")
+    grid = planning_grid(scenario)
+    goal = grid.nearest_free(scenario.goal)
+    goal_k = int(goal[2]) if goal is not None else int(grid.to_index(scenario.goal)[2])
+
+    def phi(p: np.ndarray, psi: float) -> float:
+        i, j, k = grid.to_index(p)
+        return float(col[i, j] - palt * max(goal_k - int(k), 0))
 
     return phi
 

@@ -28,7 +28,7 @@ ENV_KWARGS: dict[str, Any] = {"max_steps": 300, "alt_scale_m": 200.0}
 CONDITIONS: dict[str, dict[str, Any]] = {
     "ppo": {},
     "ppo+bestcost-field": {"shaping": "bestcost-field"},
-    "ppo+isaa-path": {"shaping": "isaa-path"},
+    "ppo+isaa-path": {"shaping": "isaa-path", "vec": "dummy"},  # a Python wrapper: the old layout
     "ppo+bc": {"bc": "isaa", "bc_episodes": 60},
     "ppo+dagger": {"bc": "isaa", "bc_episodes": 30, "dagger_rounds": 3},
     # the shipped continuous agent's recipe: both helps together

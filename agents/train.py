@@ -1,18 +1,26 @@
 """Train Stable-Baselines3 agents in the UAV envs from YAML hyperparameters (rl-baselines3-zoo style).
 
 ``train(config, out_dir)`` writes into ``out_dir``: ``config.yaml`` (the resolved config, seed and library
-versions), ``learning_curve.csv`` (validation-suite return and success rate over training), checkpoints under
-``checkpoints/`` (written atomically, the newest kept with the step count in ``state.json``) and the final
-``model.zip``. ``resume=True`` continues from the newest checkpoint.
+versions), ``learning_curve.csv`` (validation-suite return and success rate over training, against steps and wall
+time), checkpoints under ``checkpoints/`` (written atomically at rollout boundaries, after the update, the newest
+kept with the step count in ``state.json``) and the final ``model.zip``. ``resume=True`` continues from the newest
+checkpoint.
+
+Two layouts (``vec``): ``"native"`` (the default) steps ``n_envs`` envs in one compiled kernel call through
+:class:`agents.sb3_vec.NativeVecEnv`, resets draw from a :class:`agents.pool.ScenarioPool` of random scenarios
+refreshed between rollouts, and the field shapings run inside the kernel; ``"dummy"`` is the old layout, SB3's
+``DummyVecEnv`` over single envs with Python shaping wrappers (needed for the ``*-path`` shapings).
 """
 
 from __future__ import annotations
 
 import csv
+import inspect
 import json
 import math
+import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -30,6 +38,11 @@ from uav_env.io.atomic import atomic_path
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 ENV_IDS = ("UAVTerrain-v0", "UAVTerrainDiscrete-v0")
 SHAPINGS = ("isaa-field", "bestcost-field", "isaa-path", "eaco-path", "fluid-path")
+VEC_LAYOUTS = ("native", "dummy")
+DEVICES = ("cpu", "cuda", "auto")
+# YAML keys that configure the run, not the algorithm's constructor
+RUN_KEYS = ("n_envs", "policy", "action_noise", "pool_size", "pool_refresh", "torch_threads")
+CURVE_FIELDS = ["timesteps", "wall_s", "mean_return", "success_rate"]
 
 
 def algorithms() -> dict[str, type[BaseAlgorithm]]:
@@ -68,7 +81,10 @@ class TrainConfig:
         eval_freq: timesteps between validation-suite evaluations (0: only at the end).
         eval_scenarios: scenarios of the validation suite used.
         checkpoint_freq: timesteps between checkpoints.
-        hyperparams: YAML overrides merged over ``agents/configs/<algo>.yaml``.
+        hyperparams: YAML overrides merged over ``agents/configs/<algo>.yaml`` (with the run keys ``n_envs``,
+            ``pool_size``, ``pool_refresh`` (scenarios replaced between rollouts), ``torch_threads``).
+        vec: ``"native"`` (the compiled vector env and a scenario pool) or ``"dummy"`` (DummyVecEnv, the old layout).
+        device: torch device: ``"cpu"`` (the default for MLP policies), ``"cuda"`` or ``"auto"`` (CUDA if present).
     """
 
     algo: str
@@ -84,8 +100,19 @@ class TrainConfig:
     eval_scenarios: int = 5
     checkpoint_freq: int = 10_000
     hyperparams: dict[str, Any] = field(default_factory=dict)
+    vec: str = "native"
+    device: str = "cpu"
 
     def __post_init__(self) -> None:
+        if self.vec not in VEC_LAYOUTS:
+            raise ValueError(f"vec={self.vec!r} is not one of {list(VEC_LAYOUTS)}")
+        if self.device not in DEVICES:
+            raise ValueError(f"device={self.device!r} is not one of {list(DEVICES)}")
+        if self.vec == "native" and self.shaping is not None and self.shaping.endswith("-path"):
+            raise ValueError(
+                f"shaping={self.shaping!r} is a Python wrapper (a path projection per step): use vec='dummy', or a "
+                "field shaping ('bestcost-field', 'isaa-field') that runs inside the compiled step"
+            )
         if self.env_id not in ENV_IDS:
             raise ValueError(f"env_id={self.env_id!r} is not one of {list(ENV_IDS)}")
         discrete_only, continuous_only = {"dqn", "maskable_ppo"}, {"sac", "td3"}
@@ -105,10 +132,33 @@ class TrainConfig:
             raise ValueError(f"dagger_rounds={self.dagger_rounds} needs bc (the expert planner)")
         if not (isinstance(self.eval_freq, int) and self.eval_freq >= 0):
             raise ValueError(f"eval_freq={self.eval_freq!r} must be an integer >= 0")
+        if self.algo in algorithms():
+            check_hyperparams(self.algo, self.hyperparams)
 
     def resolved(self) -> dict[str, Any]:
         """The YAML hyperparameters with this run's overrides applied."""
         return {**load_hyperparams(self.algo, self.env_id), **self.hyperparams}
+
+
+def check_hyperparams(algo: str, hyper: dict[str, Any]) -> None:
+    """Raise ValueError naming a hyperparameter the algorithm does not take, or a value of the wrong kind (a string
+    where the constructor's default is a number or a bool)."""
+    sig = inspect.signature(algorithms()[algo].__init__)
+    valid = sorted({*RUN_KEYS, *(n for n in sig.parameters if n not in ("self", "env", "policy", "_init_setup_model"))})
+    for key, value in hyper.items():
+        if key not in valid:
+            raise ValueError(f"hyperparameter {key!r} is not one of {algo}'s: {valid}")
+        default = sig.parameters[key].default if key in sig.parameters else None
+        numeric = isinstance(default, int | float) and not isinstance(default, bool)
+        if numeric and not (isinstance(value, int | float) and not isinstance(value, bool)):
+            raise ValueError(f"hyperparameter {key}={value!r} must be a number (the default is {default!r})")
+    for key in ("n_envs", "pool_size", "torch_threads"):
+        v = hyper.get(key, 1)
+        if not (isinstance(v, int) and not isinstance(v, bool) and v >= 1):
+            raise ValueError(f"hyperparameter {key}={v!r} must be an integer >= 1")
+    v = hyper.get("pool_refresh", 0)
+    if not (isinstance(v, int) and not isinstance(v, bool) and v >= 0):
+        raise ValueError(f"hyperparameter pool_refresh={v!r} must be an integer >= 0")
 
 
 def env_factory(cfg: TrainConfig, rank: int) -> Callable[[], gym.Env]:
@@ -128,37 +178,112 @@ def env_factory(cfg: TrainConfig, rank: int) -> Callable[[], gym.Env]:
     return make
 
 
-def build_vec_env(cfg: TrainConfig) -> VecEnv:
-    """``n_envs`` envs in a DummyVecEnv, env k seeded with ``seed + k``."""
-    n = int(cfg.resolved().get("n_envs", 1))
-    venv = DummyVecEnv([env_factory(cfg, k) for k in range(n)])
+def build_vec_env(cfg: TrainConfig, pool: Any = None) -> VecEnv:
+    """``n_envs`` envs, env k seeded with ``seed + k``: the native vector env over ``pool`` (or over the fixed
+    scenario of ``env_kwargs``) for ``vec="native"``, else a DummyVecEnv of single envs."""
+    hp = cfg.resolved()
+    n = int(hp.get("n_envs", 1))
+    if cfg.vec == "dummy":
+        venv = DummyVecEnv([env_factory(cfg, k) for k in range(n)])
+        venv.seed(cfg.seed)
+        return venv
+    from gymnasium.vector import AutoresetMode
+
+    from agents.sb3_vec import NativeVecEnv
+    from uav_env.envs.vector import UAVTerrainDiscreteVectorEnv, UAVTerrainVectorEnv
+
+    kwargs = dict(cfg.env_kwargs)
+    max_steps = int(kwargs.pop("max_steps", 1000))
+    cls = UAVTerrainDiscreteVectorEnv if cfg.env_id == "UAVTerrainDiscrete-v0" else UAVTerrainVectorEnv
+    gamma = float(hp.get("gamma", 0.99))
+    extra: dict[str, Any] = {}
+    if pool is not None:
+        for key in ("scenario", "dem", "generator"):
+            kwargs.pop(key, None)
+        extra["pool"] = pool.world_pool
+    elif cfg.shaping is not None:
+        from agents.shaping import potential_arrays
+
+        kind = cfg.shaping
+        extra["potential"] = lambda s: potential_arrays(s, kind)
+    v = cls(num_envs=n, max_episode_steps=max_steps, autoreset_mode=AutoresetMode.SAME_STEP, shaping_gamma=gamma,
+            **extra, **kwargs)  # fmt: skip
+    venv = NativeVecEnv(v)
     venv.seed(cfg.seed)
     return venv
+
+
+def build_pool(cfg: TrainConfig, progress: bool = False) -> Any:
+    """The run's scenario pool (None when the env flies a fixed scenario or the layout is ``dummy``): ``pool_size``
+    random scenarios over the run's DEMs, seeded by the run's seed, cached on disk."""
+    from agents.pool import PoolConfig, ScenarioPool, default_cache_dir
+
+    if cfg.vec != "native" or cfg.env_kwargs.get("scenario", "random") != "random":
+        return None
+    hp = cfg.resolved()
+    dem = cfg.env_kwargs.get("dem", "jacksboro")
+    dems = (dem,) if isinstance(dem, str | Path) else tuple(dem)
+    pcfg = PoolConfig(
+        size=int(hp.get("pool_size", 256)), seed=cfg.seed, dem=tuple(str(d) for d in dems),
+        generator=dict(cfg.env_kwargs.get("generator", {})), shaping=cfg.shaping,
+        discrete=cfg.env_id == "UAVTerrainDiscrete-v0", refresh=int(hp.get("pool_refresh", 0)),
+    )  # fmt: skip
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=pcfg.size, unit="scenario", desc="pool")
+    try:
+        return ScenarioPool(pcfg, cache_dir=default_cache_dir(), progress=(lambda d, n: bar.update(1)) if bar else None)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def resolve_device(device: str) -> str:
+    """``"auto"``: CUDA where torch sees one, else the CPU."""
+    if device != "auto":
+        return device
+    import torch
+
+    return "cuda" if torch.cuda.is_available() else "cpu"
 
 
 def build_model(cfg: TrainConfig, venv: VecEnv) -> BaseAlgorithm:
     """The SB3 model of the run on ``venv``."""
     hp = cfg.resolved()
-    hp.pop("n_envs", None)
+    for key in RUN_KEYS:
+        if key not in ("policy", "action_noise"):
+            hp.pop(key, None)
     policy = hp.pop("policy", "MlpPolicy")
     noise = hp.pop("action_noise", None)
     if noise:
         dim = venv.action_space.shape[0]
         hp["action_noise"] = NormalActionNoise(np.zeros(dim), float(noise["normal"]) * np.ones(dim))
-    return algorithms()[cfg.algo](policy, venv, seed=cfg.seed, verbose=0, device="cpu", **hp)
+    device = resolve_device(cfg.device)
+    return algorithms()[cfg.algo](policy, venv, seed=cfg.seed, verbose=0, device=device, **hp)
 
 
 class ValidationCallback(BaseCallback):
     """Evaluates the model on the first scenarios of the validation suite every ``eval_freq`` steps, appends
-    (timesteps, mean return, success rate) to the learning curve, and writes checkpoints atomically."""
+    (timesteps, wall seconds, mean return, success rate) to the learning curve, writes checkpoints atomically and
+    refreshes the scenario pool. All of it at rollout boundaries, after the update (``_on_rollout_start`` comes
+    after ``train()``), so a checkpoint holds the model of its step count and a curve point the model it names."""
 
-    def __init__(self, cfg: TrainConfig, out_dir: Path, curve: list[dict[str, float]]) -> None:
+    def __init__(
+        self, cfg: TrainConfig, out_dir: Path, curve: list[dict[str, float]], pool: Any = None, wall0: float = 0.0
+    ) -> None:
         super().__init__()
-        self.cfg, self.out_dir, self.curve = cfg, out_dir, curve
+        self.cfg, self.out_dir, self.curve, self.pool = cfg, out_dir, curve, pool
         self._next_eval = cfg.eval_freq or math.inf
         self._next_ckpt = cfg.checkpoint_freq
         self.best: tuple[float, float] | None = None
         self._entries: list | None = None  # the validation scenarios, drawn once per run
+        self._t0 = time.perf_counter() - wall0  # wall clock of the run (resumed runs continue theirs)
+        self._rollouts = 0
+
+    def wall_s(self) -> float:
+        return time.perf_counter() - self._t0
 
     def _on_training_start(self) -> None:
         done = self.model.num_timesteps
@@ -167,29 +292,36 @@ class ValidationCallback(BaseCallback):
         while self._next_ckpt <= done:
             self._next_ckpt += self.cfg.checkpoint_freq
 
-    def _on_step(self) -> bool:
+    def _on_rollout_start(self) -> None:
+        self._rollouts += 1
+        if self._rollouts == 1:
+            return  # the first rollout of learn(): nothing was updated since the last boundary
         steps = self.model.num_timesteps
         if steps >= self._next_eval:
-            self._next_eval += self.cfg.eval_freq
+            while self._next_eval <= steps:
+                self._next_eval += self.cfg.eval_freq
             self.evaluate()
         if steps >= self._next_ckpt:
-            self._next_ckpt += self.cfg.checkpoint_freq
-            save_checkpoint(self.model, self.out_dir, self.curve)
+            while self._next_ckpt <= steps:
+                self._next_ckpt += self.cfg.checkpoint_freq
+            save_checkpoint(self.model, self.out_dir, self.curve, self.wall_s())
+        if self.pool is not None:
+            self.pool.refresh()
+
+    def _on_step(self) -> bool:
         return True
 
     def evaluate(self) -> None:
-        from agents.evaluate import evaluate_policy_on_suite
         from agents.suites import suite
 
         if self._entries is None:
             self._entries = suite("validation", n=self.cfg.eval_scenarios)
-        records = evaluate_policy_on_suite(
-            self.model, "model", self._entries, self.cfg.env_id, env_kwargs=_eval_kwargs(self.cfg)
-        )
+        returns, success = evaluate_batch(self.model, [e.scenario for e in self._entries], self.cfg)
         row = {
             "timesteps": float(self.model.num_timesteps),
-            "mean_return": float(np.mean([r.episode_return for r in records])),
-            "success_rate": float(np.mean([r.success for r in records])),
+            "wall_s": round(self.wall_s(), 3),
+            "mean_return": float(np.mean(returns)),
+            "success_rate": float(np.mean(success)),
         }
         self.curve.append(row)
         write_curve(self.out_dir, self.curve)
@@ -222,18 +354,52 @@ class TqdmCallback(BaseCallback):
 
 
 def _eval_kwargs(cfg: TrainConfig) -> dict[str, Any]:
-    return {k: v for k, v in cfg.env_kwargs.items() if k != "scenario"}
+    return {k: v for k, v in cfg.env_kwargs.items() if k not in ("scenario", "dem", "generator")}
+
+
+def evaluate_batch(model: Any, scenarios: list[Any], cfg: TrainConfig) -> tuple[np.ndarray, np.ndarray]:
+    """(returns, success) of one deterministic episode per scenario, all stepped together in the native vector
+    env (env i pinned to scenario i, the run's observation options, no shaping: the env's own reward)."""
+    from gymnasium.vector import AutoresetMode
+
+    from uav_env.envs.pool import WorldPool
+    from uav_env.envs.vector import UAVTerrainDiscreteVectorEnv, UAVTerrainVectorEnv
+    from uav_env.envs.world_table import world_of
+
+    discrete = cfg.env_id == "UAVTerrainDiscrete-v0"
+    kwargs = _eval_kwargs(cfg)
+    max_steps = int(kwargs.pop("max_steps", 1000))
+    cls = UAVTerrainDiscreteVectorEnv if discrete else UAVTerrainVectorEnv
+    pool = WorldPool([world_of(s, discrete) for s in scenarios], discrete)
+    n = len(scenarios)
+    venv = cls(num_envs=n, max_episode_steps=max_steps, pool=pool, pool_pinned=True,
+               autoreset_mode=AutoresetMode.NEXT_STEP, **kwargs)  # fmt: skip
+    obs, _ = venv.reset(seed=0)
+    returns, success = np.zeros(n), np.zeros(n, dtype=bool)
+    running = np.ones(n, dtype=bool)
+    masked = type(model).__name__ == "MaskablePPO"
+    while running.any():
+        if masked:
+            action, _ = model.predict(obs, deterministic=True, action_masks=venv.action_masks())
+        else:
+            action, _ = model.predict(obs, deterministic=True)
+        obs, rew, term, trunc, info = venv.step(action)
+        returns[running] += rew[running]
+        success |= running & info["is_success"]
+        running &= ~(term | trunc)
+    venv.close()
+    return returns, success
 
 
 def write_curve(out_dir: Path, curve: list[dict[str, float]]) -> None:
     """``learning_curve.csv``, rewritten atomically."""
     with atomic_path(out_dir / "learning_curve.csv") as tmp, open(tmp, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=["timesteps", "mean_return", "success_rate"])
+        w = csv.DictWriter(f, fieldnames=CURVE_FIELDS, extrasaction="ignore")
         w.writeheader()
         w.writerows(curve)
 
 
-def save_checkpoint(model: BaseAlgorithm, out_dir: Path, curve: list[dict[str, float]]) -> Path:
+def save_checkpoint(model: BaseAlgorithm, out_dir: Path, curve: list[dict[str, float]], wall_s: float = 0.0) -> Path:
     """Write ``checkpoints/step_<n>.zip`` (and the replay buffer of off-policy algorithms) atomically, then
     ``state.json`` naming it; older checkpoints are removed."""
     ckpt_dir = out_dir / "checkpoints"
@@ -245,7 +411,10 @@ def save_checkpoint(model: BaseAlgorithm, out_dir: Path, curve: list[dict[str, f
         buffer = path.with_suffix(".buffer.pkl")
         with atomic_path(buffer) as tmp:
             model.save_replay_buffer(tmp)
-    state = {"checkpoint": path.name, "timesteps": model.num_timesteps, "buffer": buffer.name if buffer else None}
+    state = {
+        "checkpoint": path.name, "timesteps": model.num_timesteps, "buffer": buffer.name if buffer else None,
+        "wall_s": round(wall_s, 3),
+    }  # fmt: skip
     with atomic_path(out_dir / "state.json") as tmp:
         tmp.write_text(json.dumps(state))
     for old in ckpt_dir.glob("step_*"):
@@ -254,32 +423,72 @@ def save_checkpoint(model: BaseAlgorithm, out_dir: Path, curve: list[dict[str, f
     return path
 
 
+def config_differences(saved: dict[str, Any], cfg: TrainConfig, ignore: tuple[str, ...] = ()) -> list[str]:
+    """The fields of ``cfg`` whose value differs from the ``saved`` config record (``asdict`` of a TrainConfig)."""
+    mine = asdict(cfg)
+    defaults = asdict(TrainConfig(algo=cfg.algo, env_id=cfg.env_id, timesteps=cfg.timesteps))
+    return [k for k in mine if k not in ignore and saved.get(k, defaults[k]) != mine[k]]
+
+
+def _check_run_dir(cfg: TrainConfig, out: Path, resume: bool) -> None:
+    """Refuse to overwrite a run of another config, and to resume a run with other settings, naming the fields."""
+    path = out / "config.yaml"
+    if resume and not path.is_file():
+        raise ValueError(f"--resume: no run to resume in {out} (config.yaml is missing)")
+    if not path.is_file():
+        return
+    try:
+        saved = yaml.safe_load(path.read_text())["config"]
+        if not isinstance(saved, dict):
+            raise TypeError("no config mapping")
+    except Exception as exc:
+        raise ValueError(f"{path}: not a run's config.yaml ({type(exc).__name__}: {exc})") from None
+    diff = config_differences(saved, cfg, ignore=("timesteps",) if resume else ())
+    if diff:
+        fields = ", ".join(f"{k}: {saved.get(k)!r} there, {getattr(cfg, k)!r} here" for k in diff)
+        what = "resume it with the same settings" if resume else "use another --out, or --resume with its settings"
+        raise ValueError(f"{out} holds a run of another config ({fields}); {what}")
+
+
 def train(cfg: TrainConfig, out_dir: str | Path, resume: bool = False, progress_bar: bool = False) -> Path:
-    """Run (or continue) a training run; returns the path of the final ``model.zip``."""
+    """Run (or continue) a training run; returns the path of the final ``model.zip``. A run directory that holds
+    a run of another config is refused (naming the differing fields), as is a resume with other settings."""
     out = Path(out_dir)
+    _check_run_dir(cfg, out, resume)
     out.mkdir(parents=True, exist_ok=True)
-    if resume:
-        saved = yaml.safe_load((out / "config.yaml").read_text())
-        cfg = replace(TrainConfig(**saved["config"]), timesteps=cfg.timesteps)
-    venv = build_vec_env(cfg)
+    pool = build_pool(cfg, progress=progress_bar)
+    try:
+        return _train(cfg, out, resume, progress_bar, pool)
+    finally:
+        if pool is not None:
+            pool.close()
+
+
+def _train(cfg: TrainConfig, out: Path, resume: bool, progress_bar: bool, pool: Any) -> Path:
+    venv = build_vec_env(cfg, pool)
     curve: list[dict[str, float]] = []
     state_file = out / "state.json"
+    wall0 = 0.0
+    device = resolve_device(cfg.device)
     if resume and state_file.is_file():
         state = json.loads(state_file.read_text())
-        model = algorithms()[cfg.algo].load(out / "checkpoints" / state["checkpoint"], env=venv, device="cpu")
+        model = algorithms()[cfg.algo].load(out / "checkpoints" / state["checkpoint"], env=venv, device=device)
         if state.get("buffer"):
             model.load_replay_buffer(out / "checkpoints" / state["buffer"])
+        wall0 = float(state.get("wall_s", 0.0))
         if (out / "learning_curve.csv").is_file():
             with open(out / "learning_curve.csv") as f:
-                curve = [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
-    callback = ValidationCallback(cfg, out, curve)
+                curve = [{k: float(v) for k, v in row.items() if v not in (None, "")} for row in csv.DictReader(f)]
+    callback = ValidationCallback(cfg, out, curve, pool=pool, wall0=wall0)
     if not (resume and state_file.is_file()):
         model = build_model(cfg, venv)
         write_config(cfg, out)
         if cfg.bc is not None:
             from agents.bc import pretrain_from_planner
 
-            log = pretrain_from_planner(model, cfg, planner=cfg.bc)
+            gamma = float(cfg.resolved().get("gamma", 0.99))
+            log = pretrain_from_planner(model, env_factory(cfg, 0), cfg.bc, cfg.bc_episodes, cfg.dagger_rounds,
+                                        seed=cfg.seed + 10_000, gamma=gamma)  # fmt: skip
             with atomic_path(out / "bc.json") as tmp:
                 tmp.write_text(json.dumps([asdict(r) for r in log], indent=1))
         if cfg.eval_freq:  # the curve starts before any RL step (what cloning alone achieves)
@@ -289,9 +498,10 @@ def train(cfg: TrainConfig, out_dir: str | Path, resume: bool = False, progress_
     if remaining > 0:
         callbacks: list[BaseCallback] = [callback] + ([TqdmCallback(cfg.timesteps)] if progress_bar else [])
         model.learn(remaining, callback=callbacks, reset_num_timesteps=False)
+    callback.init_callback(model)
     if not curve or curve[-1]["timesteps"] < model.num_timesteps:
         callback.evaluate()
-    save_checkpoint(model, out, curve)
+    save_checkpoint(model, out, curve, callback.wall_s())
     final = out / "model.zip"
     with atomic_path(final) as tmp, open(tmp, "wb") as f:
         model.save(f)

@@ -19,7 +19,7 @@ if TYPE_CHECKING:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from agents.train import ENV_IDS, SHAPINGS, TrainConfig, algorithms, export_run, train
+    from agents.train import DEVICES, ENV_IDS, SHAPINGS, VEC_LAYOUTS, TrainConfig, algorithms, export_run, train
 
     p = argparse.ArgumentParser(prog="uav-train", description=__doc__)
     p.add_argument("--algo", required=True, choices=sorted(algorithms()))
@@ -44,6 +44,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--hyper", action="append", default=[], metavar="KEY=VALUE", help="hyperparameter override")
     p.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="gym.make option")
     p.add_argument("--export", type=Path, metavar="DIR", help="copy model, config and curve here when done")
+    p.add_argument(
+        "--vec", choices=VEC_LAYOUTS, default="native", help="native: the compiled vector env over a scenario pool, "
+        "shaping in the kernel (default); dummy: SB3's DummyVecEnv over single envs (the old layout)",
+    )  # fmt: skip
+    p.add_argument("--device", choices=DEVICES, default="cpu", help="torch device (auto: CUDA where there is one)")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
     try:
@@ -52,14 +57,12 @@ def main(argv: list[str] | None = None) -> int:
             env_kwargs=parse_key_values(args.env_kwarg, "--env-kwarg"), shaping=args.shaping, bc=args.bc,
             bc_episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds, eval_freq=args.eval_freq,
             eval_scenarios=args.eval_scenarios, checkpoint_freq=args.checkpoint_freq,
-            hyperparams=parse_key_values(args.hyper, "--hyper"),
+            hyperparams=parse_key_values(args.hyper, "--hyper"), vec=args.vec, device=args.device,
         )  # fmt: skip
         if args.seeds is not None:
             return _train_seeds(cfg, args)
         if args.workers is not None or args.ray is not None:
             raise ValueError("--workers and --ray run several seeds: give --seeds (e.g. --seeds 0-4)")
-        if args.resume and not (args.out / "config.yaml").is_file():
-            raise ValueError(f"--resume: no run to resume in {args.out} (config.yaml is missing)")
         print(f"training {cfg.algo} on {cfg.env_id}, seed {cfg.seed}, {cfg.timesteps} timesteps -> {args.out}")
         from agents.parallel import single_threaded
 

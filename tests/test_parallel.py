@@ -179,13 +179,21 @@ def _params(path):
     return np.concatenate([p.detach().numpy().ravel() for p in model.policy.parameters()])
 
 
+def _curve(run_dir):
+    """The learning curve without its wall-clock column (the only field that may differ between equal runs)."""
+    import csv
+
+    with open(run_dir / "learning_curve.csv") as f:
+        return [{k: v for k, v in row.items() if k != "wall_s"} for row in csv.DictReader(f)]
+
+
 def test_train_seeds_in_a_pool_match_serial_runs_and_resume(tmp_path):
     finals = train_seeds(_tiny(), [0, 1], tmp_path / "multi", workers=2)
     assert finals == [seed_dir(tmp_path / "multi", k) / "model.zip" for k in (0, 1)]
     with single_threaded():  # as every job runs
         serial = [train(_tiny(seed=k), tmp_path / f"serial_{k}") for k in (0, 1)]
     for k, (a, b) in enumerate(zip(finals, serial, strict=True)):
-        assert (a.parent / "learning_curve.csv").read_text() == (b.parent / "learning_curve.csv").read_text()
+        assert _curve(a.parent) == _curve(b.parent)
         np.testing.assert_array_equal(_params(a), _params(b))
         assert _params(a).size and (k == 0 or not np.array_equal(_params(a), _params(finals[0])))
     # finished runs are skipped; an interrupted one resumes from its checkpoint
@@ -226,5 +234,5 @@ def test_ray_gives_the_same_records_and_runs(tmp_path, cheap, local_ray):
     with single_threaded():
         serial_runs = [train(_tiny(seed=k), tmp_path / f"serial_{k}") for k in (0, 1)]
     for a, b in zip(finals, serial_runs, strict=True):
-        assert (a.parent / "learning_curve.csv").read_text() == (b.parent / "learning_curve.csv").read_text()
+        assert _curve(a.parent) == _curve(b.parent)
         np.testing.assert_array_equal(_params(a), _params(b))

@@ -16,9 +16,9 @@ ENV = {"scenario": "eaco-simple", "max_steps": 40}
 
 
 def tiny(algo, env_id, **kw):
-    hp = {**TINY, **(ON_POLICY if algo in ("ppo", "maskable_ppo") else OFF_POLICY)}
-    steps, seed = kw.pop("timesteps", 256), kw.pop("seed", 0)
-    return TrainConfig(algo=algo, env_id=env_id, timesteps=steps, seed=seed, env_kwargs=ENV, eval_freq=0,
+    hp = {**TINY, **(ON_POLICY if algo in ("ppo", "maskable_ppo") else OFF_POLICY), **kw.pop("hyperparams", {})}
+    steps, seed, freq = kw.pop("timesteps", 256), kw.pop("seed", 0), kw.pop("eval_freq", 0)
+    return TrainConfig(algo=algo, env_id=env_id, timesteps=steps, seed=seed, env_kwargs=ENV, eval_freq=freq,
                        eval_scenarios=1, checkpoint_freq=128, hyperparams=hp, **kw)  # fmt: skip
 
 
@@ -33,7 +33,7 @@ def test_tiny_run_writes_a_loadable_model_and_its_config(tmp_path, algo, env_id)
     assert saved["config"]["algo"] == algo and saved["config"]["seed"] == 0
     assert saved["resolved_hyperparams"]["n_envs"] == 2 and "stable_baselines3" in saved["versions"]
     rows = (tmp_path / "learning_curve.csv").read_text().splitlines()
-    assert rows[0] == "timesteps,mean_return,success_rate" and len(rows) == 2
+    assert rows[0] == "timesteps,wall_s,mean_return,success_rate" and len(rows) == 2
     model = algorithms()[algo].load(final, device="cpu")
     assert model.num_timesteps >= 256
     venv = build_vec_env(tiny(algo, env_id))
@@ -63,6 +63,60 @@ def test_resume_continues_from_the_last_checkpoint(tmp_path):
     final = train(tiny("ppo", "UAVTerrain-v0", timesteps=512), tmp_path, resume=True)
     assert algorithms()["ppo"].load(final).num_timesteps == 512
     assert len(list((tmp_path / "checkpoints").glob("step_*.zip"))) == 1  # older ones are removed
+
+
+@pytest.mark.parametrize("vec", ["native", "dummy"])
+def test_both_layouts_train_the_same_env_with_field_shaping(tmp_path, vec):
+    cfg = tiny("ppo", "UAVTerrain-v0", vec=vec, shaping="bestcost-field")
+    venv = build_vec_env(cfg)
+    assert type(venv).__name__ == ("NativeVecEnv" if vec == "native" else "DummyVecEnv")
+    final = train(cfg, tmp_path)
+    assert algorithms()["ppo"].load(final).num_timesteps >= 256
+
+
+def test_native_layout_is_the_default_and_uses_a_pool_for_random_scenarios(tmp_path, monkeypatch):
+    monkeypatch.setenv("UAV_POOL_CACHE", str(tmp_path / "cache"))
+    cfg = TrainConfig(algo="ppo", env_id="UAVTerrain-v0", timesteps=128, eval_freq=0,
+                      env_kwargs={"max_steps": 20, "generator": {"size_m": [4000.0, 4000.0]}},
+                      hyperparams={**TINY, **ON_POLICY, "pool_size": 3, "pool_refresh": 1})  # fmt: skip
+    assert cfg.vec == "native"
+    train(cfg, tmp_path / "run")
+    assert len(list((tmp_path / "cache").glob("pool-*.pkl"))) == 1  # the pool was built and cached
+
+
+def test_curve_points_come_after_updates(tmp_path):
+    """The evaluation at a step count sees the model updated on every rollout before it (none lags a rollout),
+    and a run that ends on a rollout boundary is evaluated at its end."""
+    cfg = tiny("ppo", "UAVTerrain-v0", timesteps=384, eval_freq=128)
+    train(cfg, tmp_path)
+    rows = (tmp_path / "learning_curve.csv").read_text().splitlines()[1:]
+    steps = [float(r.split(",")[0]) for r in rows]
+    assert steps == [0.0, 128.0, 256.0, 384.0]
+    first = float(rows[0].split(",")[2])
+    assert any(float(r.split(",")[2]) != first for r in rows[1:])  # the policy changed between the points
+
+
+def test_run_directory_of_another_config_is_refused(tmp_path):
+    train(tiny("ppo", "UAVTerrain-v0"), tmp_path)
+    with pytest.raises(ValueError, match=r"holds a run of another config \(seed: 0 there, 3 here"):
+        train(tiny("ppo", "UAVTerrain-v0", seed=3), tmp_path)
+    with pytest.raises(ValueError, match=r"another config \(shaping: None there, 'bestcost-field' here\); resume"):
+        train(tiny("ppo", "UAVTerrain-v0", shaping="bestcost-field"), tmp_path, resume=True)
+    with pytest.raises(ValueError, match="no run to resume"):
+        train(tiny("ppo", "UAVTerrain-v0"), tmp_path / "empty", resume=True)
+
+
+def test_bad_hyperparameters_are_named():
+    with pytest.raises(ValueError, match=r"hyperparameter 'foo' is not one of ppo's: \["):
+        tiny("ppo", "UAVTerrain-v0", hyperparams={"foo": 1})
+    with pytest.raises(ValueError, match=r"hyperparameter learning_rate='abc' must be a number"):
+        TrainConfig(algo="ppo", env_id="UAVTerrain-v0", timesteps=10, hyperparams={"learning_rate": "abc"})
+    with pytest.raises(ValueError, match=r"hyperparameter n_envs=0 must be an integer >= 1"):
+        TrainConfig(algo="ppo", env_id="UAVTerrain-v0", timesteps=10, hyperparams={"n_envs": 0})
+    with pytest.raises(ValueError, match=r"shaping='isaa-path' is a Python wrapper"):
+        TrainConfig(algo="ppo", env_id="UAVTerrain-v0", timesteps=10, shaping="isaa-path")
+    with pytest.raises(ValueError, match=r"device='tpu' is not one of"):
+        TrainConfig(algo="ppo", env_id="UAVTerrain-v0", timesteps=10, device="tpu")
 
 
 def test_config_errors():

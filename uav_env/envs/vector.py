@@ -43,6 +43,7 @@ class UAVTerrainVectorEnv(VectorEnv):
         threads: spread the envs over numba's threads (same results; pays off only on idle cores: on a busy
             machine the threads' barrier costs more than it saves).
         pool: draw each reset's world from this pool (with the env's generator) instead of ``scenario``/``dem``.
+        pool_pinned: env i flies pool world ``i % pool.size`` at every reset (an evaluation over fixed scenarios).
         potential: for fresh scenarios (no pool), ``scenario -> (values, palt_legs)`` of the shaping potential
             (:func:`uav_env.envs.world_table.with_potential`), built at each draw; pool worlds carry their own.
         shaping_gamma: the discount of the in-kernel shaping (the agent's gamma), in (0, 1].
@@ -70,6 +71,7 @@ class UAVTerrainVectorEnv(VectorEnv):
         final_metrics: bool = False,
         threads: bool = False,
         pool: WorldPool | None = None,
+        pool_pinned: bool = False,
         potential: Callable[[Scenario], tuple[np.ndarray, float]] | None = None,
         shaping_gamma: float = 1.0,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
@@ -105,6 +107,7 @@ class UAVTerrainVectorEnv(VectorEnv):
         self.render_mode = render_mode
         self.final_metrics = bool(final_metrics)
         self.pool = pool
+        self.pool_pinned = bool(pool_pinned)
         self.potential = potential
         self.config = EnvConfig.from_kwargs({**config, "max_steps": int(max_episode_steps)})
         self.max_episode_steps = self.config.max_steps
@@ -176,11 +179,15 @@ class UAVTerrainVectorEnv(VectorEnv):
             flying = [] if self._table is None else [self._table.worlds[w] for w in self._world_ids]
             kept = [w for i, w in enumerate(flying) if not resetting[i]]
             self._table = WorldTable(pool.worlds + kept)
-            if flying:
-                self._world_ids = np.array([self._table.index[id(w)] for w in flying], dtype=np.int64)
+            if flying:  # the envs that go on flying keep their worlds, under their new ids
+                ids = [0 if resetting[i] else self._table.index[id(w)] for i, w in enumerate(flying)]
+                self._world_ids = np.array(ids, dtype=np.int64)
                 self._state.ist[:, K.IS_WORLD] = self._world_ids
             self._pool_version = pool.version
         size = pool.size
+        if self.pool_pinned:
+            self._world_ids[envs] = envs % size
+            return
         for i in envs:
             self._world_ids[i] = self._rngs[i].integers(size)
 

@@ -1,0 +1,251 @@
+"""The scenario pool of training: N random scenarios drawn once from a seeded generator over one or several DEMs,
+packed for the env's kernels with their shaping potentials, so that a reset picks one (microseconds) instead of
+drawing a new scenario (tens of milliseconds).
+
+Scenario k of a pool is ``generate_scenario(default_rng([seed, k]), dem=...)`` (the DEM drawn first from the same
+generator when there are several), so a pool is the same on every machine. The first ``size`` scenarios and their
+potentials are cached on disk under a key of the config (written atomically; a corrupt or foreign cache file is
+rebuilt with a warning), so a second run with the same config starts in seconds. ``refresh()`` replaces
+``refresh`` slots (round robin) with the next scenarios k = size, size + 1, ...: variety grows without bound while
+each refresh stays deterministic. New scenarios are drawn ahead in a background process.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import hashlib
+import json
+import multiprocessing
+import os
+import pickle
+import warnings
+from collections import deque
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from uav_env.envs.pool import WorldPool
+from uav_env.envs.world_table import World, with_potential, world_of
+from uav_env.io.atomic import atomic_path
+from uav_env.io.dem_paths import resolve_dem
+from uav_env.world.generator import GeneratorConfig, generate_scenario
+from uav_env.world.scenario import Scenario
+
+CACHE_FORMAT = 1
+CACHE_DIR_VAR = "UAV_POOL_CACHE"
+SHAPINGS = (None, "bestcost-field", "isaa-field")
+
+
+@dataclass(frozen=True)
+class PoolConfig:
+    """A scenario pool.
+
+    Attributes:
+        size: scenarios in the pool (>= 1).
+        seed: the pool's seed (scenario k uses ``default_rng([seed, k])``).
+        dem: DEM names (sample names or file names within the DEM folder, see ``uav_env.io.dem_paths``).
+        generator: ``GeneratorConfig`` overrides (e.g. ``{"size_m": [8000, 8000]}``).
+        shaping: the in-kernel field shaping: None, ``"bestcost-field"`` or ``"isaa-field"``.
+        discrete: pack the worlds for ``UAVTerrainDiscrete-v0`` (with planning grids).
+        refresh: slots replaced by each ``refresh()`` (0: a fixed pool).
+    """
+
+    size: int = 256
+    seed: int = 0
+    dem: tuple[str, ...] = ("jacksboro",)
+    generator: dict[str, Any] = field(default_factory=dict)
+    shaping: str | None = None
+    discrete: bool = False
+    refresh: int = 0
+
+    def __post_init__(self) -> None:
+        for name, low in (("size", 1), ("refresh", 0)):
+            v = getattr(self, name)
+            if not (isinstance(v, int | np.integer) and not isinstance(v, bool) and v >= low):
+                raise ValueError(f"pool {name}={v!r} must be an integer >= {low}")
+        if self.refresh > self.size:
+            raise ValueError(f"pool refresh={self.refresh} must be <= size={self.size}")
+        if self.shaping not in SHAPINGS:
+            raise ValueError(f"pool shaping={self.shaping!r} must be one of {list(SHAPINGS)}")
+        if isinstance(self.dem, str) or not self.dem or not all(isinstance(d, str) for d in self.dem):
+            raise ValueError(f"pool dem={self.dem!r} must be a non-empty tuple of DEM names")
+        for d in self.dem:
+            resolve_dem(d)  # a DEM that cannot be found is an error now, naming it
+        unknown = sorted(set(self.generator) - {f for f in GeneratorConfig.__dataclass_fields__})
+        if unknown:
+            raise ValueError(
+                f"pool generator: unknown option(s) {unknown}; valid: {list(GeneratorConfig.__dataclass_fields__)}"
+            )
+
+    def key(self) -> str:
+        """The cache key: a hash of the config, the DEM files' sizes and the cache format."""
+        dems = []
+        for d in self.dem:
+            path = resolve_dem(d)
+            dems.append([d, Path(path).stat().st_size if isinstance(path, Path) else 0])
+        record = {**asdict(self), "dem": dems, "refresh": 0, "format": CACHE_FORMAT}
+        return hashlib.sha256(json.dumps(record, sort_keys=True, default=str).encode()).hexdigest()[:20]
+
+
+@dataclass(frozen=True, eq=False)
+class PoolEntry:
+    """Scenario k of a pool and its potential arrays (None without shaping)."""
+
+    k: int
+    scenario: Scenario
+    potential: tuple[np.ndarray, float] | None
+
+
+def draw_entry(cfg: PoolConfig, k: int) -> PoolEntry:
+    """Scenario k of the pool ``cfg`` with its potential (picklable: the background worker runs it)."""
+    rng = np.random.default_rng([cfg.seed, k])
+    dem = cfg.dem[0] if len(cfg.dem) == 1 else cfg.dem[int(rng.integers(len(cfg.dem)))]
+    s = generate_scenario(rng, dem=resolve_dem(dem), **dict(cfg.generator))
+    potential = None
+    if cfg.shaping is not None:
+        from agents.shaping import potential_arrays
+
+        potential = potential_arrays(s, cfg.shaping)
+    s.clear_cache()  # grids are rebuilt where the world is packed; the pickle stays small
+    return PoolEntry(k, s, potential)
+
+
+def default_cache_dir() -> Path:
+    """``$UAV_POOL_CACHE``, else ``$XDG_CACHE_HOME/uav-terrain-gym/pools`` (``~/.cache/...``)."""
+    env = os.environ.get(CACHE_DIR_VAR)
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "uav-terrain-gym" / "pools"
+
+
+def pack(entry: PoolEntry, discrete: bool) -> World:
+    """The kernels' world of an entry (its potential packed in)."""
+    world = world_of(entry.scenario, discrete)
+    return world if entry.potential is None else with_potential(world, *entry.potential)
+
+
+class ScenarioPool:
+    """The pool of ``cfg``: ``world_pool`` is what the vector env draws from.
+
+    Args:
+        cfg: the pool's config.
+        cache_dir: where the first ``size`` entries are cached (None: no cache).
+        workers: background processes drawing new scenarios (0: draw in this process).
+        progress: called as ``progress(done, total)`` while the pool is built.
+    """
+
+    def __init__(
+        self,
+        cfg: PoolConfig,
+        cache_dir: str | os.PathLike[str] | None = None,
+        workers: int = 1,
+        progress: Callable[[int, int], None] | None = None,
+    ) -> None:
+        if not (isinstance(workers, int) and workers >= 0):
+            raise ValueError(f"workers={workers!r} must be an integer >= 0")
+        self.cfg = cfg
+        self.cache_file = Path(cache_dir) / f"pool-{cfg.key()}.pkl" if cache_dir is not None else None
+        self._executor: cf.ProcessPoolExecutor | None = None
+        if workers:
+            ctx = multiprocessing.get_context("spawn")  # no fork of a process that holds torch's threads
+            self._executor = cf.ProcessPoolExecutor(workers, mp_context=ctx)
+        self._ahead: deque[cf.Future[PoolEntry]] = deque()
+        self._next_k = cfg.size
+        self.loaded_from_cache = False
+        entries = self._load_cache()
+        if entries is None:
+            entries = self._draw_many(range(cfg.size), progress)
+            self._write_cache(entries)
+        self.entries: list[PoolEntry] = entries
+        self.world_pool = WorldPool([pack(e, cfg.discrete) for e in entries], cfg.discrete)
+        self.refreshes = 0
+        self._prefetch()
+
+    # ------------------------------------------------------------------ cache
+    def _load_cache(self) -> list[PoolEntry] | None:
+        if self.cache_file is None or not self.cache_file.is_file():
+            return None
+        try:
+            with open(self.cache_file, "rb") as f:
+                record = pickle.load(f)
+            if record.get("key") != self.cfg.key() or len(record["entries"]) != self.cfg.size:
+                raise ValueError("it belongs to another pool config")
+            entries = record["entries"]
+            if not all(isinstance(e, PoolEntry) for e in entries):
+                raise ValueError("it holds something else than pool entries")
+        except Exception as exc:  # a truncated, corrupt or foreign file: rebuild it
+            warnings.warn(f"pool cache {self.cache_file} is unusable ({exc}); rebuilding it", stacklevel=3)
+            return None
+        self.loaded_from_cache = True
+        return entries
+
+    def _write_cache(self, entries: list[PoolEntry]) -> None:
+        if self.cache_file is None:
+            return
+        with atomic_path(self.cache_file) as tmp, open(tmp, "wb") as f:
+            pickle.dump({"key": self.cfg.key(), "config": asdict(self.cfg), "entries": entries}, f)
+
+    # ------------------------------------------------------------------ drawing
+    def _draw_many(self, ks: Sequence[int] | range, progress: Callable[[int, int], None] | None) -> list[PoolEntry]:
+        ks = list(ks)
+        if self._executor is None:
+            out = []
+            for n, k in enumerate(ks):
+                out.append(draw_entry(self.cfg, k))
+                if progress:
+                    progress(n + 1, len(ks))
+            return out
+        futures = [self._executor.submit(draw_entry, self.cfg, k) for k in ks]
+        out = []
+        for n, fut in enumerate(futures):
+            out.append(fut.result())
+            if progress:
+                progress(n + 1, len(ks))
+        return out
+
+    def _prefetch(self) -> None:
+        """Keep the next two refreshes' scenarios drawing in the background."""
+        if self._executor is None or self.cfg.refresh == 0:
+            return
+        while len(self._ahead) < 2 * self.cfg.refresh:
+            self._ahead.append(self._executor.submit(draw_entry, self.cfg, self._next_k + len(self._ahead)))
+
+    def refresh(self) -> int:
+        """Replace the next ``cfg.refresh`` slots (round robin) with the next scenarios; returns how many."""
+        n = self.cfg.refresh
+        if n == 0:
+            return 0
+        new: list[PoolEntry] = []
+        for _ in range(n):
+            new.append(self._ahead.popleft().result() if self._ahead else draw_entry(self.cfg, self._next_k))
+            self._next_k += 1
+        slots = [e.k % self.cfg.size for e in new]
+        for slot, e in zip(slots, new, strict=True):
+            self.entries[slot] = e
+        self.world_pool.replace(slots, [pack(e, self.cfg.discrete) for e in new])
+        self.refreshes += 1
+        self._prefetch()
+        return n
+
+    @property
+    def scenarios(self) -> list[Scenario]:
+        return [e.scenario for e in self.entries]
+
+    def close(self) -> None:
+        """Stop the background worker (pending draws are cancelled)."""
+        if self._executor is not None:
+            for fut in self._ahead:
+                fut.cancel()
+            self._ahead.clear()
+            self._executor.shutdown(wait=True, cancel_futures=True)
+            self._executor = None
+
+    def __enter__(self) -> ScenarioPool:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

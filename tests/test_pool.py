@@ -1,0 +1,115 @@
+"""The scenario pool: deterministic draws, the disk cache (round trip, corrupt or foreign files rebuilt with a
+warning), refresh, bad configs; the vector env's pool resets."""
+
+from __future__ import annotations
+
+import pickle
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from agents.pool import PoolConfig, ScenarioPool, draw_entry
+from uav_env.envs.pool import WorldPool
+from uav_env.envs.vector import UAVTerrainDiscreteVectorEnv, UAVTerrainVectorEnv
+
+SMALL = {"size_m": [4000.0, 4000.0]}
+
+
+def _same(a: ScenarioPool, b: ScenarioPool) -> None:
+    for x, y in zip(a.scenarios, b.scenarios, strict=True):
+        np.testing.assert_array_equal(x.terrain.heights, y.terrain.heights)
+        np.testing.assert_array_equal(x.start, y.start)
+        np.testing.assert_array_equal(x.goal, y.goal)
+        assert x.weather == y.weather
+
+
+def test_pool_is_deterministic_and_cached(tmp_path: Path) -> None:
+    cfg = PoolConfig(size=3, seed=5, generator=SMALL, shaping="bestcost-field")
+    a = ScenarioPool(cfg, cache_dir=tmp_path, workers=0)
+    assert not a.loaded_from_cache and a.cache_file is not None and a.cache_file.is_file()
+    b = ScenarioPool(cfg, cache_dir=tmp_path, workers=0)
+    assert b.loaded_from_cache
+    _same(a, b)
+    for wa, wb in zip(a.world_pool.worlds, b.world_pool.worlds, strict=True):
+        np.testing.assert_array_equal(wa.phi, wb.phi)
+        assert wa.phi.size and np.isfinite(wa.phi).all()
+    c = ScenarioPool(PoolConfig(size=3, seed=6, generator=SMALL), cache_dir=tmp_path, workers=0)
+    assert not c.loaded_from_cache  # another config, another key
+    assert not np.array_equal(c.scenarios[0].start, a.scenarios[0].start)
+
+
+@pytest.mark.parametrize("garbage", [b"not a pickle", b""])
+def test_corrupt_cache_is_rebuilt_with_a_warning(tmp_path: Path, garbage: bytes) -> None:
+    cfg = PoolConfig(size=2, seed=1, generator=SMALL)
+    a = ScenarioPool(cfg, cache_dir=tmp_path, workers=0)
+    assert a.cache_file is not None
+    a.cache_file.write_bytes(garbage)
+    with pytest.warns(UserWarning, match="unusable.*rebuilding"):
+        b = ScenarioPool(cfg, cache_dir=tmp_path, workers=0)
+    _same(a, b)
+    assert ScenarioPool(cfg, cache_dir=tmp_path, workers=0).loaded_from_cache  # rewritten whole
+
+
+def test_cache_of_another_config_is_rebuilt(tmp_path: Path) -> None:
+    cfg = PoolConfig(size=2, seed=1, generator=SMALL)
+    a = ScenarioPool(cfg, cache_dir=tmp_path, workers=0)
+    other = ScenarioPool(PoolConfig(size=2, seed=2, generator=SMALL), cache_dir=tmp_path / "x", workers=0)
+    assert a.cache_file is not None and other.cache_file is not None
+    a.cache_file.write_bytes(other.cache_file.read_bytes())  # a file of another pool under this key
+    with pytest.warns(UserWarning, match="another pool config"):
+        b = ScenarioPool(cfg, cache_dir=tmp_path, workers=0)
+    _same(a, b)
+
+
+def test_refresh_replaces_round_robin_with_the_next_scenarios(tmp_path: Path) -> None:
+    cfg = PoolConfig(size=3, seed=2, generator=SMALL, refresh=2)
+    pool = ScenarioPool(cfg, cache_dir=None, workers=0)
+    before = [e.k for e in pool.entries]
+    version = pool.world_pool.version
+    assert pool.refresh() == 2
+    assert [e.k for e in pool.entries] == [3, 4, before[2]] and pool.world_pool.version == version + 1
+    pool.refresh()
+    assert [e.k for e in pool.entries] == [6, 4, 5]
+    fresh = draw_entry(cfg, 6)
+    np.testing.assert_array_equal(pool.entries[0].scenario.start, fresh.scenario.start)
+
+
+def test_bad_pool_configs() -> None:
+    with pytest.raises(ValueError, match="pool size=0 must be an integer >= 1"):
+        PoolConfig(size=0)
+    with pytest.raises(ValueError, match="pool refresh=5 must be <= size=2"):
+        PoolConfig(size=2, refresh=5)
+    with pytest.raises(ValueError, match=r"dem 'nowhere\.hgt': no such file"):
+        PoolConfig(dem=("nowhere.hgt",))
+    with pytest.raises(ValueError, match="pool shaping='isaa-path' must be one of"):
+        PoolConfig(shaping="isaa-path")
+    with pytest.raises(ValueError, match=r"unknown option\(s\) \['bogus'\]"):
+        PoolConfig(generator={"bogus": 1})
+    with pytest.raises(ValueError, match="at least 1 world"):
+        WorldPool([], discrete=False)
+
+
+def test_vector_env_resets_from_the_pool_and_follows_refreshes() -> None:
+    pool = ScenarioPool(PoolConfig(size=3, seed=4, generator=SMALL, refresh=1), cache_dir=None, workers=0)
+    v = UAVTerrainVectorEnv(num_envs=6, max_episode_steps=8, pool=pool.world_pool)
+    v.reset(seed=0)
+    assert all(any(s is p for p in pool.scenarios) for s in v.scenarios)
+    rng = np.random.default_rng(1)
+    seen: set[int] = set()
+    for t in range(40):
+        if t % 10 == 5:
+            pool.refresh()
+        v.step(rng.uniform(-1, 1, (6, 2)))
+        seen |= {id(s) for s in v.scenarios}
+        # every env flies a world of the table whose scenario matches its state's world id
+        for i, s in enumerate(v.scenarios):
+            assert v._table.worlds[v._state.ist[i, 5]].scenario is s
+    assert len(seen) > 3  # the refreshed scenarios were flown
+    with pytest.raises(ValueError, match="discrete=False worlds"):
+        UAVTerrainDiscreteVectorEnv(num_envs=2, pool=pool.world_pool)
+
+
+def test_pool_entries_pickle_small() -> None:
+    e = draw_entry(PoolConfig(size=1, seed=0, generator=SMALL, discrete=True), 0)
+    assert len(pickle.dumps(e)) < 400_000  # no cached planning grids travel with it
