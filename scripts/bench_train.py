@@ -1,0 +1,89 @@
+"""Benchmark training throughput: env-steps/s of ``uav-train`` in steady state for the old layout (``--vec
+dummy``: DummyVecEnv over single envs, Python shaping wrappers) and the new one (``--vec native``: the compiled
+vector env over a scenario pool, shaping in the kernel), PPO and MaskablePPO, with and without ``bestcost-field``
+shaping, beside SB3's PPO on CartPole-v1 (8 DummyVecEnv envs, n_steps 256, batch 256, 10 epochs) in the same run.
+Each case times ``--steps`` env steps after ``--warmup`` (evaluation off; random jacksboro scenarios). Targets
+(issue 16): PPO native with shaping >= 5 x CartPole, MaskablePPO native >= 4 x. Writes the table to ``--out``
+(default ``docs/results/training.md``) with the command, date and machine. Example:
+
+    python scripts/bench_train.py --steps 100000 --warmup 20000
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import platform
+import sys
+import tempfile
+from pathlib import Path
+
+from tqdm import tqdm
+
+from agents.throughput import cartpole_throughput, training_throughput
+from agents.train import TrainConfig
+from uav_env.io.atomic import atomic_path
+
+CASES = (  # (algo, env id, layout, shaping)
+    ("ppo", "UAVTerrain-v0", "dummy", "bestcost-field"),
+    ("ppo", "UAVTerrain-v0", "native", None),
+    ("ppo", "UAVTerrain-v0", "native", "bestcost-field"),
+    ("maskable_ppo", "UAVTerrainDiscrete-v0", "dummy", "bestcost-field"),
+    ("maskable_ppo", "UAVTerrainDiscrete-v0", "native", None),
+    ("maskable_ppo", "UAVTerrainDiscrete-v0", "native", "bestcost-field"),
+)
+# The old layout keeps the hyperparameters it was tuned with (8 envs, n_steps 256, batch 256, 10 epochs).
+OLD = {"n_envs": 8, "n_steps": 256, "batch_size": 256, "n_epochs": 10}
+# --sweep: the layouts tried for the native PPO config (n_envs, n_steps, batch_size, n_epochs)
+SWEEP = ((64, 128, 2048, 4), (128, 64, 2048, 4), (256, 32, 2048, 4), (256, 64, 4096, 4), (256, 64, 4096, 10),
+         (512, 32, 4096, 4))  # fmt: skip
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--steps", type=int, default=100_000, help="timed env steps per case")
+    p.add_argument("--warmup", type=int, default=20_000, help="env steps before the timing (compiles, caches)")
+    p.add_argument("--dummy-steps", type=int, default=20_000, help="timed env steps of the (slow) dummy cases")
+    p.add_argument("--max-steps", type=int, default=300, help="episode limit (max_steps) of the UAV envs")
+    p.add_argument("--out", type=Path, default=Path("docs/results/training.md"), help="Markdown table written here")
+    p.add_argument("--sweep", action="store_true", help="instead: native PPO + bestcost-field over the SWEEP layouts")
+    args = p.parse_args(argv)
+
+    rows = []
+    cart = cartpole_throughput(args.steps, args.warmup)
+    rows.append(("CartPole-v1 (SB3 PPO, 8 DummyVecEnv)", "-", "-", f"{cart:,.0f}", "1.00"))
+    cases = [(None, *c) for c in CASES]
+    if args.sweep:
+        cases = [(dict(zip(("n_envs", "n_steps", "batch_size", "n_epochs"), s, strict=True)),
+                  "ppo", "UAVTerrain-v0", "native", "bestcost-field") for s in SWEEP]  # fmt: skip
+    with tempfile.TemporaryDirectory() as tmp:
+        for layout, algo, env_id, vec, shaping in tqdm(cases, desc="cases"):
+            hyper = OLD if vec == "dummy" else (layout or {})
+            cfg = TrainConfig(algo=algo, env_id=env_id, timesteps=10**9, eval_freq=0, checkpoint_freq=10**9,
+                              env_kwargs={"max_steps": args.max_steps}, shaping=shaping, hyperparams=hyper,
+                              vec=vec)  # fmt: skip
+            steps = args.dummy_steps if vec == "dummy" else args.steps
+            res = training_throughput(cfg, steps, min(args.warmup, steps), tmp)
+            label = f"uav-train {algo} {env_id}" + (f" {layout}" if layout else "")
+            rows.append((label, vec, shaping or "none", f"{res.steps_per_s:,.0f}", f"{res.steps_per_s / cart:.2f}"))
+    head = ("run", "--vec", "shaping", "env-steps/s", "x CartPole")
+    widths = [max(len(str(r[c])) for r in [*rows, head]) for c in range(len(head))]
+    lines = ["| " + " | ".join(h.ljust(w) for h, w in zip(head, widths, strict=True)) + " |",
+             "|" + "|".join("-" * (w + 2) for w in widths) + "|"]  # fmt: skip
+    lines += ["| " + " | ".join(str(v).ljust(w) for v, w in zip(r, widths, strict=True)) + " |" for r in rows]
+    print("\n".join(lines))
+    cmd = "python scripts/bench_train.py " + " ".join(sys.argv[1:] if argv is None else argv)
+    when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    machine = f"{platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}"
+    text = (f"# Training throughput\n\nMeasured by `{cmd.strip()}` on {when} ({machine}); steady state, one torch "
+            "thread, evaluation off, random jacksboro scenarios (the native layout draws them from a cached pool).\n\n"
+            + "\n".join(lines) + "\n")  # fmt: skip
+    out = args.out.with_name(args.out.stem + "_sweep.md") if args.sweep else args.out
+    with atomic_path(out) as tmp_out:
+        tmp_out.write_text(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,47 @@
+"""agents.load_agent: a shipped agent flies with the observation options it was trained with."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from agents.loader import OBSERVATION_KEYS, load_agent
+
+
+def test_loaded_agent_env_has_its_training_observation_options() -> None:
+    agent = load_agent("ppo-continuous")
+    trained = agent.config["env_kwargs"]
+    assert agent.env_id == "UAVTerrain-v0" and agent.env_kwargs == {"alt_scale_m": trained["alt_scale_m"]}
+    env = agent.make_env(scenario="jacksboro", max_steps=5)
+    assert env.unwrapped.config.alt_scale_m == trained["alt_scale_m"] == 200.0
+    obs, _ = env.reset(seed=0)
+    done = False
+    while not done:
+        obs, _, te, tr, _ = env.step(agent.predict(obs, env))
+        done = te or tr
+    with pytest.raises(ValueError, match=r"trained with \{'alt_scale_m': 200.0\}; make_env got \{'alt_scale_m': 1000"):
+        agent.make_env(alt_scale_m=1000.0)
+    assert set(agent.env_kwargs) <= set(OBSERVATION_KEYS)
+
+
+def test_discrete_agent_needs_the_env_for_its_masks() -> None:
+    agent = load_agent("maskable-ppo-discrete")
+    env = agent.make_env(scenario="jacksboro")
+    obs, _ = env.reset(seed=0)
+    assert env.action_space.contains(int(agent.predict(obs, env)))
+    with pytest.raises(ValueError, match="needs the env for its action masks"):
+        agent.predict(obs)
+
+
+def test_bad_agent_names_and_files(tmp_path: Path) -> None:
+    with pytest.raises(
+        ValueError, match=r"no such directory, nor a shipped agent; shipped agents: \[.*'ppo-continuous'"
+    ):
+        load_agent("nobody")
+    copy = tmp_path / "agent"
+    shutil.copytree(Path(load_agent("ppo-continuous").path), copy)
+    (copy / "model.zip").write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match="corrupt model file"):
+        load_agent(copy)
