@@ -1,11 +1,13 @@
 """Train the G-FCNN path evaluator and write its weights (default: the shipped ``planners/fluid/models/gfcnn.pt``).
 
 Data: bundles on fluid-paper variants and random Jacksboro windows graded by the labeller
-(``planners.fluid.labels``), or your own grades (``--csv``, columns f1,f2,f3,f4,grade). Every ``--holdout``-th
+(``planners.fluid.labels``; ``--labels paper``: the paper's setting, grades a function of f1-f4 alone, written to
+``gfcnn_paper.pt`` by default), or your own grades (``--csv``, columns f1,f2,f3,f4,grade). Every ``--holdout``-th
 bundle (or CSV row) is held out; the script prints the training accuracy and the held-out agreement with the
 labels. The weights are written atomically with the seed and the configuration beside them (``.json``).
 
     python scripts/train_gfcnn.py --bundles 120 --iterations 3000 --seed 0
+    python scripts/train_gfcnn.py --labels paper --bundles 120 --iterations 2000
 """
 
 from __future__ import annotations
@@ -32,7 +34,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--holdout", type=int, default=5, help="hold out every k-th bundle / row (default 5)")
     ap.add_argument("--seed", type=int, default=0, help="seed of the data generator (default 0)")
     ap.add_argument("--csv", type=Path, default=None, help="train on this CSV of f1,f2,f3,f4,grade instead")
-    ap.add_argument("--out", type=Path, default=REPO / "planners" / "models" / "gfcnn.pt", help="weights file")
+    ap.add_argument("--labels", choices=("labeller", "paper"), default="labeller", help="grades of the bundles")
+    ap.add_argument(
+        "--out", type=Path, default=None, help="weights file (default: the shipped gfcnn.pt or gfcnn_paper.pt)"
+    )
     ap.add_argument("--threads", type=int, default=1, help="torch CPU threads (default 1)")
     args = ap.parse_args(argv)
     if args.holdout < 2:
@@ -41,11 +46,13 @@ def main(argv: list[str] | None = None) -> int:
     import torch
     from tqdm import tqdm
 
-    from planners.fluid.gfcnn import GFCNN, TrainConfig, accuracy, save_model, train
-    from planners.fluid.labels import load_csv
+    from planners.fluid.gfcnn import DEFAULT_MODEL, GFCNN, TrainConfig, accuracy, save_model, train
+    from planners.fluid.labels import load_csv, paper_grades
     from planners.fluid.training import generate_training_data
     from uav_env.io.atomic import atomic_path
 
+    if args.out is None:
+        args.out = DEFAULT_MODEL if args.labels == "labeller" else DEFAULT_MODEL.with_name("gfcnn_paper.pt")
     torch.set_num_threads(args.threads)
     t0 = time.perf_counter()
     if args.csv is not None:
@@ -59,6 +66,9 @@ def main(argv: list[str] | None = None) -> int:
                 rng, args.bundles, args.streamlines, progress=lambda _b: bar.update(1)
             )
         source = "labeller on generated bundles (fluid-paper variants, Jacksboro windows)"
+        if args.labels == "paper":
+            grades = paper_grades(f)
+            source = "paper setting: grades a function of f1-f4 (labels.paper_grades) on generated bundles"
     held = groups % args.holdout == 0
     print(f"{len(grades)} samples ({int(held.sum())} held out), grades 1..5: {np.bincount(grades, minlength=6)[1:]}")
     model = GFCNN()
@@ -80,7 +90,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"held-out agreement {held_acc:.3f} exact, {within1:.3f} within one grade ({int(held.sum())} samples)")
     meta = {
         "seed": args.seed, "bundles": args.bundles, "streamlines": args.streamlines, "iterations": args.iterations,
-        "lr": args.lr, "lr_fuzzy": args.lr_fuzzy, "holdout": args.holdout, "source": source,
+        "lr": args.lr, "lr_fuzzy": args.lr_fuzzy, "holdout": args.holdout, "source": source, "labels": args.labels,
         "n_samples": len(grades), "train_accuracy": train_acc, "heldout_agreement": held_acc,
         "heldout_within_one": within1, "seconds": time.perf_counter() - t0,
     }  # fmt: skip

@@ -144,3 +144,25 @@ def test_a_missing_weights_file_is_reported_up_front_even_when_no_streamline_sur
     assert not plan("fluid", s, seed=0, evaluator="labeller", n_streamlines=2, max_steps=1).success  # none survives
     with pytest.raises(FileNotFoundError, match=r"missing\.pt"):
         plan("fluid", s, seed=0, model_path=str(tmp_path / "missing.pt"), n_streamlines=2, max_steps=1)
+
+
+def test_paper_grades_are_a_function_of_the_four_objectives() -> None:
+    from planners.fluid.labels import PAPER_WEIGHTS, paper_grades
+
+    f = np.array([[0.0, 0.0, 0.0, 0.0], [1.0, 1.0, 1.0, 1.0], [0.5, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 1.0]])
+    assert list(paper_grades(f)) == [1, 5, 1 + int(5 * 0.5 * PAPER_WEIGHTS[0]), 1 + int(5 * 0.3)]
+    rng = np.random.default_rng(3)
+    x = rng.uniform(0, 1, (200, 4))
+    assert np.array_equal(paper_grades(x), paper_grades(x.copy()))  # nothing but f enters
+    with pytest.raises(ValueError, match="weights"):
+        paper_grades(f, (0.5, 0.5, 0.5, 0.5))
+
+
+def test_shipped_paper_setting_weights_reproduce_the_expert_grades() -> None:
+    from planners.fluid.labels import paper_grades
+
+    path = DEFAULT_MODEL.with_name("gfcnn_paper.pt")
+    if not path.is_file():
+        pytest.skip(f"{path} not trained yet")
+    f, _, _ = generate_training_data(np.random.default_rng(2026), 8)  # seeds never used in training
+    assert accuracy(load_model(path), f, paper_grades(f)) > 0.75

@@ -5,6 +5,7 @@ from bundles on generated scenarios. Users may train on their own grades from a 
 Labeller: over the feasible paths of one bundle, e = (E_max - E) / (E_max - E_min) (0 = least energy spent,
 E from ``uav_env.world.metrics.EnergyModel``) and s = f2 normalised (eq. 9; 0 = safest); the score
 ``w_energy * e + (1 - w_energy) * s`` in [0, 1] is cut into five equal intervals, grade 1 (best) ... 5.
+The paper's own setting, grades that are a function of f1-f4 as its experts gave them, is :func:`paper_grades`.
 The training bundles are drawn in ``planners.fluid.training`` (this module imports no planner).
 """
 
@@ -17,6 +18,18 @@ from pathlib import Path
 import numpy as np
 
 CSV_COLUMNS = ("f1", "f2", "f3", "f4", "grade")
+PAPER_WEIGHTS = (0.4, 0.3, 0.15, 0.15)  # length, safe distance, longitudinal and lateral manoeuvres
+
+
+def paper_grades(f_norm: np.ndarray, weights: tuple[float, float, float, float] = PAPER_WEIGHTS) -> np.ndarray:
+    """(N,) grades 1..5 as the paper's experts give them: a function of the normalised sub-objectives (N, 4)
+    f1..f4 alone (eq. 9; 0 = best), the weighted score ``weights . f`` (weights summing to 1) cut into five
+    equal intervals of [0, 1]. Unlike :func:`label_bundle`, nothing the network does not see enters the grade."""
+    w = np.asarray(weights, dtype=float)
+    if w.shape != (4,) or np.any(w < 0) or not np.isclose(w.sum(), 1.0):
+        raise ValueError(f"weights={weights!r} must be 4 non-negative numbers summing to 1")
+    score = np.nan_to_num(np.asarray(f_norm, dtype=float).reshape(-1, 4)) @ w
+    return (1 + np.minimum(4, np.floor(5.0 * score))).astype(np.int64)
 
 
 def label_bundle(energy_j: np.ndarray, f2_norm: np.ndarray, w_energy: float = 0.7) -> np.ndarray:
