@@ -84,12 +84,24 @@ def test_time_s_is_set_by_plan(name: str, open_world: Scenario) -> None:
     assert isinstance(t, float) and math.isfinite(t) and t >= 0.0
 
 
+def _fields(name: str) -> set[str]:
+    return {f.name for f in dataclasses.fields(parameters(name))}
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_failure_comes_with_a_reason(name: str, walled_world: Scenario) -> None:
-    r = plan(name, walled_world, seed=SEED)
+    short = {"max_iterations": 100} if "max_iterations" in _fields(name) else {}  # OMPL: keep the search short
+    r = plan(name, walled_world, seed=SEED, **short)
     assert not r.success
     assert isinstance(r.reason, str) and r.reason.strip()
     assert math.isfinite(r.stats["time_s"]) and r.stats["time_s"] >= 0.0
+
+
+@pytest.mark.parametrize("name", [n for n in NAMES if "max_expanded" in _fields(n)])
+def test_a_spent_budget_fails_with_a_reason(name: str, open_world: Scenario) -> None:
+    r = plan(name, open_world, seed=SEED, max_expanded=1)
+    assert not r.success and "budget" in r.reason and "max_expanded=1" in r.reason
+    assert r.stats["time_s"] >= 0.0
 
 
 @pytest.mark.parametrize("name", NAMES)
