@@ -98,7 +98,7 @@ def _case(kind: str, opts: dict[str, Any]) -> dict[str, Any]:
         "success": r.success, "reason": r.reason[:90], "time s": sec, "expanded": r.stats.get("expanded", 0),
         "cost": r.cost, "grid": "x".join(map(str, grid)) if grid else "-",
         "distance km": float(np.linalg.norm(s.goal[:2] - s.start[:2])) / 1000,
-        "pieces": r.stats.get("pieces", "-"),
+        "pieces": r.stats.get("pieces", "-"), "grid s": r.stats.get("grid_s", float("nan")),
         "peak GB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 / 1e9,
     })  # fmt: skip
     return row
@@ -206,7 +206,7 @@ def main(argv: list[str] | None = None) -> int:
             )
         if "enclosed" in args.groups:
             rows = [{"planner": p, **run("enclosed", {"planner": p})} for p in ("isaa", "astar")]
-            cols = ["planner", "success", "time s", "first call s", "expanded", "peak GB", "reason"]
+            cols = ["planner", "success", "time s", "grid s", "first call s", "expanded", "peak GB", "reason"]
             sections.append("## Enclosed goal on jacksboro (a ring of 16 weather cores)\n\n" + table(rows, cols))
         if "long" in args.groups:
             write_two_tiles(d, tmpd)

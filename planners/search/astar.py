@@ -126,11 +126,16 @@ def _check_budget(n: int) -> None:
 
 
 class GridSearch:
-    """A PlanningGrid with its search work arrays, allocated once and reused by every query on it."""
+    """A PlanningGrid with its search work arrays, allocated once and reused by every query on it.
 
-    def __init__(self, grid: PlanningGrid) -> None:
+    ``shared``: a dict that holds work arrays across several GridSearch of different grids (the corridor's
+    windows): a grid takes views of the first entries when they are large enough, else allocates larger ones there.
+    The kernel leaves the arrays as it found them (g inf, parent -1, closed False), so any query may reuse them."""
+
+    def __init__(self, grid: PlanningGrid, shared: dict | None = None) -> None:
         self.grid = grid
         self._arrays: dict[bool, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._shared = shared
 
     def arrays(
         self, per_heading: bool, max_memory_gb: float | None = None
@@ -148,10 +153,16 @@ class GridSearch:
                 max_memory_gb=max_memory_gb,
             )  # fmt: skip
             n = self.grid.free.size * (8 if per_heading else 1)
-            head = np.zeros(self.grid.free.size if not per_heading else 1, dtype=np.int8)
-            self._arrays[per_heading] = (
-                np.full(n, np.inf), np.full(n, -1, dtype=np.int64), np.zeros(n, dtype=np.bool_), head,
-            )  # fmt: skip
+            nhead = self.grid.free.size if not per_heading else 1
+            pool = self._shared if self._shared is not None else {}
+            have = pool.get(per_heading)
+            if have is None or have[0].size < n or have[3].size < nhead:
+                have = (
+                    np.full(n, np.inf), np.full(n, -1, dtype=np.int64), np.zeros(n, dtype=np.bool_),
+                    np.zeros(nhead, dtype=np.int8),
+                )  # fmt: skip
+                pool[per_heading] = have
+            self._arrays[per_heading] = (have[0][:n], have[1][:n], have[2][:n], have[3][:nhead])
         return self._arrays[per_heading]
 
 
@@ -190,12 +201,14 @@ def grid_query(
     isaa: bool,
     dijkstra: bool,
     heading: int = 0,
+    check: bool = True,
 ) -> GridQuery:
     """Search from voxel ``start`` (ISAA: arriving with lattice heading ``heading``) to voxel ``goal`` of ``gs``'s
-    grid: the connectivity check first (:meth:`PlanningGrid.reachable`), then the compiled search."""
+    grid: the connectivity check first (:meth:`PlanningGrid.reachable`; ``check=False`` skips it), then the
+    compiled search."""
     grid = gs.grid
     empty = np.empty((0, 3), dtype=np.int64)
-    if not grid.reachable(start, goal, max_visits=REACH_CHECK_VISITS, max_memory_gb=params.max_memory_gb):
+    if check and not grid.reachable(start, goal, max_visits=REACH_CHECK_VISITS, max_memory_gb=params.max_memory_gb):
         reason = (
             f"no path: the goal is unreachable: the start voxel {start} and the goal voxel {goal} lie in different "
             "components of the planning grid (3D connectivity under the move rule, checked before the search)"
@@ -267,13 +280,14 @@ def _search(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool, di
     t0 = time.perf_counter()
     gs = grid_search(scenario, params.cell_m, params.max_memory_gb)
     grid = gs.grid
+    grid_s = time.perf_counter() - t0
     start, goal = grid.nearest_free(scenario.start), grid.nearest_free(scenario.goal)
     if start is None or goal is None:
         which = "start" if start is None else "goal"
         return PlanResult(False, f"no free voxel near the {which}", stats={"expanded": 0, "time_s": 0.0})
     q = grid_query(gs, scenario, start, goal, params, isaa, dijkstra, start_heading(scenario, params))
     stats = {
-        "expanded": q.expanded, "time_s": time.perf_counter() - t0, "heuristic_s": q.heuristic_s,
+        "expanded": q.expanded, "time_s": time.perf_counter() - t0, "grid_s": grid_s, "heuristic_s": q.heuristic_s,
         "search_s": q.search_s, "grid_shape": grid.shape,
     }  # fmt: skip
     if q.status != kernel.FOUND:
