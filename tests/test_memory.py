@@ -59,3 +59,13 @@ def test_plan_refuses_and_budget_is_a_parameter(monkeypatch: pytest.MonkeyPatch)
     assert plan("isaa", load_scenario("eaco-simple"), close_on="voxel").success  # 8 x less fits
     with pytest.raises(ValueError, match="cost-to-go table"):
         cost_to_go(load_scenario("eaco-simple"), "isaa", max_memory_gb=0.02)
+
+
+def test_isaa_over_budget_points_to_the_coarse_stage() -> None:
+    from uav_env.world.memory import MemoryBudgetError
+
+    s = load_scenario("eaco-simple")
+    with pytest.raises(MemoryBudgetError, match=r"search work arrays.*coarse_factor=4$"):
+        plan("isaa", s, max_memory_gb=0.04)
+    r = plan("isaa", s, max_memory_gb=0.04, coarse_factor=2, piece_m=2000.0, corridor_m=500.0)  # windows fit
+    assert r.success, r.reason

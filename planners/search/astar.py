@@ -26,7 +26,7 @@ from planners.search import _kernel as kernel
 from planners.search.heuristics import best_cost_grid, climb_bound_grid
 from planners.smoothing import METHODS, check_tension, smooth
 from uav_env.world.grid import PlanningGrid, heading_index, planning_grid
-from uav_env.world.memory import SEARCH_BYTES_PER_STATE, check_allocation
+from uav_env.world.memory import SEARCH_BYTES_PER_STATE, MemoryBudgetError, check_allocation
 from uav_env.world.metrics import path_metrics
 from uav_env.world.scenario import Scenario
 
@@ -314,4 +314,9 @@ def plan_isaa(scenario: Scenario, params: ISAAParams, rng: np.random.Generator) 
         from planners.search.corridor import plan_coarse_refine
 
         return plan_coarse_refine(scenario, params)
-    return _search(scenario, params, isaa=True, dijkstra=False)
+    try:
+        return _search(scenario, params, isaa=True, dijkstra=False)
+    except MemoryBudgetError as exc:
+        raise MemoryBudgetError(
+            f"{exc}; or plan the long mission coarse, then refined at the leg in a corridor: coarse_factor=4"
+        ) from None

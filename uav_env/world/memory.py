@@ -34,6 +34,11 @@ per voxel (136 bytes per voxel), A* and voxel-closing ISAA one (plus a heading b
 counted: it holds the frontier, not the grid."""
 
 
+class MemoryBudgetError(ValueError):
+    """A large allocation refused before it was made: its message names what, the shape, the bytes, the budget and
+    what to change. A ``ValueError``, so callers that handle bad input handle it too."""
+
+
 def memory_budget_bytes(max_memory_gb: float | None = None) -> int:
     """The budget in bytes: ``max_memory_gb`` when given, else ``$UAV_MEMORY_BUDGET_GB``, else 2 GB."""
     if max_memory_gb is not None:
@@ -78,13 +83,14 @@ def check_allocation(
     max_memory_gb: float | None = None,
 ) -> int:
     """Estimate the bytes of ``what`` (an array, or several: ``dtype`` may be the bytes per element of them all)
-    and return them; raise ``ValueError`` naming ``what``, the shape, the bytes, the budget and ``hint`` (what to
-    change: ``cell_m``, the window, ``num_envs``, ...) when they exceed :func:`memory_budget_bytes`."""
+    and return them; raise :class:`MemoryBudgetError` (a ``ValueError``) naming ``what``, the shape, the bytes,
+    the budget and ``hint`` (what to change: ``cell_m``, the window, ``num_envs``, ...) when they exceed
+    :func:`memory_budget_bytes`."""
     need = array_bytes(shape, dtype)
     budget = memory_budget_bytes(max_memory_gb)
     if need > budget:
         dims = " x ".join(str(int(s)) for s in shape)
-        raise ValueError(
+        raise MemoryBudgetError(
             f"{what}: {dims} ({format_bytes(need)}) exceeds the memory budget of {format_bytes(budget)} "
             f"(max_memory_gb or ${ENV_VAR}); {hint}"
         )
