@@ -6,7 +6,7 @@ values stay within the range of the valid samples that bound the void.
 
 The system is solved directly (``scipy.sparse.linalg.spsolve``) when it is small; a large one (a tile that is
 mostly sea, say) by conjugate gradients preconditioned with a smoothed-aggregation algebraic multigrid V-cycle
-built here from the grid (2 x 2 aggregates per level, damped Jacobi smoothing), whose cost grows about linearly
+built here from the grid (3 x 3 aggregates per level, damped Jacobi smoothing), whose cost grows about linearly
 with the number of voids where the direct solve's grows much faster (a 1201 x 1201 tile 99 % void: 35 s direct,
 a few seconds here).
 """
@@ -21,6 +21,8 @@ from scipy.sparse.linalg import LinearOperator, cg, splu, spsolve
 
 DIRECT_MAX_VOIDS = 40_000  # up to this many voids the direct solve is fastest
 _COARSEST = 1_500  # the multigrid's coarsest level is factorised once
+_AGGREGATE = 3  # aggregates of 3 x 3 grid positions: the coarse operators keep 9-point stencils
+_SWEEPS = 1  # damped Jacobi sweeps before and after each coarse correction
 _RTOL = 1e-11  # conjugate gradients stop at this residual relative to the right-hand side
 _MAX_ITER = 500
 
@@ -104,10 +106,11 @@ def _pcg_multigrid(a: sparse.csr_matrix, rhs: np.ndarray, vi: np.ndarray, vj: np
         lv = levels[k]
         w = (2.0 / 3.0) * lv.dinv
         x = w * b  # damped Jacobi from zero
-        x += w * (b - lv.a @ x)
+        for _ in range(_SWEEPS - 1):
+            x += w * (b - lv.a @ x)
         x += lv.p @ vcycle(lv.r @ (b - lv.a @ x), k + 1)
-        x += w * (b - lv.a @ x)  # the same smoother after: a symmetric preconditioner
-        x += w * (b - lv.a @ x)
+        for _ in range(_SWEEPS):
+            x += w * (b - lv.a @ x)  # the same smoother after: a symmetric preconditioner
         return x
 
     m = LinearOperator(a.shape, matvec=vcycle, dtype=float)
@@ -121,7 +124,7 @@ def _build(a: sparse.csr_matrix, vi: np.ndarray, vj: np.ndarray) -> tuple[list[_
     """The multigrid levels (finest first) and the coarsest operator."""
     levels: list[_Level] = []
     while a.shape[0] > _COARSEST and len(levels) < 20:
-        vi, vj = vi // 2, vj // 2
+        vi, vj = vi // _AGGREGATE, vj // _AGGREGATE
         width = int(vj.max()) + 1
         uniq, agg = np.unique(vi * width + vj, return_inverse=True)
         n = a.shape[0]
