@@ -177,8 +177,10 @@ def obstacle_distance(scenario: Scenario, pts: np.ndarray) -> np.ndarray:
     """(N,) distance (m) from points (metres AMSL) to the nearest real obstacle, the ground included."""
     x, y, z = pts[:, 0], pts[:, 1], pts[:, 2]
     d = scenario.clearance_at(pts)
-    for s in scenario.spheres:
-        d = np.minimum(d, s.surface_distance(x, y, z))
+    if scenario.spheres:  # all spheres at once: (N, n) distances to the surfaces, as Sphere.surface_distance
+        c = np.array([s.center for s in scenario.spheres], dtype=float)
+        r = np.array([s.radius for s in scenario.spheres], dtype=float)
+        d = np.minimum(d, (np.linalg.norm(pts[:, None, :] - c[None], axis=2) - r).min(axis=1))
     for c in scenario.weather:
         below = np.ones_like(z, dtype=bool) if c.top is None else z <= c.top
         d = np.where(below, np.minimum(d, c.distance(x, y) - c.core_radius), d)
