@@ -12,6 +12,8 @@ cache. Cases:
 - ``long``: an 80 km window of ``N27E086.hgt`` and a ~100 km mission across two SRTM-3 tiles (N27E086 and a
   mirrored copy written as N27E087), ISAA coarse x4 then refined at the leg, ``heuristic="climb"``;
 - ``loss``: exact ISAA against coarse-then-refined where both fit (15 and 20 km windows of N27E086);
+- ``compare``: ``uav-compare --suite test --n N --dem <DEM> --workers 1`` on the 10 m GeoTIFF and on bigtujunga.tif
+  runs to its report (exit status, wall time, the command's peak memory);
 - ``heuristic``: expansions of exact ISAA with the best-cost grid and with the climb-aware bound (20 and 25 km
   windows of N27E086).
 
@@ -39,7 +41,7 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_DEM_DIR = REPO.parent / "shared" / "data" / "dem"
-GROUPS = ("10m", "30m", "enclosed", "long", "loss", "heuristic")
+GROUPS = ("10m", "30m", "enclosed", "long", "loss", "heuristic", "compare")
 
 
 # ---------------------------------------------------------------------------------------------- cases (in a child)
@@ -102,6 +104,24 @@ def _case(kind: str, opts: dict[str, Any]) -> dict[str, Any]:
         "peak GB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 / 1e9,
     })  # fmt: skip
     return row
+
+
+def run_compare(dem: str, n: int, out: Path) -> dict[str, Any]:
+    """``uav-compare`` on ``dem`` as a subprocess: exit status, seconds, its peak resident memory, the report's
+    first rows."""
+    import resource
+    import subprocess
+    import time
+
+    cmd = [sys.executable, "-m", "agents.compare_cli", "--suite", "test", "--n", str(n), "--dem", dem,
+           "--out", str(out), "--workers", "1"]  # fmt: skip
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO, check=False)
+    sec = time.perf_counter() - t0
+    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024 / 1e9  # the largest child so far
+    report = out / "report.md"
+    return {"exit": proc.returncode, "time s": sec, "peak GB": peak, "report": report.is_file(),
+            "stderr tail": " ".join(proc.stderr.split())[-120:] if proc.returncode else ""}  # fmt: skip
 
 
 def run(kind: str, opts: dict[str, Any]) -> dict[str, Any]:
@@ -168,6 +188,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--dem-dir", type=Path, default=DEFAULT_DEM_DIR, help="folder of the real DEM files")
     parser.add_argument("--seeds", type=int, default=3, help="random scenarios per DEM (default 3)")
     parser.add_argument("--groups", nargs="+", choices=GROUPS, default=list(GROUPS), help="which groups to run")
+    parser.add_argument("--compare-n", type=int, default=2, help="scenarios of the uav-compare group (default 2)")
     parser.add_argument("--out", type=Path, default=REPO / "docs" / "results" / "resolution.md")
     parser.add_argument("--no-write", action="store_true", help="print the tables only")
     args = parser.parse_args(argv)
@@ -263,6 +284,18 @@ def main(argv: list[str] | None = None) -> int:
             sections.append(
                 "## Exact ISAA: best-cost grid vs the climb-aware bound (N27E086 windows)\n\n" + table(rows, cols)
             )
+    if "compare" in args.groups:
+        with tempfile.TemporaryDirectory() as tmp:
+            tmpd = Path(tmp)
+            write_10m_geotiff(tmpd / "hills10m.tif")
+            n = args.compare_n
+            rows = [
+                {"DEM": "synthetic 10 m GeoTIFF", **run_compare(str(tmpd / "hills10m.tif"), n, tmpd / "c10")},
+                {"DEM": "bigtujunga.tif (30 m)", **run_compare(str(d / "bigtujunga.tif"), n, tmpd / "c30")},
+            ]
+        cols = ["DEM", "exit", "report", "time s", "peak GB", "stderr tail"]
+        title = f"## uav-compare --suite test --n {args.compare_n} --dem <DEM> --workers 1"
+        sections.append(f"{title}\n\n{table(rows, cols)}")
     cmd = "python scripts/bench_resolution.py " + " ".join(
         str(a) if not Path(str(a)).is_absolute() else os.path.relpath(a, REPO) for a in (argv or sys.argv[1:])
     )
