@@ -232,10 +232,8 @@ def run_episode_job(job: EpisodeJob) -> tuple[EpisodeRecord, np.ndarray | None]:
     """The record of one episode (a fresh policy from ``job.spec.build``) and the flown (N, 3) path."""
     name, sid = job.spec.name, job.entry.id
     flown: dict[tuple[str, str], np.ndarray] = {}
-    [record] = evaluate_policy_on_suite(
-        job.spec.build(), name, [job.entry], job.spec.env_id, env_kwargs=job.spec.env_kwargs,
-        reference_costs={sid: job.reference_cost}, seed=job.index, paths=flown,
-    )  # fmt: skip
+    kw = {"env_kwargs": job.spec.env_kwargs, "reference_costs": {sid: job.reference_cost}, "paths": flown}
+    [record] = evaluate_policy_on_suite(job.spec.build(), name, [job.entry], job.spec.env_id, seed=job.index, **kw)
     return record, flown.get((name, sid))
 
 

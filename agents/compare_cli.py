@@ -16,9 +16,8 @@ from agents.cli import add_parallel_arguments
 from uav_env.io.cli_errors import check_writable, user_errors_exit_2
 
 DEFAULT_DEM = "jacksboro"
-OUTPUT_FILES = (
-    "records.jsonl", "manifest.json", "report.md", "report.csv", "bars.png", "trajectories.png", "learning_curves.png"
-)  # fmt: skip
+OUTPUT_FILES = ("records.jsonl", "manifest.json", "report.md", "report.csv")
+OUTPUT_FILES += ("bars.png", "trajectories.png", "learning_curves.png")
 
 
 @user_errors_exit_2("uav-compare")
@@ -31,10 +30,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--quick", action="store_true", help="the 6-scenario quick suite (about two minutes)")
     p.add_argument("--suite", default="test", choices=["test", "validation", "quick", "drift", "presets"])
     p.add_argument("--n", type=int, help="only the first n scenarios of the suite")
-    p.add_argument(
-        "--dem", help=f"DEM of the suite's windows (a sample name or a file; default {DEFAULT_DEM}); the presets "
-        "suite has its own terrains and refuses it",
-    )  # fmt: skip
+    dem_help = f"DEM of the suite's windows (a sample name or a file; default {DEFAULT_DEM}); not with presets"
+    p.add_argument("--dem", help=dem_help)
     p.add_argument("--out", type=Path, help="output directory (default: compare-<suite>)")
     p.add_argument("--models", type=Path, default=MODELS_DIR, help="directory of shipped agents")
     p.add_argument("--no-agents", action="store_true", help="planners and random only")
@@ -88,10 +85,8 @@ def main(argv: list[str] | None = None) -> int:
         bar.update(done - bar.n)
 
     try:
-        records = run_comparison(
-            entries, specs, out, progress=progress, paths=paths, workers=args.workers, ray_address=args.ray,
-            fresh=args.fresh,
-        )  # fmt: skip
+        kw = {"progress": progress, "paths": paths, "workers": args.workers, "ray_address": args.ray}
+        records = run_comparison(entries, specs, out, fresh=args.fresh, **kw)
     except ConnectionError as exc:  # no Ray cluster at --ray
         raise ConnectionError(f"--ray {args.ray}: {exc}") from None
     finally:
