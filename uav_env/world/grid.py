@@ -8,9 +8,14 @@ one conservative change: the ground under a column is the highest terrain inside
 (+-dx/2, +-dy/2), not the height at its centre, so that every level grid move between free voxels (straight or
 diagonal) clears the terrain + clearance along its whole length. A move that changes layer flies the half over
 its upper voxel's column as low as z - dz/2, so the upper end of such a move must also be ``layer_ok``: free with
-ground + clearance <= z - dz/2 (:meth:`PlanningGrid.move_ok` is the rule every grid planner and the env's
-discrete actions use). Weather cores, no-fly zones and spheres are tested at the voxel centres. Smoothing and
-``path_metrics`` re-check every path densely.
+ground + clearance <= z - dz/2 (the move rule, written once in :mod:`uav_env.world.move_rule` and inlined by every
+compiled kernel; :meth:`PlanningGrid.move_ok` is its array form). Weather cores, no-fly zones and spheres are tested
+at the voxel centres. Smoothing and ``path_metrics`` re-check every path densely.
+
+The grid is built at the UAV's leg whatever the DEM's resolution (a 10 m or 30 m DEM gives the same 100 m columns,
+each with the footprint maximum of the fine samples), its bytes are estimated before it is allocated
+(:mod:`uav_env.world.memory`), and :meth:`PlanningGrid.reachable` answers whether two voxels are joined under the
+move rule before any search.
 
 The eight lattice headings (``HEADINGS``) are the sparse-A* moves: heading h moves ``HEADINGS[h]`` cells in
 (x, y), counter-clockwise from east in 45 deg steps (a diagonal moves one cell in x and in y).
