@@ -65,6 +65,8 @@ def suite(name: str, dem: str | Path | Terrain | None = None, n: int | None = No
         valid = [k for k, v in SUITES.items() if v.n > 0] + ["presets"]
         raise ValueError(f"unknown suite {name!r}; valid suites: {valid}")
     spec = SUITES[name]
+    if n is not None and (isinstance(n, bool) or not isinstance(n, (int, np.integer))):
+        raise ValueError(f"n={n!r} must be an integer in [1, {spec.n}] for suite {name!r}")
     count = spec.n if n is None else int(n)
     if not 1 <= count <= spec.n:
         raise ValueError(f"n={n!r} must lie in [1, {spec.n}] for suite {name!r}")

@@ -519,3 +519,9 @@ def test_geotiff_samples_beyond_the_earths_range_are_voids(tmp_path: Path) -> No
     t = read_dem(_write_tif(tmp_path / "raw.tif", data, "EPSG:4326", transform, None))
     assert t.void_fraction == 2 / n**2
     assert 1000 - 2 * 240 - 1.0 <= t.min_height and t.max_height <= 1000 + 3 * 240 + 1.0
+
+
+def test_a_directory_is_not_a_dem_file(tmp_path: Path) -> None:
+    (tmp_path / "N10E020.hgt").mkdir()
+    with pytest.raises(ValueError, match=r"N10E020\.hgt' is a directory, not a DEM file"):
+        read_dem(tmp_path / "N10E020.hgt")

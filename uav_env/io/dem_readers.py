@@ -57,6 +57,8 @@ def read_dem(path: str | os.PathLike[str], bounds: Bounds | None = None) -> Terr
     name = p.name.lower()
     if not name.endswith(SUPPORTED_SUFFIXES):
         raise ValueError(f"{str(p)!r}: unsupported DEM file type; supported suffixes are {SUPPORTED_SUFFIXES}")
+    if p.is_dir():
+        raise ValueError(f"DEM {str(p)!r} is a directory, not a DEM file")
     if not p.is_file():
         raise FileNotFoundError(f"DEM file not found: {str(p)!r}")
     box = None if bounds is None else _validate_bounds(bounds)
