@@ -81,40 +81,64 @@ def test_threat_and_cost_equal_world_model(busy: Scenario, t: float) -> None:
     assert (th > 0).any() and (th == 0).any()
 
 
-@pytest.mark.parametrize(("k", "alt_scale"), [(11, 1000.0), (5, 200.0)])
-def test_observation_patches_equal_world_model(busy: Scenario, k: int, alt_scale: float) -> None:
-    """Terrain and threat slots of S.observe (both passes, the near-cell shortcut) against Terrain.height_at and
-    threat_at at the rotated sample points, for UAVs inside and beyond the area, at a drifted time."""
-    rng = np.random.default_rng(4)
-    n = 400
-    pts = _points(busy, rng, n)
-    pts[:, 2] = busy.terrain.height_at(pts[:, 0], pts[:, 1]) + rng.uniform(0.0, 1200.0, n)
-    psi = rng.uniform(-np.pi, np.pi, n)
-    steps, t = 7, 7 * busy.limits.step_m / busy.limits.speed_mps
-    fst = np.column_stack([pts, psi, np.zeros(n), np.full(n, t), np.zeros(n)])
-    ist = np.zeros((n, 6), dtype=np.int64)
-    ist[:, 4], ist[:, 5] = steps, 1
-    cfg = np.array([0.0, 0.0, alt_scale, 10_000.0, k, 1.0])
-    obs = np.zeros((n, K.N_OWN + 2 * k * k), dtype=np.float32)
-    S.observe(_table(busy).tables, cfg, State(fst, ist), np.ones(n, dtype=np.bool_), obs)
-    # Slot (r, c): (r - k//2) legs ahead and (c - k//2) legs to the left of the UAV.
-    off = (np.arange(k) - k // 2) * busy.limits.step_m
+def _patch_points(busy: Scenario, pts: np.ndarray, psi: np.ndarray, k: int, spacing_m: float):
+    """Sample points of a k x k egocentric patch: slot (r, c) is (r - k//2) spacings ahead and (c - k//2) to the
+    left of each UAV; returns (px, py, inside)."""
+    off = (np.arange(k) - k // 2) * spacing_m
     fwd, left = np.meshgrid(off, off, indexing="ij")
     fwd, left = fwd.ravel()[None, :], left.ravel()[None, :]
     c, s_ = np.cos(psi)[:, None], np.sin(psi)[:, None]
     px = pts[:, :1] + fwd * c - left * s_
     py = pts[:, 1:2] + fwd * s_ + left * c
     w, h = busy.terrain.extent
-    inside = (px >= 0) & (px <= w) & (py >= 0) & (py <= h)
+    return px, py, (px >= 0) & (px <= w) & (py >= 0) & (py <= h)
+
+
+@pytest.mark.parametrize(
+    ("k", "alt_scale", "coarse", "stride", "last"), [(11, 1000.0, 0, 4.0, False), (5, 200.0, 7, 3.0, True)]
+)
+def test_observation_patches_equal_world_model(
+    busy: Scenario, k: int, alt_scale: float, coarse: int, stride: float, last: bool
+) -> None:
+    """Terrain and threat slots of S.observe (both passes, the near-cell shortcut), and the optional coarse patch,
+    against Terrain.height_at and threat_at at the rotated sample points, for UAVs inside and beyond the area, at a
+    drifted time; the optional last-action slots hold the state's last action."""
+    from uav_env.envs.observation import EgocentricObservation
+
+    rng = np.random.default_rng(4)
+    n = 400
+    pts = _points(busy, rng, n)
+    pts[:, 2] = busy.terrain.height_at(pts[:, 0], pts[:, 1]) + rng.uniform(0.0, 1200.0, n)
+    psi = rng.uniform(-np.pi, np.pi, n)
+    steps, t = 7, 7 * busy.limits.step_m / busy.limits.speed_mps
+    acts = rng.uniform(-1, 1, (n, 2))
+    fst = np.column_stack([pts, psi, np.zeros(n), np.full(n, t), np.zeros(n), acts])
+    ist = np.zeros((n, 6), dtype=np.int64)
+    ist[:, 4], ist[:, 5] = steps, 1
+    obs_type = EgocentricObservation(k, alt_scale, 10_000.0, coarse, stride, last)
+    cfg = obs_type.cfg(0.0, 0.0)
+    obs = np.zeros((n, obs_type.size), dtype=np.float32)
+    S.observe(_table(busy).tables, cfg, State(fst, ist), np.ones(n, dtype=np.bool_), obs)
+    px, py, inside = _patch_points(busy, pts, psi, k, busy.limits.step_m)
     terrain = np.clip((busy.terrain.height_at(px, py) - pts[:, 2:3]) / alt_scale, -10.0, 10.0)
     want_terrain = np.where(inside, terrain, 10.0)
     z = np.broadcast_to(pts[:, 2:3], px.shape)
     threat = busy.threat_at(np.column_stack([px.ravel(), py.ravel(), z.ravel()]), t).reshape(px.shape)
     want_threat = np.where(inside, threat, 0.0)
     kk = k * k
+    end = K.N_OWN + 2 * kk
     np.testing.assert_allclose(obs[:, K.N_OWN : K.N_OWN + kk], want_terrain, rtol=0, atol=1e-5)
-    np.testing.assert_allclose(obs[:, K.N_OWN + kk :], want_threat, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(obs[:, K.N_OWN + kk : end], want_threat, rtol=0, atol=1e-6)
     assert (~inside).any() and inside.any() and (want_threat > 0).any()
+    if coarse:
+        cx, cy, cin = _patch_points(busy, pts, psi, coarse, stride * busy.limits.step_m)
+        want = np.where(cin, np.clip((busy.terrain.height_at(cx, cy) - pts[:, 2:3]) / alt_scale, -10, 10), 10.0)
+        np.testing.assert_allclose(obs[:, end : end + coarse**2], want, rtol=0, atol=1e-5)
+        assert (~cin).any() and cin.any()
+        end += coarse**2
+    if last:
+        np.testing.assert_allclose(obs[:, end:], acts, rtol=0, atol=1e-6)
+    assert obs.shape[1] == end + (2 if last else 0) and obs_type.space().contains(obs[0])
 
 
 def test_masks_equal_grid_move_ok() -> None:

@@ -132,3 +132,21 @@ def test_vector_render_and_reset_options() -> None:
     (frame,) = v.render()
     assert frame.shape == (180, 200, 3) and frame.dtype == np.uint8
     v.close()
+
+
+def test_last_action_and_coarse_patch_options() -> None:
+    v = UAVTerrainVectorEnv(num_envs=2, scenario="jacksboro", last_action=True, coarse_size=5, coarse_stride=3.0)
+    assert v.single_observation_space.shape == (9 + 2 * 121 + 25 + 2,)
+    obs, _ = v.reset(seed=0)
+    assert (obs[:, -2:] == 0).all()  # no action yet
+    obs, *_ = v.step(np.array([[0.5, -0.25], [-1.0, 1.0]]))
+    np.testing.assert_array_equal(obs[:, -2:], np.array([[0.5, -0.25], [-1.0, 1.0]], dtype=np.float32))
+    d = UAVTerrainDiscreteVectorEnv(num_envs=1, scenario="jacksboro", last_action=True)
+    d.reset(seed=0)
+    obs, *_ = d.step(np.array([4]))  # straight and level: turn 0, climb 0
+    assert obs[0, -2:].tolist() == [0.0, 0.0]
+    move = int(np.flatnonzero(d.action_masks()[0])[0])
+    obs, *_ = d.step(np.array([move]))
+    assert obs[0, -2:].tolist() == [move // 3 - 1, move % 3 - 1]
+    with pytest.raises(ValueError, match="coarse_size=4 must be 0"):
+        UAVTerrainVectorEnv(num_envs=1, coarse_size=4)

@@ -15,7 +15,8 @@ World table (one row per world w; column indices are the constants below), the n
     of each world that has one, in legs; see ``ipar[:, I_PHIKIND]``).
 Per-env state, the named tuple :class:`uav_env.envs.world_table.State`: fst (n, N_FST) float64 columns FS_X, FS_Y,
 FS_Z (metres), FS_PSI (heading, rad), FS_GAMMA (flight-path angle, rad), FS_T (flight time s: flown distance /
-speed_mps), FS_PHI (the shaping potential of the current state, 0 without shaping); ist (n, N_IST) int64 columns
+speed_mps), FS_PHI (the shaping potential of the current state, 0 without shaping), FS_A0, FS_A1 (the last action:
+the continuous one, or the lattice move's turn and climb in {-1, 0, 1}; 0 at the start); ist (n, N_IST) int64 columns
 IS_I, IS_J, IS_K (voxel), IS_H (lattice heading), IS_STEP (steps taken), IS_WORLD (world id).
 """
 
@@ -40,11 +41,12 @@ NI = 19
 PHI_NONE, PHI_COLUMN, PHI_STATE = 0, 1, 2
 # cfg entries (env options shared by all envs of a batch)
 C_BONUS, C_PENALTY, C_ALT, C_DIST, C_K, C_GAMMA = 0, 1, 2, 3, 4, 5  # C_GAMMA: the shaping's discount
-N_CFG = 6
+C_CK, C_CSTRIDE, C_LAST = 6, 7, 8  # coarse patch size (0: none) and its spacing in legs; last-action slots (0/1)
+N_CFG = 9
 N_OWN = 9  # observation slots before the two patches
 # per-env state columns (see the module docstring)
-FS_X, FS_Y, FS_Z, FS_PSI, FS_GAMMA, FS_T, FS_PHI = 0, 1, 2, 3, 4, 5, 6
-N_FST = 7
+FS_X, FS_Y, FS_Z, FS_PSI, FS_GAMMA, FS_T, FS_PHI, FS_A0, FS_A1 = 0, 1, 2, 3, 4, 5, 6, 7, 8
+N_FST = 9
 IS_I, IS_J, IS_K, IS_H, IS_STEP, IS_WORLD = 0, 1, 2, 3, 4, 5
 N_IST = 6
 # step outputs: outf (n, N_OUTF) columns, outi (n, N_OUTI) columns

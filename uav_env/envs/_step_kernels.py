@@ -14,9 +14,12 @@ import numpy as np
 from uav_env.envs._env_kernels import (
     C_ALT,
     C_BONUS,
+    C_CK,
+    C_CSTRIDE,
     C_DIST,
     C_GAMMA,
     C_K,
+    C_LAST,
     C_PENALTY,
     F_CEIL,
     F_CLIMB,
@@ -37,6 +40,8 @@ from uav_env.envs._env_kernels import (
     F_STEP,
     F_TURN,
     F_W,
+    FS_A0,
+    FS_A1,
     FS_PHI,
     FS_T,
     GRID,
@@ -92,27 +97,32 @@ def _clip(v, lo, hi):  # pragma: no cover - compiled
 
 @nb.njit(cache=True, error_model="numpy")
 def scratch(cfg):  # pragma: no cover - compiled
-    """Work arrays of :func:`observe_one` for one batch (or one thread's chunk): ``wf`` (6, k*k) float64 with rows
-    0, 1 the patch row and column of each slot (constant) and rows 2-5 per-sample values, ``wi`` (k*k,) int64."""
+    """Work arrays of :func:`observe_one` for one batch (or one thread's chunk): ``wf`` (8, max(k*k, c*c)) float64
+    with rows 0, 1 the patch row and column of each slot (constant), rows 6, 7 the same for the coarse patch and
+    rows 2-5 per-sample values, ``wi`` (max(k*k, c*c),) int64."""
     k = int(cfg[C_K])
     kk = k * k
-    wf = np.empty((6, kk))
+    c = int(cfg[C_CK])
+    cc = c * c
+    wf = np.empty((8, max(kk, cc)))
     for q in range(kk):
         wf[0, q] = q // k
         wf[1, q] = q % k
-    return wf, np.empty(kk, dtype=np.int64)
+    for q in range(cc):
+        wf[6, q] = q // c
+        wf[7, q] = q % c
+    return wf, np.empty(max(kk, cc), dtype=np.int64)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=_FAST, inline="always")
-def _terrain_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, out, wf, wi):  # pragma: no cover - compiled
-    """Terrain slots of one observation, in two passes: the sample coordinates of all k*k slots (a branch-free
-    loop that LLVM vectorises), then the bilinear gathers. Walked in the DEM's index space: one step ahead moves
-    (ur, vr) samples, one to the left (uc, vc)."""
-    k = int(cfg[C_K])
+def _terrain_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, out, wf, wi, k, sp, off, r0):  # pragma: no cover
+    """Terrain slots of one observation (k x k samples ``sp`` metres apart, into ``out[off:]``, patch rows and
+    columns in rows ``r0``, ``r0 + 1`` of ``wf``), in two passes: the sample coordinates of all k*k slots (a
+    branch-free loop that LLVM vectorises), then the bilinear gathers. Walked in the DEM's index space: one step
+    ahead moves (ur, vr) samples, one to the left (uc, vc)."""
     half = k // 2
     kk = k * k
     inv_alt = 1.0 / cfg[C_ALT]
-    sp = fpar[w, F_STEP]
     nx = ipar[w, I_NX]
     ny = ipar[w, I_NY]
     inv_dx = 1.0 / fpar[w, F_DX]
@@ -129,8 +139,8 @@ def _terrain_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, out, wf, wi):  
     jmax = ny - 2.0
     bmax = (nx - 2) * ny + ny - 2  # the last cell's base: every gather stays inside this world's heights
     for q in range(kk):
-        u = u0 + wf[0, q] * ur + wf[1, q] * uc
-        v = v0 + wf[0, q] * vr + wf[1, q] * vc
+        u = u0 + wf[r0, q] * ur + wf[r0 + 1, q] * uc
+        v = v0 + wf[r0, q] * vr + wf[r0 + 1, q] * vc
         inside = u >= 0.0 and u <= umax and v >= 0.0 and v <= vmax
         uu = min(max(u, 0.0), umax)
         vv = min(max(v, 0.0), vmax)
@@ -150,7 +160,7 @@ def _terrain_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, out, wf, wi):  
         h0 = h[b] + fv * (h[b + one] - h[b])
         h1 = h[b + nyu] + fv * (h[b + nyu + one] - h[b + nyu])
         val = min(max((h0 + fu * (h1 - h0) - z) * inv_alt, -10.0), 10.0)
-        out[N_OWN + q] = val if wf[4, q] != 0.0 else 10.0
+        out[off + q] = val if wf[4, q] != 0.0 else 10.0
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -195,9 +205,9 @@ def _threat_patch(fpar, ipar, objs, cfg, w, x, y, z, cf, sf, t, reach, out, wf):
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=_FAST)
-def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, out, wf, wi):  # pragma: no cover
-    """Write one observation (see uav_env.envs.observation) into the float32 row ``out`` (``wf``, ``wi``: see
-    :func:`scratch`)."""
+def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, a0, a1, out, wf, wi):  # pragma: no cover
+    """Write one observation (see uav_env.envs.observation) into the float32 row ``out`` (``a0``, ``a1``: the last
+    action; ``wf``, ``wi``: see :func:`scratch`)."""
     alt = cfg[C_ALT]
     inv_alt = 1.0 / alt
     g0 = ground(fpar, ipar, heights, w, x, y)
@@ -220,9 +230,9 @@ def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, out, 
         out[6] = 0.0
         out[7] = 1.0
     out[8] = _clip(math.atan2(dz, horiz) / (0.5 * math.pi), -1.0, 1.0)
-    _terrain_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, out, wf, wi)
     k = int(cfg[C_K])
     kk = k * k
+    _terrain_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, out, wf, wi, k, fpar[w, F_STEP], N_OWN, 0)
     reach = ((k // 2) * 1.4142135623730951 + 1e-6) * fpar[w, F_STEP]
     c0 = ipar[w, I_COFF]
     near = 0
@@ -236,13 +246,22 @@ def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, out, 
     else:
         for q in range(kk):
             out[N_OWN + kk + q] = 0.0
+    end = N_OWN + 2 * kk
+    c = int(cfg[C_CK])
+    if c > 0:  # the coarse patch: c x c samples C_CSTRIDE legs apart (a minimap of the relief further out)
+        _terrain_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, out, wf, wi, c, fpar[w, F_STEP] * cfg[C_CSTRIDE],
+                       end, 6)  # fmt: skip
+        end += c * c
+    if cfg[C_LAST] != 0.0:
+        out[end] = a0
+        out[end + 1] = a1
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e, wf, wi):  # pragma: no cover - compiled
     w = ist[e, IS_WORLD]
     x, y, z, psi, gamma, t = fst[e, 0], fst[e, 1], fst[e, 2], fst[e, 3], fst[e, 4], fst[e, FS_T]
-    observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, obs[e], wf, wi)
+    observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, fst[e, FS_A0], fst[e, FS_A1], obs[e], wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -371,14 +390,17 @@ def _step_env(discrete, act_f, act_i, tab, cfg, fst, ist, obs, outf, outi, e, wf
         ist[e, 2] = nk
         ist[e, 3] = nh
         success = code == 0 and ni == ipar[w, I_GOALI] and nj == ipar[w, I_GOALJ] and nk == ipar[w, I_GOALK]
+        a0 = float(act_i[e] // 3 - 1)
+        a1 = float(act_i[e] % 3 - 1)
     else:
         ni = nj = nk = nh = 0
+        a0 = act_f[e, 0]
+        a1 = act_f[e, 1]
         psi = fst[e, 3] + act_f[e, 0] * fpar[w, F_TURN]  # wrapped into (-pi, pi]
         if psi > math.pi:
             psi -= 2.0 * math.pi
         elif psi <= -math.pi:
             psi += 2.0 * math.pi
-        a1 = act_f[e, 1]
         gamma = a1 * fpar[w, F_CLIMB] if a1 >= 0.0 else a1 * fpar[w, F_DIVE]
         sp = fpar[w, F_STEP]
         qx = px + sp * math.cos(gamma) * math.cos(psi)
@@ -420,7 +442,9 @@ def _step_env(discrete, act_f, act_i, tab, cfg, fst, ist, obs, outf, outi, e, wf
     outf[e, O_THREAT] = threat(fpar, ipar, objs, w, qx, qy, qz, t1)
     outi[e, O_CODE] = code
     outi[e, O_SUCCESS] = 1 if success else 0
-    observe_one(fpar, ipar, heights, objs, cfg, w, qx, qy, qz, psi, gamma, t1, obs[e], wf, wi)
+    fst[e, FS_A0] = a0
+    fst[e, FS_A1] = a1
+    observe_one(fpar, ipar, heights, objs, cfg, w, qx, qy, qz, psi, gamma, t1, a0, a1, obs[e], wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")

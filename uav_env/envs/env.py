@@ -82,7 +82,8 @@ class EnvConfig:
             them (each reset draws one uniformly from ``self.np_random``, then the window; with one DEM there is no
             extra draw).
         generator: GeneratorConfig overrides of random scenarios (e.g. ``{"size_m": (8000, 8000)}``).
-        patch_size, alt_scale_m, dist_scale_m: the observation (:class:`EgocentricObservation`).
+        patch_size, alt_scale_m, dist_scale_m, coarse_size, coarse_stride, last_action: the observation
+            (:class:`EgocentricObservation`).
         goal_bonus: reward added on reaching the goal.
         crash_penalty: reward subtracted on a collision (terrain, outside, ceiling, weather core, no-fly, sphere).
         max_steps: the env truncates after this many steps (equal to the registered ``max_episode_steps``).
@@ -96,6 +97,9 @@ class EnvConfig:
     patch_size: int = 11
     alt_scale_m: float = 1000.0
     dist_scale_m: float = 10_000.0
+    coarse_size: int = 0
+    coarse_stride: float = 4.0
+    last_action: bool = False
     goal_bonus: float = 100.0
     crash_penalty: float = 100.0
     max_steps: int = 1000
@@ -143,7 +147,8 @@ class EnvConfig:
         return tuple(self.dem) if isinstance(self.dem, Sequence) else (self.dem,)
 
     def observation_type(self) -> EgocentricObservation:
-        return EgocentricObservation(self.patch_size, self.alt_scale_m, self.dist_scale_m)
+        return EgocentricObservation(self.patch_size, self.alt_scale_m, self.dist_scale_m, self.coarse_size,
+                                     self.coarse_stride, self.last_action)  # fmt: skip
 
 
 class UnitBox(spaces.Box):

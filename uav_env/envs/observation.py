@@ -21,6 +21,15 @@ slot                   meaning                                                  
 The patches are egocentric and rotate with the heading: patch entry (r, c), flattened row-major, samples the
 point ``(r - k//2) * step_m`` ahead and ``(c - k//2) * step_m`` to the left of the UAV (spacing = one leg).
 Scaled slots are clipped to their range.
+
+Options that append slots (off by default, so the default observation is the one above):
+
+=====================  ======================================================================  ==============
+``coarse_size`` = c    a coarse terrain patch (a minimap) like the fine one, c x c samples      [-10, 10]
+                       ``coarse_stride`` legs apart, after the threat patch
+``last_action``        the last action: the continuous one (heading change, flight-path          [-1, 1]
+                       angle), or the lattice move's turn and climb in {-1, 0, 1}; 0 at start
+=====================  ======================================================================  ==============
 """
 
 from __future__ import annotations
@@ -43,16 +52,30 @@ class EgocentricObservation:
         patch_size: k, odd, >= 1.
         alt_scale_m: metres per unit of the altitude and terrain slots.
         dist_scale_m: metres per unit of the goal distance slot.
+        coarse_size: c, 0 (no coarse patch) or odd >= 3.
+        coarse_stride: legs between the coarse patch's samples (> 0).
+        last_action: append the last action's two slots.
     """
 
     patch_size: int = 11
     alt_scale_m: float = 1000.0
     dist_scale_m: float = 10_000.0
+    coarse_size: int = 0
+    coarse_stride: float = 4.0
+    last_action: bool = False
 
     def __post_init__(self) -> None:
         k = self.patch_size
         if not isinstance(k, int | np.integer) or isinstance(k, bool) or k < 1 or k % 2 == 0:
             raise ValueError(f"patch_size={k!r} must be an odd integer >= 1")
+        c = self.coarse_size
+        if not isinstance(c, int | np.integer) or isinstance(c, bool) or not (c == 0 or (c >= 3 and c % 2 == 1)):
+            raise ValueError(f"coarse_size={c!r} must be 0 (none) or an odd integer >= 3")
+        s = self.coarse_stride
+        if not (isinstance(s, int | float) and not isinstance(s, bool) and np.isfinite(s) and s > 0):
+            raise ValueError(f"coarse_stride={s!r} must be a positive number of legs")
+        if not isinstance(self.last_action, bool | np.bool_):
+            raise ValueError(f"last_action={self.last_action!r} must be True or False")
         for name in ("alt_scale_m", "dist_scale_m"):
             v = getattr(self, name)
             if not (isinstance(v, int | float) and np.isfinite(v) and v > 0):
@@ -61,20 +84,24 @@ class EgocentricObservation:
     @property
     def size(self) -> int:
         """Number of slots."""
-        return K.N_OWN + 2 * self.patch_size**2
+        return K.N_OWN + 2 * self.patch_size**2 + self.coarse_size**2 + (2 if self.last_action else 0)
 
     def space(self) -> spaces.Box:
         """The flat float32 Box, bounds slot by slot."""
-        kk = self.patch_size**2
-        low = np.concatenate([[-10, -10, -1, -1, -1, 0, -1, -1, -1], np.full(kk, -10.0), np.zeros(kk)])
-        high = np.concatenate([[10, 10, 1, 1, 1, 10, 1, 1, 1], np.full(kk, 10.0), np.ones(kk)])
+        kk, cc = self.patch_size**2, self.coarse_size**2
+        na = 2 if self.last_action else 0
+        low = np.concatenate([[-10, -10, -1, -1, -1, 0, -1, -1, -1], np.full(kk, -10.0), np.zeros(kk),
+                              np.full(cc, -10.0), -np.ones(na)])  # fmt: skip
+        high = np.concatenate([[10, 10, 1, 1, 1, 10, 1, 1, 1], np.full(kk, 10.0), np.ones(kk), np.full(cc, 10.0),
+                               np.ones(na)])  # fmt: skip
         return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
 
     def cfg(self, goal_bonus: float, crash_penalty: float, shaping_gamma: float = 1.0) -> np.ndarray:
-        """The kernels' cfg vector (reward terms, the shaping's discount and the observation scales)."""
+        """The kernels' cfg vector (reward terms, the shaping's discount and the observation's options)."""
         out = np.zeros(K.N_CFG)
         out[K.C_BONUS], out[K.C_PENALTY], out[K.C_GAMMA] = goal_bonus, crash_penalty, shaping_gamma
         out[K.C_ALT], out[K.C_DIST], out[K.C_K] = self.alt_scale_m, self.dist_scale_m, self.patch_size
+        out[K.C_CK], out[K.C_CSTRIDE], out[K.C_LAST] = self.coarse_size, self.coarse_stride, float(self.last_action)
         return out
 
     def observe(

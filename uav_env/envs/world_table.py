@@ -85,8 +85,8 @@ class World:
         heights: flat float64 terrain heights (row-major ``heights[i, j]``).
         objs: (n_objects, 7) float64 weather cells, then spheres, then no-fly zones.
         gbits: flat uint8 grid bits (bit 0 free, bit 1 layer_ok), empty without a grid.
-        reset_f: (N_FST,) start state [x, y, z, psi, gamma, t = 0, phi] for continuous actions; reset_fd for
-            discrete ones.
+        reset_f: (N_FST,) start state (x, y, z, psi; gamma, t, phi and the last action 0) for continuous actions;
+            reset_fd for discrete ones.
         reset_i: (4,) start voxel and lattice heading [i, j, k, h] (zeros without a grid).
         phi: flat float64 shaping potential in legs (empty without shaping; layout ``ipar[I_PHIKIND]``).
     """
@@ -142,7 +142,8 @@ def _build_world(s: Scenario, discrete: bool) -> World:
     ipar[K.I_DYNW] = int(moving)
     d = s.goal - s.start
     bearing = math.atan2(d[1], d[0])
-    reset_f = np.array([*s.start, bearing, 0.0, 0.0, 0.0])
+    reset_f = np.zeros(K.N_FST)
+    reset_f[[K.FS_X, K.FS_Y, K.FS_Z, K.FS_PSI]] = (*s.start, bearing)
     reset_fd = reset_f.copy()
     reset_i = np.zeros(4, dtype=np.int64)
     grid = None
@@ -162,7 +163,8 @@ def _build_world(s: Scenario, discrete: bool) -> World:
         fpar[K.F_GZ0] = grid.origin[2]
         h0 = heading_index(bearing)
         reset_i = np.array([*start, h0], dtype=np.int64)
-        reset_fd = np.array([*grid.to_point(np.array(start)), h0 * math.pi / 4, 0.0, 0.0, 0.0])
+        reset_fd = np.zeros(K.N_FST)
+        reset_fd[[K.FS_X, K.FS_Y, K.FS_Z, K.FS_PSI]] = (*grid.to_point(np.array(start)), h0 * math.pi / 4)
     heights = np.ascontiguousarray(ter.heights, dtype=np.float64).ravel()
     return World(s, grid, fpar, ipar, heights, objs, gbits, reset_f, reset_fd, reset_i)
 
