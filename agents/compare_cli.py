@@ -48,6 +48,8 @@ def main(argv: list[str] | None = None) -> int:
         if out.is_dir():
             check_writable(out / fname, f"--out {out}:")
     if args.html is not None:
+        if args.html.suffix.lower() not in (".html", ".htm"):
+            raise ValueError(f"--html {str(args.html)!r} must end in .html or .htm (it is written as an HTML page)")
         check_writable(args.html, "--html")
         from uav_env.viz.html import plotly_go
 

@@ -53,6 +53,8 @@ def _compare_case(case: str, tmp: Path) -> tuple[list[str], tuple[str, ...]]:
     if case == "--html under a file":
         (tmp / "taken").write_text("x")
         return [*QUICK, "--out", str(out), "--html", str(tmp / "taken" / "page.html")], ("--html", "taken")
+    if case == "--html not .html":
+        return [*QUICK, "--out", str(out), "--html", str(tmp / "page.png")], ("--html", "page.png", ".html or .htm")
     if case == "bad records.jsonl line":
         out.mkdir()
         (out / "records.jsonl").write_text('{"policy": "random"}\n{"policy": "random"}\n')
@@ -81,7 +83,7 @@ def test_uav_compare_user_errors_are_one_line_exit_2(case, tmp_path):
     assert not (tmp_path / "cmp" / "report.md").exists()  # nothing ran
 
 
-@pytest.mark.parametrize("case", ["--html under a file", "--out is a file"])
+@pytest.mark.parametrize("case", ["--html under a file", "--out is a file", "--html not .html"])
 def test_uav_compare_checks_every_output_before_the_work(case, tmp_path, capsys, monkeypatch):
     import agents.compare
 
