@@ -23,6 +23,7 @@ from uav_env.envs import _env_kernels as K
 from uav_env.envs import _step_kernels as S
 from uav_env.envs.observation import EgocentricObservation
 from uav_env.envs.world_table import State, StepOut, WorldTable, reset_states, world_of
+from uav_env.io.dem_paths import DEM_DIR_VAR, dem_dir, resolve_dem
 from uav_env.io.dem_readers import SAMPLE_NAMES
 from uav_env.world.generator import generate_scenario
 from uav_env.world.metrics import path_metrics
@@ -121,12 +122,11 @@ class EnvConfig:
             raise ValueError(
                 f"dem={self.dem!r} must be a sample name, a DEM file path, a Terrain or a non-empty sequence of them"
             )
-        missing = [
-            str(d) for d in dems if not isinstance(d, Terrain) and d not in SAMPLE_NAMES and not Path(d).is_file()
-        ]
+        missing = [str(d) for d in dems if not isinstance(d, Terrain) and _resolved(d) is None]
         if missing:  # now, not at the reset that first draws it
             raise ValueError(
-                f"dem: no such DEM file {missing}; a DEM is a sample name {list(SAMPLE_NAMES)}, a file or a Terrain"
+                f"dem: no such DEM file {missing}; a DEM is a sample name {list(SAMPLE_NAMES)}, a file (a bare file "
+                f"name is looked up in the DEM folder {str(dem_dir())!r}, ${DEM_DIR_VAR}) or a Terrain"
             )
         if not isinstance(self.generator, Mapping):
             raise ValueError(f"generator={self.generator!r} must be a mapping of GeneratorConfig overrides")
@@ -141,14 +141,25 @@ class EnvConfig:
         return cls(**config)
 
     def dems(self) -> tuple[Any, ...]:
-        """The DEMs random scenarios are drawn over (one or more)."""
+        """The DEMs random scenarios are drawn over (one or more), as given."""
         if isinstance(self.dem, str | Path | Terrain):
             return (self.dem,)
         return tuple(self.dem) if isinstance(self.dem, Sequence) else (self.dem,)
 
+    def resolved_dems(self) -> tuple[Any, ...]:
+        """:meth:`dems` with file names resolved in the DEM folder (``uav_env.io.dem_paths.resolve_dem``)."""
+        return tuple(d if isinstance(d, Terrain) else _resolved(d) for d in self.dems())
+
     def observation_type(self) -> EgocentricObservation:
         return EgocentricObservation(self.patch_size, self.alt_scale_m, self.dist_scale_m, self.coarse_size,
                                      self.coarse_stride, self.last_action)  # fmt: skip
+
+
+def _resolved(dem: str | Path) -> str | Path | None:
+    try:
+        return resolve_dem(dem)
+    except ValueError:
+        return None
 
 
 class UnitBox(spaces.Box):
@@ -205,7 +216,7 @@ def draw_scenario(config: EnvConfig, fixed: Scenario | None, rng: np.random.Gene
     """The episode's scenario: the fixed one, or a random draw from ``rng``."""
     if fixed is not None:
         return fixed
-    dems = config.dems()
+    dems = config.resolved_dems()
     dem = dems[0] if len(dems) == 1 else dems[int(rng.integers(len(dems)))]
     return generate_scenario(rng, dem=dem, **dict(config.generator))
 
