@@ -279,24 +279,26 @@ def run_comparison(
     workers: int | None = 1,
     ray_address: str | None = None,
     fresh: bool = False,
+    locked: bool = False,
 ) -> list[EpisodeRecord]:
     """Run every spec on every scenario (skipping pairs already in ``out_dir/records.jsonl``), one job per
     (policy, scenario): in this process (``workers=1``), in a local pool of ``workers`` processes (None: one
     per usable CPU, at most one per job) or as Ray tasks (``ray_address``, see ``agents.parallel.JobRunner``).
 
     The run holds ``out_dir``'s lock (``records.run_lock``: a second run into the same directory fails, naming
-    the first). A cached record is reused when its scenario's and its policy's fingerprints are the ones in the
-    manifest; ``fresh`` recomputes the records of ``specs`` on these scenarios (and only those). Records of
-    other policies and of scenarios outside ``entries`` are kept in the file. Each record is appended to
-    ``records.jsonl`` here as its job completes; at the end the file is rewritten in the canonical order (specs,
-    then scenarios), so that the file is the same on every backend, timings aside.
+    the first; ``locked``: the caller holds it already, to write its report under it too). A cached record is
+    reused when its scenario's and its policy's fingerprints are the ones in the manifest; ``fresh`` recomputes
+    the records of ``specs`` on these scenarios (and only those). Records of other policies and of scenarios
+    outside ``entries`` are kept in the file. Each record is appended to ``records.jsonl`` here as its job
+    completes; at the end the file is rewritten in the canonical order (specs, then scenarios), so that the file
+    is the same on every backend, timings aside.
 
     Returns the records of ``entries`` (those of ``specs`` first, in canonical order, then other cached
     policies). ``progress(done, total, policy)`` is called as episodes complete; ``paths`` receives each flown
     path under (policy, scenario id)."""
     check_workers(workers)
     out_dir.mkdir(parents=True, exist_ok=True)
-    with run_lock(out_dir):
+    with contextlib.nullcontext() if locked else run_lock(out_dir):
         return _run_locked(entries, specs, out_dir, progress, paths, workers, ray_address, fresh)
 
 

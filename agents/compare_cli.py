@@ -23,6 +23,7 @@ OUTPUT_FILES += ("bars.png", "trajectories.png", "learning_curves.png")
 @user_errors_exit_2("uav-compare")
 def main(argv: list[str] | None = None) -> int:
     from agents.compare import MODELS_DIR, model_specs, planner_specs, run_comparison, write_report
+    from agents.records import run_lock
     from agents.report import to_markdown
     from agents.suites import SUITES, suite
 
@@ -86,24 +87,26 @@ def main(argv: list[str] | None = None) -> int:
         bar.set_postfix_str(policy)
         bar.update(done - bar.n)
 
-    try:
-        kw = {"progress": progress, "paths": paths, "workers": args.workers, "ray_address": args.ray}
-        records = run_comparison(entries, specs, out, fresh=args.fresh, **kw)
-    except ConnectionError as exc:  # no Ray cluster at --ray
-        raise ConnectionError(f"--ray {args.ray}: {exc}") from None
-    finally:
-        if bar is not None:
-            bar.close()
-    summaries = write_report(records, out)
-    where = "each preset's own terrain" if name == "presets" else dem
-    print(f"suite {name}: {len(entries)} scenarios over {where}")
-    print(to_markdown(summaries))
-    _plots(out, summaries, entries, paths, args.models if not args.no_agents else None)
-    print(f"wrote {out / 'report.md'}, {out / 'report.csv'} and the plots in {out}")
-    if args.html is not None:
-        from agents.html_report import write_compare_html
+    out.mkdir(parents=True, exist_ok=True)
+    with run_lock(out):  # the records, the report and the pictures of one run at a time
+        try:
+            kw = {"progress": progress, "paths": paths, "workers": args.workers, "ray_address": args.ray}
+            records = run_comparison(entries, specs, out, fresh=args.fresh, locked=True, **kw)
+        except ConnectionError as exc:  # no Ray cluster at --ray
+            raise ConnectionError(f"--ray {args.ray}: {exc}") from None
+        finally:
+            if bar is not None:
+                bar.close()
+        summaries = write_report(records, out)
+        where = "each preset's own terrain" if name == "presets" else dem
+        print(f"suite {name}: {len(entries)} scenarios over {where}")
+        print(to_markdown(summaries))
+        _plots(out, summaries, entries, paths, args.models if not args.no_agents else None)
+        print(f"wrote {out / 'report.md'}, {out / 'report.csv'} and the plots in {out}")
+        if args.html is not None:
+            from agents.html_report import write_compare_html
 
-        print(f"wrote {write_compare_html(args.html, entries, summaries, paths)}")
+            print(f"wrote {write_compare_html(args.html, entries, summaries, paths)}")
     return 0
 
 
