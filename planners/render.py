@@ -118,8 +118,13 @@ def aco_convergence_plot(
         if astar:
             ax.axhline(astar[0] / 1000.0, color="k", linestyle="--", linewidth=1, label="classic A* (voxel path)")
         if optimum and scen in optimum:
-            ax.axhline(optimum[scen] / 1000.0, color="gray", linestyle=":", linewidth=1.2,
-                       label="layer-graph optimum (turn limit ignored)")  # fmt: skip
+            ax.axhline(
+                optimum[scen] / 1000.0,
+                color="gray",
+                linestyle=":",
+                linewidth=1.2,
+                label="layer-graph optimum (turn limit ignored)",
+            )
         ax.set(title=scen, xlabel="iteration", ylabel="best path length so far (km, before smoothing)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)

@@ -69,8 +69,15 @@ def rows(repeat: int, seed: int, windows: int, dems: list[str]) -> list[tuple[st
     t, res = _median_time(lambda: integrate(world, starts, p.ds_m, p.max_steps, lo, hi), repeat)
     out.append(("34-streamline bundle: integration (band, RK4)", "fluid-paper", f"{t:.4f}", str(res[3]), "-"))
     t, (_, b) = _median_time(lambda: compute_bundle(s, FluidParams(), np.random.default_rng(seed)), repeat)
-    out.append(("34-streamline bundle: compute_bundle (obstacles, integration, checks)", "fluid-paper", f"{t:.4f}",
-                str(b.steps), f"{int(b.feasible.sum())}/34 feasible"))  # fmt: skip
+    out.append(
+        (
+            "34-streamline bundle: compute_bundle (obstacles, integration, checks)",
+            "fluid-paper",
+            f"{t:.4f}",
+            str(b.steps),
+            f"{int(b.feasible.sum())}/34 feasible",
+        )
+    )
     mountain = suite("test", dem="jacksboro", n=7)[6].scenario
     pm = FluidParams(terrain="ifds").resolved(mountain)
     wm = build_flow_world(mountain, pm)
@@ -91,8 +98,15 @@ def rows(repeat: int, seed: int, windows: int, dems: list[str]) -> list[tuple[st
         t, r = _median_time(lambda scen=scen: plan("fluid", scen, seed=seed), repeat)
         n_ok = sum(r.stats["feasible"])
         length = f"{r.metrics.length_m / 1000:.2f} km" if r.success else r.reason[:40]
-        out.append((f'plan("fluid") ({n_ok}/{len(r.stats["feasible"])} feasible)', name, f"{t:.4f}",
-                    str(r.stats["expanded"]), length))  # fmt: skip
+        out.append(
+            (
+                f'plan("fluid") ({n_ok}/{len(r.stats["feasible"])} feasible)',
+                name,
+                f"{t:.4f}",
+                str(r.stats["expanded"]),
+                length,
+            )
+        )
     for dem in ["jacksboro", *dems]:
         entries = suite("test", dem=dem, n=windows)
         plan("fluid", entries[0].scenario, seed=seed)  # warm-up
@@ -102,8 +116,15 @@ def rows(repeat: int, seed: int, windows: int, dems: list[str]) -> list[tuple[st
             ok += plan("fluid", e.scenario, seed=seed).success
             times.append(time.perf_counter() - t0)
         label = Path(dem).name
-        out.append((f'plan("fluid") on {windows} windows of 10 km: median / max', f"test suite, {label}",
-                    f"{statistics.median(times):.4f} / {max(times):.4f}", "-", f"{ok}/{windows} reached"))  # fmt: skip
+        out.append(
+            (
+                f'plan("fluid") on {windows} windows of 10 km: median / max',
+                f"test suite, {label}",
+                f"{statistics.median(times):.4f} / {max(times):.4f}",
+                "-",
+                f"{ok}/{windows} reached",
+            )
+        )
     return out
 
 

@@ -54,9 +54,16 @@ def blend_weights(b: np.ndarray, alpha: np.ndarray) -> None:
 
 @nb.njit(cache=True)
 def velocity(
-    p: np.ndarray, goal: np.ndarray, sc: np.ndarray, sr: np.ndarray, cc: np.ndarray, cr: np.ndarray,
-    b: np.ndarray, alpha: np.ndarray, out: np.ndarray,
-) -> float:  # fmt: skip
+    p: np.ndarray,
+    goal: np.ndarray,
+    sc: np.ndarray,
+    sr: np.ndarray,
+    cc: np.ndarray,
+    cr: np.ndarray,
+    b: np.ndarray,
+    alpha: np.ndarray,
+    out: np.ndarray,
+) -> float:
     """Blended flow velocity at p (unit free stream towards the goal) into out; returns min surface distance."""
     d0, d1, d2 = goal[0] - p[0], goal[1] - p[1], goal[2] - p[2]
     nd = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
@@ -111,10 +118,20 @@ def _direction(p, goal, sc, sr, cc, cr, b, alpha, out) -> bool:
 
 @nb.njit(cache=True)
 def integrate_bundle(
-    starts: np.ndarray, goal: np.ndarray, sc: np.ndarray, sr: np.ndarray, cc: np.ndarray, cr: np.ndarray,
-    ds: float, max_steps: int, lo: np.ndarray, hi: np.ndarray, out: np.ndarray, counts: np.ndarray,
+    starts: np.ndarray,
+    goal: np.ndarray,
+    sc: np.ndarray,
+    sr: np.ndarray,
+    cc: np.ndarray,
+    cr: np.ndarray,
+    ds: float,
+    max_steps: int,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    out: np.ndarray,
+    counts: np.ndarray,
     status: np.ndarray,
-) -> int:  # fmt: skip
+) -> int:
     """Integrate one streamline per start (n, 3) by fixed-step RK4 in arc length (step ds metres) until it is
     within ds of the goal (then the goal is appended), leaves the box [lo, hi], stagnates, enters an obstacle
     or spends max_steps. Points go to out (n, max_steps + 2, 3), their number to counts, the outcome to status
@@ -220,9 +237,17 @@ def surface_at(hh: np.ndarray, x0: float, y0: float, dx: float, dy: float, x: fl
 
 @nb.njit(cache=True)
 def modulate(
-    p: np.ndarray, u: np.ndarray, surf: np.ndarray, ground: np.ndarray, grid: np.ndarray, top: float,
-    goal: np.ndarray, shape: np.ndarray, side: float, tmp: np.ndarray,
-) -> None:  # fmt: skip
+    p: np.ndarray,
+    u: np.ndarray,
+    surf: np.ndarray,
+    ground: np.ndarray,
+    grid: np.ndarray,
+    top: float,
+    goal: np.ndarray,
+    shape: np.ndarray,
+    side: float,
+    tmp: np.ndarray,
+) -> None:
     """The IFDS modulation of the flow u (3,) at p (in place) by the terrain obstacle and the ceiling.
 
     Terrain: above the surface S, Gamma = 1 + (z - S) / scale_m and the normal n = (-S_x, -S_y, 1); below it,
@@ -282,9 +307,16 @@ def _ifds_field(p, goal, sc, sr, cc, cr, surf, ground, grid, top, shape, side, b
 
 @nb.njit(cache=True)
 def modulate_obstacles(
-    p: np.ndarray, u: np.ndarray, sc: np.ndarray, sr: np.ndarray, cc: np.ndarray, cr: np.ndarray, scale_m: float,
-    rho: float, side: float,
-) -> None:  # fmt: skip
+    p: np.ndarray,
+    u: np.ndarray,
+    sc: np.ndarray,
+    sr: np.ndarray,
+    cc: np.ndarray,
+    cr: np.ndarray,
+    scale_m: float,
+    rho: float,
+    side: float,
+) -> None:
     """IFDS modulation of u (in place) by each sphere and cylinder whose surface is within 2 scale_m: where u
     goes into it (u.n < 0, n the outward normal), u <- u - Gamma^(-1/rho) n (n.u) + side Gamma^(-1/rho) |n.u| t
     with Gamma = max(1 + b / scale_m, 0.05), b the distance to the surface, t = z x n (cylinders) or the level
@@ -341,11 +373,28 @@ def limit_direction(prev: np.ndarray, v: np.ndarray, tan_climb: float, tan_dive:
 
 @nb.njit(cache=True)
 def integrate_bundle_ifds(
-    starts: np.ndarray, dirs: np.ndarray, sides: np.ndarray, goal: np.ndarray, sc: np.ndarray, sr: np.ndarray,
-    cc: np.ndarray, cr: np.ndarray, surf: np.ndarray, ground: np.ndarray, grid: np.ndarray, top: float,
-    ceiling: float, shape: np.ndarray, ds: float, max_steps: int, lo: np.ndarray, hi: np.ndarray,
-    out: np.ndarray, counts: np.ndarray, status: np.ndarray,
-) -> int:  # fmt: skip
+    starts: np.ndarray,
+    dirs: np.ndarray,
+    sides: np.ndarray,
+    goal: np.ndarray,
+    sc: np.ndarray,
+    sr: np.ndarray,
+    cc: np.ndarray,
+    cr: np.ndarray,
+    surf: np.ndarray,
+    ground: np.ndarray,
+    grid: np.ndarray,
+    top: float,
+    ceiling: float,
+    shape: np.ndarray,
+    ds: float,
+    max_steps: int,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    out: np.ndarray,
+    counts: np.ndarray,
+    status: np.ndarray,
+) -> int:
     """Integrate one streamline per start (n, 3) of the IFDS field in the world frame (metres AMSL), with a
     midpoint step of ds metres along the flow bent into the limits (``limit_direction``) from its initial unit
     direction dirs (n, 3). grid = (x0, y0, dx, dy) of the surface S and the ground (terrain + clearance), both

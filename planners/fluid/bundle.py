@@ -113,10 +113,20 @@ def integrate(
     counts = np.zeros(n, dtype=np.int64)
     status = np.zeros(n, dtype=np.int64)
     steps = kernel.integrate_bundle(
-        np.ascontiguousarray(starts, dtype=float), world.goal.astype(float), world.sphere_centers,
-        world.sphere_radii, world.cyl_centers, world.cyl_radii, float(ds), int(max_steps), lo, hi, out, counts,
+        np.ascontiguousarray(starts, dtype=float),
+        world.goal.astype(float),
+        world.sphere_centers,
+        world.sphere_radii,
+        world.cyl_centers,
+        world.cyl_radii,
+        float(ds),
+        int(max_steps),
+        lo,
+        hi,
+        out,
+        counts,
         status,
-    )  # fmt: skip
+    )
     return out, counts, status, int(steps)
 
 
@@ -204,10 +214,17 @@ def objectives(scenario: Scenario, dense: np.ndarray, path: np.ndarray, m: PathM
 
 
 def make_bundle(
-    scenario: Scenario, world: FlowWorld, starts: np.ndarray, ds: float, max_steps: int, ds_safe: float,
-    manoeuvre_deg: float, integrator: str = "rk4", min_radius_m: float = 0.0,
+    scenario: Scenario,
+    world: FlowWorld,
+    starts: np.ndarray,
+    ds: float,
+    max_steps: int,
+    ds_safe: float,
+    manoeuvre_deg: float,
+    integrator: str = "rk4",
+    min_radius_m: float = 0.0,
     run: Callable[[np.ndarray, np.ndarray], Integrated] | None = None,
-) -> Bundle:  # fmt: skip
+) -> Bundle:
     """Integrate, map back, resample, check and score every streamline from ``starts`` (n, 3) flow frame;
     ``min_radius_m`` > 0 also rejects paths whose tightest turn (Menger, at ``step_m`` legs) is sharper.
     ``run(lo, hi)``, when given, integrates instead of ``integrator`` (the IFDS integrator); it may add (n, 3)

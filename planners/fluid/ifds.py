@@ -64,9 +64,17 @@ def build_ifds_world(scenario: Scenario, params: FluidParams) -> FlowWorld:
     if above > 0:
         notes.append(f"surface above the ceiling margin on {100 * above:.0f} % of the window")
     frame = FlowWorld(
-        np.zeros((0, 3)), np.zeros(0), np.zeros((0, 2)), np.zeros(0), surf, np.zeros(3), np.zeros(3), top,
-        identity=True, ground=ground,
-    )  # fmt: skip
+        np.zeros((0, 3)),
+        np.zeros(0),
+        np.zeros((0, 2)),
+        np.zeros(0),
+        surf,
+        np.zeros(3),
+        np.zeros(3),
+        top,
+        identity=True,
+        ground=ground,
+    )
     low = float(ground.heights.min())
     sc, sr, cc, cr, start, goal = virtual_obstacles(scenario, params, frame, low, np.zeros((0, 2)), np.zeros(0), notes)
     return FlowWorld(sc, sr, cc, cr, surf, start, goal, top, tuple(notes), identity=True, ground=ground)
@@ -95,9 +103,16 @@ def start_directions(
 
 
 def integrate_ifds(
-    scenario: Scenario, world: FlowWorld, params: FluidParams, starts: np.ndarray, dirs: np.ndarray,
-    sides: np.ndarray, lo: np.ndarray, hi: np.ndarray, reverse: bool = False,
-) -> Integrated:  # fmt: skip
+    scenario: Scenario,
+    world: FlowWorld,
+    params: FluidParams,
+    starts: np.ndarray,
+    dirs: np.ndarray,
+    sides: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    reverse: bool = False,
+) -> Integrated:
     """Run ``_kernel.integrate_bundle_ifds`` for resolved ``params``: ((n, max_steps + 2, 3) points, (n,) counts,
     (n,) status, steps, (n, 3) heads: the point each line starts from). ``reverse``: the streamlines run from the
     goal to the start (the flow of the swapped problem; limits are symmetric when climb = dive); those that reach
@@ -111,11 +126,28 @@ def integrate_ifds(
     grid, shape = kernel_tables(scenario, world, params, target)
     assert world.ground is not None
     steps = kernel.integrate_bundle_ifds(
-        np.ascontiguousarray(starts, dtype=float), np.ascontiguousarray(dirs, dtype=float),
-        np.ascontiguousarray(sides, dtype=float), np.array(target, dtype=float), world.sphere_centers,
-        world.sphere_radii, world.cyl_centers, world.cyl_radii, world.floor.heights, world.ground.heights, grid,
-        float(world.top), float(lim.ceiling_m), shape, float(params.ds_m), max_steps, lo, hi, out, counts, status,
-    )  # fmt: skip
+        np.ascontiguousarray(starts, dtype=float),
+        np.ascontiguousarray(dirs, dtype=float),
+        np.ascontiguousarray(sides, dtype=float),
+        np.array(target, dtype=float),
+        world.sphere_centers,
+        world.sphere_radii,
+        world.cyl_centers,
+        world.cyl_radii,
+        world.floor.heights,
+        world.ground.heights,
+        grid,
+        float(world.top),
+        float(lim.ceiling_m),
+        shape,
+        float(params.ds_m),
+        max_steps,
+        lo,
+        hi,
+        out,
+        counts,
+        status,
+    )
     heads = np.tile(np.asarray(scenario.goal if reverse else scenario.start, dtype=float), (n, 1))
     if reverse:
         for i in np.flatnonzero(status == kernel.REACHED):  # [start, ..., first point] -> [..., first point, goal]
@@ -138,10 +170,17 @@ def kernel_tables(
     t = scenario.goal if target is None else np.asarray(target, dtype=float)
     depth = float(world.floor.height_at(t[0], t[1])[()] - t[2])
     fade_m = max(depth, 0.0) / tan_dive + 2.0 * lim.step_m
-    shape = np.array([
-        params.ifds_scale_m, params.ifds_rho, params.ifds_tangent, math.tan(params.climb_frac * lim.max_climb),
-        tan_dive, params.turn_frac * lim.max_turn * params.ds_m / lim.step_m, fade_m,
-    ])  # fmt: skip
+    shape = np.array(
+        [
+            params.ifds_scale_m,
+            params.ifds_rho,
+            params.ifds_tangent,
+            math.tan(params.climb_frac * lim.max_climb),
+            tan_dive,
+            params.turn_frac * lim.max_turn * params.ds_m / lim.step_m,
+            fade_m,
+        ]
+    )
     return np.array([0.0, 0.0, dx, dy]), shape
 
 
@@ -155,8 +194,21 @@ def modulated_velocity(
     grid, shape = kernel_tables(scenario, world, params)
     assert world.ground is not None
     kernel._ifds_field(
-        np.asarray(p, dtype=float), world.goal, world.sphere_centers, world.sphere_radii, world.cyl_centers,
-        world.cyl_radii, world.floor.heights, world.ground.heights, grid, float(world.top), shape, float(side),
-        np.empty(n), np.empty(n), tmp, out,
-    )  # fmt: skip
+        np.asarray(p, dtype=float),
+        world.goal,
+        world.sphere_centers,
+        world.sphere_radii,
+        world.cyl_centers,
+        world.cyl_radii,
+        world.floor.heights,
+        world.ground.heights,
+        grid,
+        float(world.top),
+        shape,
+        float(side),
+        np.empty(n),
+        np.empty(n),
+        tmp,
+        out,
+    )
     return out

@@ -225,9 +225,14 @@ def build_flow_world(scenario: Scenario, params: FluidParams) -> FlowWorld:
 
 
 def virtual_obstacles(
-    scenario: Scenario, params: FluidParams, frame: FlowWorld, low: float, bc: np.ndarray, br: np.ndarray,
+    scenario: Scenario,
+    params: FluidParams,
+    frame: FlowWorld,
+    low: float,
+    bc: np.ndarray,
+    br: np.ndarray,
     notes: list[str],
-) -> tuple[np.ndarray, ...]:  # fmt: skip
+) -> tuple[np.ndarray, ...]:
     """The virtual spheres and cylinders in ``frame`` (merged, offset, grown; see the module docstring), with the
     extra cylinders (bc (k, 2), br (k,)); cells and zones whose top is below ``low`` (m AMSL) are dropped.
     Returns (sphere centres, radii, cylinder centres, radii, start, goal) in the frame; appends to ``notes``."""

@@ -156,8 +156,17 @@ def flow_velocity(world: FlowWorld, p: np.ndarray) -> np.ndarray:
 
     n = len(world.sphere_radii) + len(world.cyl_radii)
     out = np.empty(3)
-    velocity(np.asarray(p, dtype=float), world.goal, world.sphere_centers, world.sphere_radii, world.cyl_centers,
-             world.cyl_radii, np.empty(n), np.empty(n), out)  # fmt: skip
+    velocity(
+        np.asarray(p, dtype=float),
+        world.goal,
+        world.sphere_centers,
+        world.sphere_radii,
+        world.cyl_centers,
+        world.cyl_radii,
+        np.empty(n),
+        np.empty(n),
+        out,
+    )
     return out
 
 
