@@ -76,9 +76,11 @@ def print_summary(rows: list[dict], optimum: dict[str, float]) -> None:
     )
     print("|---|---|---:|---:|---|---:|---|---:|---:|---:|---:|---:|---:|")
     for r in rows:
-        it = "-" if r["best_iteration"] is None or math.isnan(r["best_iteration"]) else (
-            f"{r['best_iteration']:.1f} [{_fmt(r['best_iteration_lo'])}, {_fmt(r['best_iteration_hi'])}]"
-        )  # fmt: skip
+        it = (
+            "-"
+            if r["best_iteration"] is None or math.isnan(r["best_iteration"])
+            else (f"{r['best_iteration']:.1f} [{_fmt(r['best_iteration_lo'])}, {_fmt(r['best_iteration_hi'])}]")
+        )
         print(
             f"| {r['scenario']} | {r['planner']} | {r['runs']} | {100 * r['success']:.0f} % | {r['length_m']:.1f} "
             f"[{_fmt(r['length_lo'])}, {_fmt(r['length_hi'])}] | {_fmt(r['raw_length_m'])} | {it} | "
@@ -122,8 +124,12 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if not (args.timing or args.compare or args.sweep):
         args.timing = args.compare = args.sweep = True
-    config = {"argv": sys.argv[1:] if argv is None else argv, "python": platform.python_version(),
-              "machine": platform.machine(), "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}  # fmt: skip
+    config = {
+        "argv": sys.argv[1:] if argv is None else argv,
+        "python": platform.python_version(),
+        "machine": platform.machine(),
+        "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+    }
     if args.timing:
         rows = study.timing(args.timing_scenario, repeat=args.repeat)
         print_timing(rows)

@@ -89,11 +89,21 @@ def main(argv: list[str] | None = None) -> int:
     print(f"training accuracy {train_acc:.3f} on {int((~held).sum())} samples after {args.iterations} iterations")
     print(f"held-out agreement {held_acc:.3f} exact, {within1:.3f} within one grade ({int(held.sum())} samples)")
     meta = {
-        "seed": args.seed, "bundles": args.bundles, "streamlines": args.streamlines, "iterations": args.iterations,
-        "lr": args.lr, "lr_fuzzy": args.lr_fuzzy, "holdout": args.holdout, "source": source, "labels": args.labels,
-        "n_samples": len(grades), "train_accuracy": train_acc, "heldout_agreement": held_acc,
-        "heldout_within_one": within1, "seconds": time.perf_counter() - t0,
-    }  # fmt: skip
+        "seed": args.seed,
+        "bundles": args.bundles,
+        "streamlines": args.streamlines,
+        "iterations": args.iterations,
+        "lr": args.lr,
+        "lr_fuzzy": args.lr_fuzzy,
+        "holdout": args.holdout,
+        "source": source,
+        "labels": args.labels,
+        "n_samples": len(grades),
+        "train_accuracy": train_acc,
+        "heldout_agreement": held_acc,
+        "heldout_within_one": within1,
+        "seconds": time.perf_counter() - t0,
+    }
     save_model(model, args.out, meta)
     with atomic_path(args.out.with_suffix(".json")) as tmp:
         tmp.write_text(json.dumps(meta, indent=2) + "\n")
