@@ -312,10 +312,9 @@ class ValidationCallback(BaseCallback):
         return True
 
     def evaluate(self) -> None:
-        from agents.suites import suite
 
         if self._entries is None:
-            self._entries = suite("validation", n=self.cfg.eval_scenarios)
+            self._entries = validation_entries(self.cfg)
         returns, success = evaluate_batch(self.model, [e.scenario for e in self._entries], self.cfg)
         row = {
             "timesteps": float(self.model.num_timesteps),
@@ -351,6 +350,21 @@ class TqdmCallback(BaseCallback):
 
     def _on_training_end(self) -> None:
         self.bar.close()
+
+
+def validation_entries(cfg: TrainConfig) -> list[Any]:
+    """The run's validation scenarios: ``eval_scenarios`` windows of the validation suite, pooled over the run's
+    DEMs (an equal share of each, the first windows of each DEM's suite): selection never sees a test window."""
+    from agents.suites import suite
+    from uav_env.io.dem_paths import resolve_dem
+
+    dem = cfg.env_kwargs.get("dem", "jacksboro")
+    dems = [dem] if isinstance(dem, str | Path) else list(dem)
+    if cfg.env_kwargs.get("scenario", "random") != "random" or dems == ["jacksboro"]:
+        return suite("validation", n=cfg.eval_scenarios)
+    share = -(-cfg.eval_scenarios // len(dems))
+    pooled = [suite("validation", dem=resolve_dem(d), n=share) for d in dems]
+    return [e for k in range(share) for entries in pooled for e in entries[k : k + 1]][: cfg.eval_scenarios]
 
 
 def _eval_kwargs(cfg: TrainConfig) -> dict[str, Any]:

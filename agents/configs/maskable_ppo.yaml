@@ -1,10 +1,12 @@
-# MaskablePPO (sb3-contrib) on the discrete env, with the env's action_masks().
+# MaskablePPO (sb3-contrib) on the discrete env, with the env's action_masks(); the native layout of ppo.yaml.
 UAVTerrainDiscrete-v0:
-  n_envs: 8
+  n_envs: 256
+  pool_size: 256
+  pool_refresh: 8
   policy: MlpPolicy
-  n_steps: 256
-  batch_size: 256
-  n_epochs: 10
+  n_steps: 64
+  batch_size: 4096
+  n_epochs: 4
   learning_rate: 3.0e-4
   gamma: 0.99
   gae_lambda: 0.95
