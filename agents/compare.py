@@ -18,6 +18,7 @@ so a record does not depend on which other episodes ran before it, in which proc
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import hashlib
 import json
 from collections.abc import Callable, Sequence
@@ -35,6 +36,7 @@ from agents.records import EpisodeRecord, append_record, read_records, run_lock,
 from agents.reference import PlannerPolicy
 from agents.report import PolicySummary, aggregate, write_tables
 from agents.suites import SuiteEntry
+from uav_env.envs.observation import EgocentricObservation
 from uav_env.io.atomic import atomic_path
 
 MODELS_DIR = Path(__file__).resolve().parent / "models"
@@ -58,7 +60,7 @@ class PolicySpec:
 
 # The env options that change what an agent observes: a shipped agent flies with the values it was trained with.
 # The episode's length and reward stay the benchmark's, the same for every policy.
-OBSERVATION_KEYS = ("patch_size", "alt_scale_m", "dist_scale_m")
+OBSERVATION_KEYS = tuple(f.name for f in dataclasses.fields(EgocentricObservation))  # what an agent sees
 REPLAN_DRIFT_M = 300.0  # how far a cell may drift before the replanning planners plan again
 
 
