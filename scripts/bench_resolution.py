@@ -109,16 +109,21 @@ def _case(kind: str, opts: dict[str, Any]) -> dict[str, Any]:
 def run_compare(dem: str, n: int, out: Path) -> dict[str, Any]:
     """``uav-compare`` on ``dem`` as a subprocess: exit status, seconds, its peak resident memory, the report's
     first rows."""
-    import resource
     import subprocess
     import time
 
-    cmd = [sys.executable, "-m", "agents.compare_cli", "--suite", "test", "--n", str(n), "--dem", dem,
-           "--out", str(out), "--workers", "1"]  # fmt: skip
+    # a fresh wrapper process reports the peak of its only child, the command
+    wrapper = (
+        "import resource, subprocess, sys; rc = subprocess.run(sys.argv[1:]).returncode; "
+        "print('PEAK_KB', resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, file=sys.stderr); sys.exit(rc)"
+    )
+    cmd = [sys.executable, "-c", wrapper, sys.executable, "-m", "agents.compare_cli", "--suite", "test", "--n", str(n),
+           "--dem", dem, "--out", str(out), "--workers", "1"]  # fmt: skip
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO, check=False)
     sec = time.perf_counter() - t0
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024 / 1e9  # the largest child so far
+    peaks = [line.split()[1] for line in proc.stderr.splitlines() if line.startswith("PEAK_KB ")]
+    peak = int(peaks[-1]) * 1024 / 1e9 if peaks else float("nan")
     report = out / "report.md"
     return {"exit": proc.returncode, "time s": sec, "peak GB": peak, "report": report.is_file(),
             "stderr tail": " ".join(proc.stderr.split())[-120:] if proc.returncode else ""}  # fmt: skip
@@ -250,7 +255,9 @@ def main(argv: list[str] | None = None) -> int:
                     base = {"dem": str(d / "N27E086.hgt"), "seed": seed, "size_m": (size, size)}
                     full = run("loss", {**base, "params": {"heuristic": "climb"}})
                     cr = run("loss", {**base, "params": {"heuristic": "climb", "coarse_factor": 4}})
-                    loss = 100 * (cr["cost"] / full["cost"] - 1) if full.get("success") and cr.get("success") else ""
+                    loss = ""
+                    if full.get("success") and cr.get("success"):
+                        loss = round(100 * (cr["cost"] / full["cost"] - 1), 3) + 0.0  # 0.0, not -0.0
                     rows.append({
                         "window km": size / 1000, "seed": seed, "exact cost": full.get("cost"),
                         "refined cost": cr.get("cost"), "loss %": loss, "exact s": full.get("time s"),
