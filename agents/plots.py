@@ -24,12 +24,11 @@ def bars_figure(summaries: Sequence[PolicySummary]) -> Figure:
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
     names = [s.policy for s in summaries]
     x = np.arange(len(names))
-    for ax, (attr, lo, hi, label) in zip(
-        axes,
-        (("success_rate", "success_lo", "success_hi", "success rate"),
-         ("score_iqm", "score_lo", "score_hi", "score IQM (random = 0, ISAA = 1)")),
-        strict=True,
-    ):  # fmt: skip
+    panels = (
+        ("success_rate", "success_lo", "success_hi", "success rate"),
+        ("score_iqm", "score_lo", "score_hi", "score IQM (random = 0, ISAA = 1)"),
+    )
+    for ax, (attr, lo, hi, label) in zip(axes, panels, strict=True):
         v = np.array([getattr(s, attr) for s in summaries], dtype=float)
         err = np.array([[v[k] - getattr(s, lo), getattr(s, hi) - v[k]] for k, s in enumerate(summaries)]).T
         ax.bar(x, np.nan_to_num(v), yerr=np.nan_to_num(err), capsize=4, color="tab:blue", alpha=0.8)

@@ -263,10 +263,9 @@ def Affine(a: float, b: float, c: float, d: float, e: float, f: float) -> object
 
 def _write_tif(path: Path, data: np.ndarray, crs: str, transform: object, nodata: float | None) -> Path:
     rasterio = pytest.importorskip("rasterio")
-    with rasterio.open(
-        path, "w", driver="GTiff", height=data.shape[0], width=data.shape[1], count=1, dtype=data.dtype.name,
-        crs=crs, transform=transform, nodata=nodata,
-    ) as ds:  # fmt: skip
+    profile = {"driver": "GTiff", "height": data.shape[0], "width": data.shape[1], "count": 1}
+    profile |= {"dtype": data.dtype.name, "crs": crs, "transform": transform, "nodata": nodata}
+    with rasterio.open(path, "w", **profile) as ds:
         ds.write(data, 1)
     return path
 
@@ -307,8 +306,8 @@ def test_projected_utm_geotiff_orientation(tmp_path: Path) -> None:
     # the origin is the south-west pixel centre
     e0, n0 = 380000.0 + 15.0, 3800000.0 - 40 * 25.0 + 12.5
     lon_ref, lat_ref = warp.transform("EPSG:32611", "EPSG:4326", [e0, e0 + 59 * 30.0], [n0, n0 + 39 * 25.0])
-    np.testing.assert_allclose(t.to_lonlat(np.array([0.0, 59 * 30.0]), np.array([0.0, 39 * 25.0])),
-                               (lon_ref, lat_ref), rtol=0, atol=1e-8)  # fmt: skip
+    corners = t.to_lonlat(np.array([0.0, 59 * 30.0]), np.array([0.0, 39 * 25.0]))
+    np.testing.assert_allclose(corners, (lon_ref, lat_ref), rtol=0, atol=1e-8)
 
 
 def test_projected_non_utm_geotiff_uses_proj(tmp_path: Path) -> None:

@@ -10,8 +10,8 @@ from agents.report import aggregate, iqm, normalised_scores, to_markdown, write_
 
 
 def rec(policy, scenario, ret, success=True, cost=100.0, ratio=1.0):
-    return EpisodeRecord(policy, scenario, success, "" if success else "terrain", ret, cost, ratio, 1000.0, 5.0,
-                         10.0, 60.0, 10, 1e-4, 0.0)  # fmt: skip
+    metrics = (1000.0, 5.0, 10.0, 60.0, 10, 1e-4, 0.0)
+    return EpisodeRecord(policy, scenario, success, "" if success else "terrain", ret, cost, ratio, *metrics)
 
 
 def test_iqm_is_the_mean_of_the_middle_half():
@@ -19,8 +19,9 @@ def test_iqm_is_the_mean_of_the_middle_half():
 
 
 def test_normalised_score_maps_random_to_0_and_isaa_to_1_per_scenario():
-    records = [rec("random", "a", -50.0), rec("isaa", "a", -10.0), rec("ppo", "a", -30.0), rec("random", "b", -100.0),
-               rec("isaa", "b", -20.0), rec("ppo", "b", -20.0), rec("ppo", "c", -5.0)]  # fmt: skip
+    returns = [("random", "a", -50.0), ("isaa", "a", -10.0), ("ppo", "a", -30.0), ("random", "b", -100.0)]
+    returns += [("isaa", "b", -20.0), ("ppo", "b", -20.0), ("ppo", "c", -5.0)]
+    records = [rec(*r) for r in returns]
     s = normalised_scores(records)
     assert [s[0], s[1], s[2]] == [0.0, 1.0, 0.5]
     assert s[5] == 1.0 and math.isnan(s[6])  # no references on scenario c

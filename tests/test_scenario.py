@@ -81,8 +81,8 @@ def test_violation_codes_priority_and_kinds():
             [500.0, 500.0, 120.0],  # terrain and core: the smaller code wins
         ]
     )
-    expected = [0, Violation.OUTSIDE, Violation.TERRAIN, Violation.CEILING, Violation.WEATHER_CORE, 0,
-                Violation.NO_FLY, Violation.SPHERE, Violation.TERRAIN]  # fmt: skip
+    expected = [0, Violation.OUTSIDE, Violation.TERRAIN, Violation.CEILING, Violation.WEATHER_CORE, 0]
+    expected += [Violation.NO_FLY, Violation.SPHERE, Violation.TERRAIN]
     np.testing.assert_array_equal(s.violations(pts), expected)
     np.testing.assert_array_equal(s.is_free(pts), np.asarray(expected) == 0)
     # drifted weather: at t = 100 s a core moving 3 m/s east has left (500, 500)
