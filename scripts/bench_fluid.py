@@ -41,12 +41,11 @@ def _median_time(fn, repeat: int) -> tuple[float, object]:
 
 
 def _machine() -> str:
+    """The machine in words: system, CPUs, the 1-minute load average (the CPUs may be shared), Python."""
     cpu = platform.processor() or platform.machine()
-    return (
-        f"{platform.system()} {platform.machine()}, {os.cpu_count()} CPUs ({cpu}), Python {platform.python_version()}"[
-            :200
-        ]
-    )
+    load = f", load average {os.getloadavg()[0]:.1f}" if hasattr(os, "getloadavg") else ""
+    py = platform.python_version()
+    return f"{platform.system()} {platform.machine()}, {os.cpu_count()} CPUs ({cpu}){load}, Python {py}"
 
 
 def rows(repeat: int, seed: int, windows: int, dems: list[str]) -> list[tuple[str, str, str, str, str]]:
