@@ -79,9 +79,8 @@ from uav_env.envs._env_kernels import (
     point_code,
     threat,
 )
-from uav_env.world.grid import HEADINGS
+from uav_env.world.move_rule import isaa_move, layer_rule
 
-_HEAD = HEADINGS.copy()
 # Every kernel (here and in _env_kernels) uses numpy's error model: no zero-division checks, no divisor is zero. The
 # observation kernel also lets LLVM reassociate and contract floating point (never assuming away NaN or inf, so an
 # unbounded weather top stays correct); the feasibility check and the cost keep IEEE semantics, to equal the world
@@ -316,10 +315,9 @@ def potential(tab, w, discrete, x, y, z, psi, i, j, k, h):  # pragma: no cover -
 def _grid_move(fpar, ipar, heights, objs, gbits, w, i, j, k, m, h, t):  # pragma: no cover - compiled
     """(code, ni, nj, nk, nh) of the ISAA successor m of voxel (i, j, k) with heading h: code 0 when
     PlanningGrid.move_ok allows it and (drifting weather) its target is not in a core at time t."""
-    nh = (h + m // 3 - 1) % 8
-    ni = i + _HEAD[nh, 0]
-    nj = j + _HEAD[nh, 1]
-    dk = m % 3 - 1
+    nh, di, dj, dk = isaa_move(h, m, 1)
+    ni = i + di
+    nj = j + dj
     nk = k + dk
     gnx = ipar[w, I_GNX]
     gny = ipar[w, I_GNY]
@@ -332,11 +330,7 @@ def _grid_move(fpar, ipar, heights, objs, gbits, w, i, j, k, m, h, t):  # pragma
         return 2, ni, nj, nk, nh
     off = ipar[w, I_GOFF]
     bq = gbits[off + (ni * gny + nj) * gnz + nk]
-    ok = (bq & 1) != 0
-    if dk > 0:
-        ok = ok and (bq & 2) != 0
-    elif dk < 0:
-        ok = ok and (gbits[off + (i * gny + j) * gnz + k] & 2) != 0
+    ok = layer_rule(dk, (bq & 1) != 0, (bq & 2) != 0, (gbits[off + (i * gny + j) * gnz + k] & 2) != 0)
     qx = ni * fpar[w, F_GDX]
     qy = nj * fpar[w, F_GDY]
     qz = fpar[w, F_GZ0] + nk * fpar[w, F_GDZ]
