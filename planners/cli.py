@@ -96,8 +96,11 @@ def metrics_table(result: PlanResult) -> str:
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
 """Extensions of ``--out`` and ``--convergence`` (matplotlib writes the format the extension names)."""
 OUTPUT_SUFFIXES: dict[str, tuple[str, ...]] = {
-    "--out": FIGURE_SUFFIXES, "--convergence": FIGURE_SUFFIXES, "--json": (".json",), "--html": (".html", ".htm"),
-}  # fmt: skip
+    "--out": FIGURE_SUFFIXES,
+    "--convergence": FIGURE_SUFFIXES,
+    "--json": (".json",),
+    "--html": (".html", ".htm"),
+}
 
 
 def check_suffix(path: Path, flag: str, allowed: tuple[str, ...]) -> None:
@@ -163,12 +166,17 @@ def _write_figures(args: argparse.Namespace, scenario: Scenario, results: dict[s
 
 def _write_json(dest: Path, name: str, scenario: Scenario, seed: int, params: dict, result: PlanResult) -> None:
     record = {
-        "planner": name, "scenario": scenario.name, "seed": seed, "params": params,
-        "success": result.success, "reason": result.reason, "cost": result.cost,
+        "planner": name,
+        "scenario": scenario.name,
+        "seed": seed,
+        "params": params,
+        "success": result.success,
+        "reason": result.reason,
+        "cost": result.cost,
         "metrics": None if result.metrics is None else result.metrics.as_dict(),
         "stats": {k: v for k, v in result.stats.items() if isinstance(v, (int, float, str, bool, dict, tuple))},
         "path": np.asarray(result.path).tolist(),
-    }  # fmt: skip
+    }
     with atomic_path(dest) as tmp:
         tmp.write_text(json.dumps(record, indent=1, default=str))
 
@@ -211,31 +219,44 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--scenario", choices=available_scenarios(), help="a preset scenario (default jacksboro)")
     parser.add_argument("--dem", help="DEM file for scenarios that take one (isaa-paper)")
     parser.add_argument(
-        "--bbox", type=_lonlat_list(4, "--bbox"), metavar="LON0,LAT0,LON1,LAT1",
+        "--bbox",
+        type=_lonlat_list(4, "--bbox"),
+        metavar="LON0,LAT0,LON1,LAT1",
         help="plan a mission over this lon/lat box (degrees), mosaicked from the tiles of --dem-dir",
-    )  # fmt: skip
+    )
     parser.add_argument("--dem-dir", type=Path, help="folder of SRTM-named tiles (N27E086.hgt, ...) for --bbox")
     parser.add_argument("--start", type=_lonlat_list(2, "--start"), metavar="LON,LAT", help="start of a --bbox mission")
     parser.add_argument("--goal", type=_lonlat_list(2, "--goal"), metavar="LON,LAT", help="goal of a --bbox mission")
     parser.add_argument(
-        "--planner", nargs="+", default=["isaa"], choices=available(), metavar="NAME",
+        "--planner",
+        nargs="+",
+        default=["isaa"],
+        choices=available(),
+        metavar="NAME",
         help=f"one or more planners, run in order (default isaa); any of {', '.join(available())}",
-    )  # fmt: skip
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed of the planner's random generator")
     parser.add_argument(
-        "--param", action="append", default=[], metavar="[PLANNER:]KEY=VALUE",
+        "--param",
+        action="append",
+        default=[],
+        metavar="[PLANNER:]KEY=VALUE",
         help="planner parameter, for every planner or, with a prefix, for one",
-    )  # fmt: skip
+    )
     parser.add_argument("--out", type=Path, help="write the plan figure (contour map + 3D view); .png, .pdf or .svg")
     parser.add_argument(
         "--convergence", type=Path, help="write the convergence curve (planners with a history); .png, .pdf or .svg"
     )
     parser.add_argument("--json", type=Path, help="write the metrics, stats and path as JSON")
     parser.add_argument(
-        "--export", type=Path, action="append", default=[], metavar="FILE",
+        "--export",
+        type=Path,
+        action="append",
+        default=[],
+        metavar="FILE",
         help="export the path (repeatable); format from the extension: .plan (QGroundControl), .waypoints or .txt "
         "(QGC WPL 110), .geojson, .kml; needs a geo-referenced scenario",
-    )  # fmt: skip
+    )
     parser.add_argument("--html", type=Path, help="write an interactive 3D view (plotly, the 'html' extra)")
     args = parser.parse_args(argv)
     names = list(dict.fromkeys(args.planner))  # in order, each once

@@ -96,13 +96,20 @@ def _case(kind: str, opts: dict[str, Any]) -> dict[str, Any]:
     else:
         raise ValueError(f"unknown case kind {kind!r}")
     grid = r.stats.get("grid_shape")
-    row.update({
-        "success": r.success, "reason": r.reason[:90], "time s": sec, "expanded": r.stats.get("expanded", 0),
-        "cost": r.cost, "grid": "x".join(map(str, grid)) if grid else "-",
-        "distance km": float(np.linalg.norm(s.goal[:2] - s.start[:2])) / 1000,
-        "pieces": r.stats.get("pieces", "-"), "grid s": r.stats.get("grid_s", float("nan")),
-        "peak GB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 / 1e9,
-    })  # fmt: skip
+    row.update(
+        {
+            "success": r.success,
+            "reason": r.reason[:90],
+            "time s": sec,
+            "expanded": r.stats.get("expanded", 0),
+            "cost": r.cost,
+            "grid": "x".join(map(str, grid)) if grid else "-",
+            "distance km": float(np.linalg.norm(s.goal[:2] - s.start[:2])) / 1000,
+            "pieces": r.stats.get("pieces", "-"),
+            "grid s": r.stats.get("grid_s", float("nan")),
+            "peak GB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024 / 1e9,
+        }
+    )
     return row
 
 
@@ -117,16 +124,37 @@ def run_compare(dem: str, n: int, out: Path) -> dict[str, Any]:
         "import resource, subprocess, sys; rc = subprocess.run(sys.argv[1:]).returncode; "
         "print('PEAK_KB', resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, file=sys.stderr); sys.exit(rc)"
     )
-    cmd = [sys.executable, "-c", wrapper, sys.executable, "-m", "agents.compare_cli", "--suite", "test", "--n", str(n),
-           "--dem", dem, "--out", str(out), "--workers", "1"]  # fmt: skip
+    cmd = [
+        sys.executable,
+        "-c",
+        wrapper,
+        sys.executable,
+        "-m",
+        "agents.compare_cli",
+        "--suite",
+        "test",
+        "--n",
+        str(n),
+        "--dem",
+        dem,
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+    ]
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO, check=False)
     sec = time.perf_counter() - t0
     peaks = [line.split()[1] for line in proc.stderr.splitlines() if line.startswith("PEAK_KB ")]
     peak = int(peaks[-1]) * 1024 / 1e9 if peaks else float("nan")
     report = out / "report.md"
-    return {"exit": proc.returncode, "time s": sec, "peak GB": peak, "report": report.is_file(),
-            "stderr tail": " ".join(proc.stderr.split())[-120:] if proc.returncode else ""}  # fmt: skip
+    return {
+        "exit": proc.returncode,
+        "time s": sec,
+        "peak GB": peak,
+        "report": report.is_file(),
+        "stderr tail": " ".join(proc.stderr.split())[-120:] if proc.returncode else "",
+    }
 
 
 def run(kind: str, opts: dict[str, Any]) -> dict[str, Any]:
@@ -145,8 +173,15 @@ def write_10m_geotiff(path: Path, n: int = 1501) -> None:
 
     x = np.arange(n) * 10.0
     h = 900.0 + 350.0 * np.sin(x[None, :] / 1300.0) * np.cos(x[:, None] / 1900.0) + 250.0 * np.sin(x[:, None] / 700.0)
-    profile = {"driver": "GTiff", "height": n, "width": n, "count": 1, "dtype": "float32", "crs": "EPSG:32611",
-               "transform": rasterio.Affine(10.0, 0.0, 400_000.0, 0.0, -10.0, 3_800_000.0)}  # fmt: skip
+    profile = {
+        "driver": "GTiff",
+        "height": n,
+        "width": n,
+        "count": 1,
+        "dtype": "float32",
+        "crs": "EPSG:32611",
+        "transform": rasterio.Affine(10.0, 0.0, 400_000.0, 0.0, -10.0, 3_800_000.0),
+    }
     with rasterio.open(path, "w", **profile) as ds:
         ds.write(h.astype(np.float32), 1)
 
@@ -238,15 +273,34 @@ def main(argv: list[str] | None = None) -> int:
             write_two_tiles(d, tmpd)
             long = {"coarse_factor": 4, "heuristic": "climb"}
             rows = [
-                {"case": "80 km window of N27E086, isaa", **run("window", {"dem": str(d / "N27E086.hgt"), "seed": 0,
-                 "size_m": (80_000.0, 80_000.0)})},
-                {"case": "80 km window of N27E086, isaa coarse x4 + corridor, climb", **run("window", {
-                    "dem": str(d / "N27E086.hgt"), "seed": 0, "size_m": (80_000.0, 80_000.0), "params": long})},
-                {"case": "two SRTM-3 tiles (86.45-87.5 E), isaa coarse x4 + corridor, climb", **run("mission", {
-                    "dem_dir": str(tmpd), "bbox": (86.45, 27.3, 87.5, 27.7), "params": long})},
-            ]  # fmt: skip
-            cols = ["case", "success", "distance km", "time s", "first call s", "expanded", "pieces", "grid", "peak GB",
-                    "reason"]  # fmt: skip
+                {
+                    "case": "80 km window of N27E086, isaa",
+                    **run("window", {"dem": str(d / "N27E086.hgt"), "seed": 0, "size_m": (80_000.0, 80_000.0)}),
+                },
+                {
+                    "case": "80 km window of N27E086, isaa coarse x4 + corridor, climb",
+                    **run(
+                        "window",
+                        {"dem": str(d / "N27E086.hgt"), "seed": 0, "size_m": (80_000.0, 80_000.0), "params": long},
+                    ),
+                },
+                {
+                    "case": "two SRTM-3 tiles (86.45-87.5 E), isaa coarse x4 + corridor, climb",
+                    **run("mission", {"dem_dir": str(tmpd), "bbox": (86.45, 27.3, 87.5, 27.7), "params": long}),
+                },
+            ]
+            cols = [
+                "case",
+                "success",
+                "distance km",
+                "time s",
+                "first call s",
+                "expanded",
+                "pieces",
+                "grid",
+                "peak GB",
+                "reason",
+            ]
             sections.append("## Long missions\n\n" + table(rows, cols))
         if "loss" in args.groups:
             rows = []
@@ -258,14 +312,31 @@ def main(argv: list[str] | None = None) -> int:
                     loss = ""
                     if full.get("success") and cr.get("success"):
                         loss = round(100 * (cr["cost"] / full["cost"] - 1), 3) + 0.0  # 0.0, not -0.0
-                    rows.append({
-                        "window km": size / 1000, "seed": seed, "exact cost": full.get("cost"),
-                        "refined cost": cr.get("cost"), "loss %": loss, "exact s": full.get("time s"),
-                        "refined s": cr.get("time s"), "exact GB": full.get("peak GB"), "refined GB": cr.get("peak GB"),
-                    })  # fmt: skip
+                    rows.append(
+                        {
+                            "window km": size / 1000,
+                            "seed": seed,
+                            "exact cost": full.get("cost"),
+                            "refined cost": cr.get("cost"),
+                            "loss %": loss,
+                            "exact s": full.get("time s"),
+                            "refined s": cr.get("time s"),
+                            "exact GB": full.get("peak GB"),
+                            "refined GB": cr.get("peak GB"),
+                        }
+                    )
                     print(rows[-1], file=sys.stderr)
-            cols = ["window km", "seed", "exact cost", "refined cost", "loss %", "exact s", "refined s", "exact GB",
-                    "refined GB"]  # fmt: skip
+            cols = [
+                "window km",
+                "seed",
+                "exact cost",
+                "refined cost",
+                "loss %",
+                "exact s",
+                "refined s",
+                "exact GB",
+                "refined GB",
+            ]
             sections.append(
                 "## Optimality loss of coarse x4 + corridor against exact ISAA (N27E086 windows)\n\n"
                 + table(rows, cols)
@@ -278,16 +349,29 @@ def main(argv: list[str] | None = None) -> int:
                     common = {"smoothing": "none"}
                     a = run("heuristic", {**base, "params": {"heuristic": "bestcost", **common}})
                     b = run("heuristic", {**base, "params": {"heuristic": "climb", **common}})
-                    rows.append({
-                        "window km": size / 1000, "seed": seed, "bestcost expanded": a.get("expanded"),
-                        "climb expanded": b.get("expanded"),
-                        "ratio": a["expanded"] / b["expanded"] if b.get("expanded") else "",
-                        "same cost": a.get("cost") is not None and abs(a["cost"] - b["cost"]) <= 1e-6 * a["cost"],
-                        "bestcost s": a.get("time s"), "climb s": b.get("time s"),
-                    })  # fmt: skip
+                    rows.append(
+                        {
+                            "window km": size / 1000,
+                            "seed": seed,
+                            "bestcost expanded": a.get("expanded"),
+                            "climb expanded": b.get("expanded"),
+                            "ratio": a["expanded"] / b["expanded"] if b.get("expanded") else "",
+                            "same cost": a.get("cost") is not None and abs(a["cost"] - b["cost"]) <= 1e-6 * a["cost"],
+                            "bestcost s": a.get("time s"),
+                            "climb s": b.get("time s"),
+                        }
+                    )
                     print(rows[-1], file=sys.stderr)
-            cols = ["window km", "seed", "bestcost expanded", "climb expanded", "ratio", "same cost", "bestcost s",
-                    "climb s"]  # fmt: skip
+            cols = [
+                "window km",
+                "seed",
+                "bestcost expanded",
+                "climb expanded",
+                "ratio",
+                "same cost",
+                "bestcost s",
+                "climb s",
+            ]
             sections.append(
                 "## Exact ISAA: best-cost grid vs the climb-aware bound (N27E086 windows)\n\n" + table(rows, cols)
             )

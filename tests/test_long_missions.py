@@ -18,8 +18,14 @@ from uav_env.world.weather import WeatherCell
 
 
 def hills(seed: int = 4) -> Scenario:
-    t = Terrain.peaks(np.random.default_rng(seed), n_peaks=25, size_m=(8000.0, 6000.0), cell_m=50.0,
-                      height_range_m=(100.0, 600.0), width_range_m=(300.0, 900.0))  # fmt: skip
+    t = Terrain.peaks(
+        np.random.default_rng(seed),
+        n_peaks=25,
+        size_m=(8000.0, 6000.0),
+        cell_m=50.0,
+        height_range_m=(100.0, 600.0),
+        width_range_m=(300.0, 900.0),
+    )
     lim = UAVLimits(step_m=100.0, min_clearance_m=30.0, ceiling_m=900.0)
     start = (300.0, 400.0, float(t.height_at(300.0, 400.0)) + 120.0)
     goal = (7700.0, 5600.0, float(t.height_at(7700.0, 5600.0)) + 120.0)

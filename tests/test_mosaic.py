@@ -97,8 +97,18 @@ def test_generator_draws_windows_from_a_mosaic(tmp_path) -> None:
 def test_uav_plan_bbox_over_a_dem_dir(tmp_path, capsys) -> None:
     write_tile(tmp_path, 86, 27, 1201)
     write_tile(tmp_path, 87, 27, 1201)
-    rc = main(["--bbox", "86.9,27.45,87.1,27.55", "--dem-dir", str(tmp_path), "--planner", "isaa",
-               "--json", str(tmp_path / "p.json")])  # fmt: skip
+    rc = main(
+        [
+            "--bbox",
+            "86.9,27.45,87.1,27.55",
+            "--dem-dir",
+            str(tmp_path),
+            "--planner",
+            "isaa",
+            "--json",
+            str(tmp_path / "p.json"),
+        ]
+    )
     out, err = capsys.readouterr()
     assert rc == 0, err
     assert "success" in out and (tmp_path / "p.json").exists()

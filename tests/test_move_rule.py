@@ -18,8 +18,14 @@ from uav_env.world.weather import WeatherCell
 
 
 def rough_grid(seed: int = 0) -> PlanningGrid:
-    terrain = Terrain.peaks(np.random.default_rng(seed), n_peaks=8, size_m=(1500.0, 1500.0), cell_m=50.0,
-                            height_range_m=(50.0, 400.0), width_range_m=(100.0, 300.0))  # fmt: skip
+    terrain = Terrain.peaks(
+        np.random.default_rng(seed),
+        n_peaks=8,
+        size_m=(1500.0, 1500.0),
+        cell_m=50.0,
+        height_range_m=(50.0, 400.0),
+        width_range_m=(100.0, 300.0),
+    )
     lim = UAVLimits(step_m=100.0, min_clearance_m=30.0, ceiling_m=600.0)
     start = (100.0, 100.0, float(terrain.height_at(100.0, 100.0)) + 100.0)
     goal = (1400.0, 1400.0, float(terrain.height_at(1400.0, 1400.0)) + 100.0)

@@ -25,7 +25,7 @@ def test_uav_plan_prints_metrics_and_writes_figure_and_json(tmp_path, capsys):
 
 def test_uav_plan_errors(tmp_path, capsys):
     assert main(["--scenario", "eaco-simple", "--planner", "astar", "--param", "heuristic=manhattan"]) == 2
-    assert "heuristic='manhattan' is not one of ['bestcost', 'euclidean', 'zero']" in capsys.readouterr().err
+    assert "heuristic='manhattan' is not one of ['bestcost', 'climb', 'euclidean', 'zero']" in capsys.readouterr().err
     assert main(["--scenario", "eaco-simple", "--planner", "astar", "--convergence", str(tmp_path / "c.png")]) == 2
     assert "records no convergence history" in capsys.readouterr().err
     with pytest.raises(SystemExit):

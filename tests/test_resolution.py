@@ -21,8 +21,15 @@ def write_10m_geotiff(path, n: int = 1201) -> None:
     x = np.arange(n) * 10.0
     hills = 800.0 + 300.0 * np.sin(x[None, :] / 1500.0) * np.cos(x[:, None] / 2100.0)
     hills[600:603, 600:603] += 400.0  # a 30 m wide spike: a coarse sample would miss it, the footprint maximum not
-    profile = {"driver": "GTiff", "height": n, "width": n, "count": 1, "dtype": "float32", "crs": "EPSG:32611",
-               "transform": rasterio.Affine(10.0, 0.0, 400_000.0, 0.0, -10.0, 3_800_000.0)}  # fmt: skip
+    profile = {
+        "driver": "GTiff",
+        "height": n,
+        "width": n,
+        "count": 1,
+        "dtype": "float32",
+        "crs": "EPSG:32611",
+        "transform": rasterio.Affine(10.0, 0.0, 400_000.0, 0.0, -10.0, 3_800_000.0),
+    }
     with rasterio.open(path, "w", **profile) as ds:
         ds.write(hills.astype(np.float32), 1)
 

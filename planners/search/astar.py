@@ -146,21 +146,24 @@ class GridSearch:
         if per_heading not in self._arrays:
             shape = (*self.grid.shape, 8) if per_heading else self.grid.shape
             check_allocation(
-                "search work arrays (nx, ny, nz" + (", 8 headings)" if per_heading else ")"), shape,
+                "search work arrays (nx, ny, nz" + (", 8 headings)" if per_heading else ")"),
+                shape,
                 SEARCH_BYTES_PER_STATE + (0 if per_heading else 1),
                 f"raise cell_m (now {self.grid.cell[0]:g} m), plan over a smaller window, or plan coarse then refine "
                 "(planners.search.corridor)" + (", or use close_on='voxel' (8 x less)" if per_heading else ""),
                 max_memory_gb=max_memory_gb,
-            )  # fmt: skip
+            )
             n = self.grid.free.size * (8 if per_heading else 1)
             nhead = self.grid.free.size if not per_heading else 1
             pool = self._shared if self._shared is not None else {}
             have = pool.get(per_heading)
             if have is None or have[0].size < n or have[3].size < nhead:
                 have = (
-                    np.full(n, np.inf), np.full(n, -1, dtype=np.int64), np.zeros(n, dtype=np.bool_),
+                    np.full(n, np.inf),
+                    np.full(n, -1, dtype=np.int64),
+                    np.zeros(n, dtype=np.bool_),
                     np.zeros(nhead, dtype=np.int8),
-                )  # fmt: skip
+                )
                 pool[per_heading] = have
             self._arrays[per_heading] = (have[0][:n], have[1][:n], have[2][:n], have[3][:nhead])
         return self._arrays[per_heading]
@@ -230,10 +233,28 @@ def grid_query(
     g, parent, closed, head = gs.arrays(per_heading, params.max_memory_gb)
     t_s = time.perf_counter()
     status, states, expanded, cost = kernel.search(
-        grid.free, grid.layer_ok, grid.threat, np.asarray(grid.cell), np.asarray(scenario.weights), np.asarray(start),
-        heading, np.asarray(goal), isaa, close_voxel, turn_steps, VOXEL_MOVES, h_weight,
-        hgrid, use_hgrid, climb, params.max_expanded, g, parent, closed, head,
-    )  # fmt: skip
+        grid.free,
+        grid.layer_ok,
+        grid.threat,
+        np.asarray(grid.cell),
+        np.asarray(scenario.weights),
+        np.asarray(start),
+        heading,
+        np.asarray(goal),
+        isaa,
+        close_voxel,
+        turn_steps,
+        VOXEL_MOVES,
+        h_weight,
+        hgrid,
+        use_hgrid,
+        climb,
+        params.max_expanded,
+        g,
+        parent,
+        closed,
+        head,
+    )
     t_s = time.perf_counter() - t_s
     if status != kernel.FOUND:
         reason = _STATUS[status]
@@ -287,9 +308,13 @@ def _search(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool, di
         return PlanResult(False, f"no free voxel near the {which}", stats={"expanded": 0, "time_s": 0.0})
     q = grid_query(gs, scenario, start, goal, params, isaa, dijkstra, start_heading(scenario, params))
     stats = {
-        "expanded": q.expanded, "time_s": time.perf_counter() - t0, "grid_s": grid_s, "heuristic_s": q.heuristic_s,
-        "search_s": q.search_s, "grid_shape": grid.shape,
-    }  # fmt: skip
+        "expanded": q.expanded,
+        "time_s": time.perf_counter() - t0,
+        "grid_s": grid_s,
+        "heuristic_s": q.heuristic_s,
+        "search_s": q.search_s,
+        "grid_shape": grid.shape,
+    }
     if q.status != kernel.FOUND:
         return PlanResult(False, q.reason, stats=stats)
     return finish(scenario, params, grid.to_point(q.voxels), q.cost, stats, t0, grid.t)

@@ -79,15 +79,27 @@ def cost_to_go(
     isaa = planner == "isaa"
     nh = 8 if isaa else 1
     check_allocation(
-        "cost-to-go table (nx, ny, nz" + (", 8 headings)" if isaa else ")"), (*grid.shape, nh), np.float64,
+        "cost-to-go table (nx, ny, nz" + (", 8 headings)" if isaa else ")"),
+        (*grid.shape, nh),
+        np.float64,
         f"raise cell_m (now {grid.cell[0]:g} m) or plan over a smaller window"
-        + ("; planner='astar' needs 8 x less" if isaa else ""), max_memory_gb=max_memory_gb,
-    )  # fmt: skip
+        + ("; planner='astar' needs 8 x less" if isaa else ""),
+        max_memory_gb=max_memory_gb,
+    )
     out = np.empty(grid.free.size * nh)
     turn_steps = math.floor(scenario.limits.max_turn_deg / 45.0 + 1e-9)
     settled = kernel.backward_dijkstra(
-        grid.free, grid.layer_ok, grid.threat, np.asarray(grid.cell), np.asarray(scenario.weights),
-        np.asarray(goal), isaa, turn_steps, VOXEL_MOVES, float(max_cost), out,
-    )  # fmt: skip
+        grid.free,
+        grid.layer_ok,
+        grid.threat,
+        np.asarray(grid.cell),
+        np.asarray(scenario.weights),
+        np.asarray(goal),
+        isaa,
+        turn_steps,
+        VOXEL_MOVES,
+        float(max_cost),
+        out,
+    )
     shape = (*grid.shape, 8) if isaa else grid.shape
     return CostToGo(out.reshape(shape), grid, goal, planner, int(settled), time.perf_counter() - t0)

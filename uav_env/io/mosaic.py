@@ -106,9 +106,12 @@ def read_mosaic(
     r0, r1 = math.floor(box[1] / step + 1e-6), math.ceil(box[3] / step - 1e-6)
     ncols, nrows = c1 - c0 + 1, r1 - r0 + 1
     check_allocation(
-        "DEM mosaic (rows, cols)", (nrows, ncols), 40,
-        f"ask for a smaller box or a coarser step_deg (now {step:.6g} deg)", max_memory_gb=max_memory_gb,
-    )  # fmt: skip
+        "DEM mosaic (rows, cols)",
+        (nrows, ncols),
+        40,
+        f"ask for a smaller box or a coarser step_deg (now {step:.6g} deg)",
+        max_memory_gb=max_memory_gb,
+    )
     lon = (c0 + np.arange(ncols)) * step
     lat = (r1 - np.arange(nrows)) * step  # north-up
     joined = np.full((nrows, ncols), np.nan)

@@ -105,12 +105,14 @@ class PlanningGrid:
                 raise ValueError(f"window={tuple(window)} m holds fewer than 2 x 2 grid columns of the terrain")
             nx, ny = i1 - i0 + 1, j1 - j0 + 1
         check_allocation(
-            "planning grid (nx, ny, nz voxels)", (nx, ny, nz), GRID_BYTES_PER_VOXEL,
+            "planning grid (nx, ny, nz voxels)",
+            (nx, ny, nz),
+            GRID_BYTES_PER_VOXEL,
             f"raise cell_m (now {dx:g} x {dy:g} m; the UAV's leg limits.step_m={lim.step_m:g} m is the default), "
             f"lower the ceiling ({lim.ceiling_m:g} m) or plan over a smaller window "
             f"({w / 1000:.1f} x {h / 1000:.1f} km)",
             max_memory_gb=max_memory_gb,
-        )  # fmt: skip
+        )
         x = (i0 + np.arange(nx)) * dx
         y = (j0 + np.arange(ny)) * dy
         z = z0 + np.arange(nz) * dz
@@ -195,9 +197,12 @@ class PlanningGrid:
         n = self.free.size
         qtype = np.int32 if n < 2**31 else np.int64
         check_allocation(
-            "connectivity check (voxels)", self.shape, 1 + np.dtype(qtype).itemsize,
-            "raise cell_m or plan over a smaller window", max_memory_gb=max_memory_gb,
-        )  # fmt: skip
+            "connectivity check (voxels)",
+            self.shape,
+            1 + np.dtype(qtype).itemsize,
+            "raise cell_m or plan over a smaller window",
+            max_memory_gb=max_memory_gb,
+        )
         for name, v in (("a", a), ("b", b)):
             v = tuple(int(c) for c in v)
             if len(v) != 3 or not all(0 <= c < s for c, s in zip(v, self.shape, strict=True)) or not self.free[v]:
