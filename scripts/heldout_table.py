@@ -1,0 +1,62 @@
+"""Collect ``uav-compare`` reports of several tiles into one held-out table: per tile and policy, success with its
+95 % CI, the share of ISAA's successes, and the cost ratio against ISAA on the windows both solve. Example:
+
+    uav-compare --suite test --n 20 --dem N44W072.hgt --out cmp/N44W072   # one per held-out tile
+    python scripts/heldout_table.py --run N44W072=cmp/N44W072 --run N46E008=cmp/N46E008 \\
+        --out docs/results/agents.md --title "Held-out tiles"
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+from pathlib import Path
+
+from uav_env.io.atomic import atomic_path
+
+
+def read_report(out_dir: Path) -> dict[str, dict[str, str]]:
+    """``report.csv`` of a ``uav-compare`` output directory, by policy."""
+    with open(out_dir / "report.csv") as f:
+        return {row["policy"]: row for row in csv.DictReader(f)}
+
+
+def table(runs: list[tuple[str, Path]]) -> list[str]:
+    """Markdown rows: tile, policy, episodes, success [CI], success / ISAA's, cost / ISAA."""
+    lines = ["| tile | policy | episodes | success (95 % CI) | share of ISAA's successes | cost / ISAA |",
+             "|---|---|---:|---|---:|---:|"]  # fmt: skip
+    for tile, out_dir in runs:
+        rows = read_report(out_dir)
+        isaa = float(rows["isaa"]["success_rate"]) if "isaa" in rows else float("nan")
+        for name, r in rows.items():
+            s = float(r["success_rate"])
+            share = s / isaa if isaa > 0 else float("nan")
+            ci = f"{s:.2f} [{float(r['success_lo']):.2f}, {float(r['success_hi']):.2f}]"
+            cost = float(r["cost_ratio_isaa"])
+            lines.append(f"| {tile} | {name} | {r['episodes']} | {ci} | {share:.2f} | {cost:.3f} |")
+    return lines
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--run", action="append", required=True, metavar="TILE=DIR", help="a tile and its compare dir")
+    p.add_argument("--out", type=Path, required=True, help="Markdown file written (atomically)")
+    p.add_argument("--title", default="Held-out tiles")
+    p.add_argument("--note", default="", help="a paragraph under the title (the commands, what was held out)")
+    args = p.parse_args(argv)
+    runs = []
+    for spec in args.run:
+        tile, sep, d = spec.partition("=")
+        if not sep or not (Path(d) / "report.csv").is_file():
+            p.error(f"--run {spec!r} must be TILE=DIR with DIR/report.csv (a uav-compare output)")
+        runs.append((tile, Path(d)))
+    lines = [f"# {args.title}", "", *([args.note, ""] if args.note else []), *table(runs)]
+    text = "\n".join(lines) + "\n"
+    with atomic_path(args.out) as tmp:
+        tmp.write_text(text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
