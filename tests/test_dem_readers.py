@@ -524,3 +524,11 @@ def test_a_directory_is_not_a_dem_file(tmp_path: Path) -> None:
     (tmp_path / "N10E020.hgt").mkdir()
     with pytest.raises(ValueError, match=r"N10E020\.hgt' is a directory, not a DEM file"):
         read_dem(tmp_path / "N10E020.hgt")
+
+
+def test_a_geographic_geotiff_with_metre_coordinates_is_named(tmp_path: Path) -> None:
+    data = pattern(40)
+    transform = Affine(30.0, 0.0, 380000.0, 0.0, -30.0, 3800000.0)  # UTM metres labelled as degrees
+    path = _write_tif(tmp_path / "mislabelled.tif", data, "EPSG:4326", transform, None)
+    with pytest.raises(ValueError, match=r"mislabelled\.tif: the grid spans .* beyond the Earth.s .*geo-reference"):
+        read_dem(path)
