@@ -132,23 +132,35 @@ class RunLockedError(ValueError):
     """Another live run holds the run directory's lock."""
 
 
-def _alive(pid: int) -> bool:
+def _started(pid: int) -> str | None:
+    """When process ``pid`` started (clock ticks since boot, from ``/proc``; None where that is not known), so
+    that a PID reused by a new process is not taken for a lock's holder."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    return stat.rpartition(")")[2].split()[19]  # field 22 (starttime), counted after the command's name
+
+
+def _alive(pid: int, started: str | None) -> bool:
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:  # it exists, under another user
-        return True
-    return True
+        pass
+    now = _started(pid)
+    return started is None or now is None or now == started
 
 
 @contextlib.contextmanager
 def run_lock(directory: Path, what: str = "uav-compare") -> Iterator[Path]:
     """Hold ``directory/.lock`` (it records the holder's host and PID) while the body runs, so that one run at a
     time writes the directory's cache. A lock of a live process raises :class:`RunLockedError` naming it; a lock
-    whose process is gone (a killed run on this host) is taken over. The lock is removed on exit."""
+    whose process is gone (a killed run on this host, or its PID now another process's) is taken over. The lock is
+    removed on exit."""
     lock = Path(directory) / ".lock"
-    me = {"pid": os.getpid(), "host": socket.gethostname(), "what": what}
+    me = {"pid": os.getpid(), "host": socket.gethostname(), "what": what, "started": _started(os.getpid())}
     for attempt in range(2):
         try:
             fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
@@ -156,9 +168,10 @@ def run_lock(directory: Path, what: str = "uav-compare") -> Iterator[Path]:
             try:
                 holder = json.loads(lock.read_text())
                 pid, host = int(holder["pid"]), str(holder["host"])
-            except (OSError, ValueError, KeyError, TypeError):
-                holder, pid, host = {}, -1, me["host"]  # unreadable: a torn write of a killed run
-            stale = host == me["host"] and (pid <= 0 or (pid != os.getpid() and not _alive(pid)))
+                started = holder.get("started")
+            except (OSError, ValueError, KeyError, TypeError, AttributeError):
+                holder, pid, host, started = {}, -1, me["host"], None  # unreadable: a torn write of a killed run
+            stale = host == me["host"] and (pid <= 0 or (pid != os.getpid() and not _alive(pid, started)))
             if attempt == 0 and stale:
                 with contextlib.suppress(FileNotFoundError):
                     lock.unlink()

@@ -84,6 +84,18 @@ def test_a_stale_lock_of_a_dead_process_is_taken_over_and_released(run_dir):
     assert len(run_comparison(entries, specs, out)) == 4 and not (out / ".lock").exists()
 
 
+def test_a_lock_whose_pid_is_now_another_process_is_stale(tmp_path):
+    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        host = __import__("socket").gethostname()
+        (tmp_path / ".lock").write_text(json.dumps({"pid": other.pid, "host": host, "started": "0"}))
+        with run_lock(tmp_path) as lock:  # the recorded start is not that process's: a reused PID
+            assert json.loads(lock.read_text())["pid"] != other.pid
+    finally:
+        other.kill()
+        other.wait()
+
+
 def test_the_lock_is_exclusive_within_one_process_too(tmp_path):
     with run_lock(tmp_path), pytest.raises(RunLockedError), run_lock(tmp_path):
         pass
