@@ -136,8 +136,9 @@ def dagger(
     log = [DaggerRound(1.0, float(np.mean(data.success)), len(data), behaviour_clone(model, data, epochs))]
     for r in range(1, rounds + 1):
         beta = beta_decay**r
-        new = collect(expert, make_env, episodes, seed=seed + r * episodes, learner=model, beta=beta, rng=rng,
-                      gamma=gamma)  # fmt: skip
+        new = collect(
+            expert, make_env, episodes, seed=seed + r * episodes, learner=model, beta=beta, rng=rng, gamma=gamma
+        )
         data = data + new
         log.append(DaggerRound(beta, float(np.mean(new.success)), len(data), behaviour_clone(model, data, epochs)))
     return data, log

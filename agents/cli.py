@@ -9,14 +9,18 @@ import argparse
 def add_parallel_arguments(p: argparse.ArgumentParser, what: str) -> None:
     g = p.add_mutually_exclusive_group()
     g.add_argument(
-        "--workers", type=positive_int, metavar="N",
+        "--workers",
+        type=positive_int,
+        metavar="N",
         help=f"local processes running the {what} (default: one per usable CPU, at most one per job; 1: in this "
         "process)",
-    )  # fmt: skip
+    )
     g.add_argument(
-        "--ray", metavar="ADDRESS", help=f"run the {what} as Ray tasks on ray.init(address=ADDRESS): 'auto' (a "
+        "--ray",
+        metavar="ADDRESS",
+        help=f"run the {what} as Ray tasks on ray.init(address=ADDRESS): 'auto' (a "
         "running cluster), 'local' (start one here) or host:port; needs the ray extra",
-    )  # fmt: skip
+    )
 
 
 def positive_int(text: str) -> int:

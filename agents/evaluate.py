@@ -123,13 +123,21 @@ def evaluate_policy_on_suite(
         cost = float(pm.get("cost", math.nan))
         ratio = cost / ref if success and math.isfinite(ref) and ref > 0 else math.nan
         rec = EpisodeRecord(
-            policy=name, scenario=entry.id, success=success, collision=str(info.get("collision", "")),
-            episode_return=float(np.sum(rewards)), cost=cost, cost_ratio_isaa=ratio,
-            length_m=float(pm.get("length_m", math.nan)), max_climb_deg=float(pm.get("max_climb_deg", math.nan)),
+            policy=name,
+            scenario=entry.id,
+            success=success,
+            collision=str(info.get("collision", "")),
+            episode_return=float(np.sum(rewards)),
+            cost=cost,
+            cost_ratio_isaa=ratio,
+            length_m=float(pm.get("length_m", math.nan)),
+            max_climb_deg=float(pm.get("max_climb_deg", math.nan)),
             threat_exposure=float(pm.get("threat_exposure", math.nan)),
-            min_clearance_m=float(pm.get("min_clearance_m", math.nan)), steps=len(rewards),
-            decision_s=decide, planning_s=planning,
-        )  # fmt: skip
+            min_clearance_m=float(pm.get("min_clearance_m", math.nan)),
+            steps=len(rewards),
+            decision_s=decide,
+            planning_s=planning,
+        )
         records.append(rec)
         if on_record is not None:
             on_record(rec)

@@ -56,8 +56,9 @@ class Agent:
         if type(self.model).__name__ == "MaskablePPO":
             if env is None:
                 raise ValueError(f"agent {self.name!r} is a MaskablePPO: predict needs the env for its action masks")
-            return self.model.predict(observation, deterministic=deterministic,
-                                      action_masks=env.unwrapped.action_masks())[0]  # fmt: skip
+            return self.model.predict(
+                observation, deterministic=deterministic, action_masks=env.unwrapped.action_masks()
+            )[0]
         return self.model.predict(observation, deterministic=deterministic)[0]
 
 

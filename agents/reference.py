@@ -186,10 +186,16 @@ class PlannerPolicy:
             target = None
             for grow in (self.replan_drift_m or 0.0, 0.0):  # cells move that far before the next plan: keep clear
                 cells = tuple(
-                    replace(c, center=tuple(float(v) for v in c.center_at(t)), core_radius=c.core_radius + grow,
-                            influence_radius=c.influence_radius + grow) if c.velocity != (0.0, 0.0) else c
+                    replace(
+                        c,
+                        center=tuple(float(v) for v in c.center_at(t)),
+                        core_radius=c.core_radius + grow,
+                        influence_radius=c.influence_radius + grow,
+                    )
+                    if c.velocity != (0.0, 0.0)
+                    else c
                     for c in scenario.weather
-                )  # fmt: skip
+                )
                 try:
                     target = scenario.replace(start=tuple(p), weather=cells)
                     break

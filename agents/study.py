@@ -48,9 +48,15 @@ def condition_config(condition: str, seed: int, timesteps: int, eval_freq: int =
     if condition not in CONDITIONS:
         raise ValueError(f"condition={condition!r} is not one of {list(CONDITIONS)}")
     base = TrainConfig(
-        algo="ppo", env_id="UAVTerrain-v0", timesteps=timesteps, seed=seed, env_kwargs=dict(ENV_KWARGS),
-        eval_freq=eval_freq, eval_scenarios=10, checkpoint_freq=50_000,
-    )  # fmt: skip
+        algo="ppo",
+        env_id="UAVTerrain-v0",
+        timesteps=timesteps,
+        seed=seed,
+        env_kwargs=dict(ENV_KWARGS),
+        eval_freq=eval_freq,
+        eval_scenarios=10,
+        checkpoint_freq=50_000,
+    )
     return replace(base, **CONDITIONS[condition])
 
 
@@ -113,19 +119,28 @@ def summarise(study_dir: str | Path, threshold: float = 0.8, seed: int = 0) -> l
         capped = np.minimum(np.array(steps, dtype=float), budget)
         lo = hi = math.nan
         if len(capped) >= 2 and np.ptp(capped) > 0:
-            ci = stats.bootstrap((capped,), np.median, n_resamples=2000, method="percentile",
-                                 **{_RNG_KW: np.random.default_rng(seed)}).confidence_interval  # fmt: skip
+            ci = stats.bootstrap(
+                (capped,), np.median, n_resamples=2000, method="percentile", **{_RNG_KW: np.random.default_rng(seed)}
+            ).confidence_interval
             lo, hi = float(ci.low), float(ci.high)
         elif len(capped) >= 2:
             lo = hi = float(capped[0])
         at0 = [c[0]["success_rate"] if c[0]["timesteps"] == 0 else 0.0 for c in curves]
         out.append(
             ConditionSummary(
-                cond, seeds, budget, steps, int(np.isfinite(steps).sum()), float(np.median(capped)), lo, hi,
-                float(np.mean(at0)), float(np.mean([c[-1]["success_rate"] for c in curves])),
+                cond,
+                seeds,
+                budget,
+                steps,
+                int(np.isfinite(steps).sum()),
+                float(np.median(capped)),
+                lo,
+                hi,
+                float(np.mean(at0)),
+                float(np.mean([c[-1]["success_rate"] for c in curves])),
                 float(np.mean([max(r["success_rate"] for r in c) for c in curves])),
             )
-        )  # fmt: skip
+        )
     return out
 
 

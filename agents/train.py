@@ -206,8 +206,14 @@ def build_vec_env(cfg: TrainConfig, pool: Any = None) -> VecEnv:
 
         kind = cfg.shaping
         extra["potential"] = lambda s: potential_arrays(s, kind)
-    v = cls(num_envs=n, max_episode_steps=max_steps, autoreset_mode=AutoresetMode.SAME_STEP, shaping_gamma=gamma,
-            **extra, **kwargs)  # fmt: skip
+    v = cls(
+        num_envs=n,
+        max_episode_steps=max_steps,
+        autoreset_mode=AutoresetMode.SAME_STEP,
+        shaping_gamma=gamma,
+        **extra,
+        **kwargs,
+    )
     venv = NativeVecEnv(v)
     venv.seed(cfg.seed)
     return venv
@@ -224,10 +230,14 @@ def build_pool(cfg: TrainConfig, progress: bool = False) -> Any:
     dem = cfg.env_kwargs.get("dem", "jacksboro")
     dems = (dem,) if isinstance(dem, str | Path) else tuple(dem)
     pcfg = PoolConfig(
-        size=int(hp.get("pool_size", 256)), seed=cfg.seed, dem=tuple(str(d) for d in dems),
-        generator=dict(cfg.env_kwargs.get("generator", {})), shaping=cfg.shaping,
-        discrete=cfg.env_id == "UAVTerrainDiscrete-v0", refresh=int(hp.get("pool_refresh", 0)),
-    )  # fmt: skip
+        size=int(hp.get("pool_size", 256)),
+        seed=cfg.seed,
+        dem=tuple(str(d) for d in dems),
+        generator=dict(cfg.env_kwargs.get("generator", {})),
+        shaping=cfg.shaping,
+        discrete=cfg.env_id == "UAVTerrainDiscrete-v0",
+        refresh=int(hp.get("pool_refresh", 0)),
+    )
     bar = None
     if progress:
         from tqdm import tqdm
@@ -386,8 +396,14 @@ def evaluate_batch(model: Any, scenarios: list[Any], cfg: TrainConfig) -> tuple[
     cls = UAVTerrainDiscreteVectorEnv if discrete else UAVTerrainVectorEnv
     pool = WorldPool([world_of(s, discrete) for s in scenarios], discrete)
     n = len(scenarios)
-    venv = cls(num_envs=n, max_episode_steps=max_steps, pool=pool, pool_pinned=True,
-               autoreset_mode=AutoresetMode.NEXT_STEP, **kwargs)  # fmt: skip
+    venv = cls(
+        num_envs=n,
+        max_episode_steps=max_steps,
+        pool=pool,
+        pool_pinned=True,
+        autoreset_mode=AutoresetMode.NEXT_STEP,
+        **kwargs,
+    )
     obs, _ = venv.reset(seed=0)
     returns, success = np.zeros(n), np.zeros(n, dtype=bool)
     running = np.ones(n, dtype=bool)
@@ -426,9 +442,11 @@ def save_checkpoint(model: BaseAlgorithm, out_dir: Path, curve: list[dict[str, f
         with atomic_path(buffer) as tmp:
             model.save_replay_buffer(tmp)
     state = {
-        "checkpoint": path.name, "timesteps": model.num_timesteps, "buffer": buffer.name if buffer else None,
+        "checkpoint": path.name,
+        "timesteps": model.num_timesteps,
+        "buffer": buffer.name if buffer else None,
         "wall_s": round(wall_s, 3),
-    }  # fmt: skip
+    }
     with atomic_path(out_dir / "state.json") as tmp:
         tmp.write_text(json.dumps(state))
     for old in ckpt_dir.glob("step_*"):
@@ -501,8 +519,15 @@ def _train(cfg: TrainConfig, out: Path, resume: bool, progress_bar: bool, pool: 
             from agents.bc import pretrain_from_planner
 
             gamma = float(cfg.resolved().get("gamma", 0.99))
-            log = pretrain_from_planner(model, env_factory(cfg, 0), cfg.bc, cfg.bc_episodes, cfg.dagger_rounds,
-                                        seed=cfg.seed + 10_000, gamma=gamma)  # fmt: skip
+            log = pretrain_from_planner(
+                model,
+                env_factory(cfg, 0),
+                cfg.bc,
+                cfg.bc_episodes,
+                cfg.dagger_rounds,
+                seed=cfg.seed + 10_000,
+                gamma=gamma,
+            )
             with atomic_path(out / "bc.json") as tmp:
                 tmp.write_text(json.dumps([asdict(r) for r in log], indent=1))
         if cfg.eval_freq:  # the curve starts before any RL step (what cloning alone achieves)
@@ -557,9 +582,12 @@ def write_config(cfg: TrainConfig, out: Path) -> None:
         "config": asdict(cfg),
         "resolved_hyperparams": cfg.resolved(),
         "versions": {
-            "stable_baselines3": stable_baselines3.__version__, "gymnasium": gymnasium.__version__,
-            "torch": str(torch.__version__), "numpy": np.__version__, "uav_env": uav_env.__version__,
+            "stable_baselines3": stable_baselines3.__version__,
+            "gymnasium": gymnasium.__version__,
+            "torch": str(torch.__version__),
+            "numpy": np.__version__,
+            "uav_env": uav_env.__version__,
         },
-    }  # fmt: skip
+    }
     with atomic_path(out / "config.yaml") as tmp:
         tmp.write_text(yaml.safe_dump(record, sort_keys=False))

@@ -32,9 +32,11 @@ def main(argv: list[str] | None = None) -> int:
     seeds = p.add_mutually_exclusive_group()
     seeds.add_argument("--seed", type=int, default=0, help="the seed of a single run in --out")
     seeds.add_argument(
-        "--seeds", metavar="SPEC", help="one run per seed into --out/seed_<k>/ (e.g. 0-9 or 0-2,5); finished runs "
+        "--seeds",
+        metavar="SPEC",
+        help="one run per seed into --out/seed_<k>/ (e.g. 0-9 or 0-2,5); finished runs "
         "are skipped and interrupted ones resume",
-    )  # fmt: skip
+    )
     add_parallel_arguments(p, "training runs (with --seeds)")
     p.add_argument("--out", type=Path, required=True, help="run directory (config, curve, checkpoints, model)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
@@ -45,20 +47,33 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="gym.make option")
     p.add_argument("--export", type=Path, metavar="DIR", help="copy model, config and curve here when done")
     p.add_argument(
-        "--vec", choices=VEC_LAYOUTS, default="native", help="native: the compiled vector env over a scenario pool, "
+        "--vec",
+        choices=VEC_LAYOUTS,
+        default="native",
+        help="native: the compiled vector env over a scenario pool, "
         "shaping in the kernel (default); dummy: SB3's DummyVecEnv over single envs (the old layout)",
-    )  # fmt: skip
+    )
     p.add_argument("--device", choices=DEVICES, default="cpu", help="torch device (auto: CUDA where there is one)")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
     try:
         cfg = TrainConfig(
-            algo=args.algo, env_id=args.env, timesteps=args.timesteps, seed=args.seed,
-            env_kwargs=parse_key_values(args.env_kwarg, "--env-kwarg"), shaping=args.shaping, bc=args.bc,
-            bc_episodes=args.bc_episodes, dagger_rounds=args.dagger_rounds, eval_freq=args.eval_freq,
-            eval_scenarios=args.eval_scenarios, checkpoint_freq=args.checkpoint_freq,
-            hyperparams=parse_key_values(args.hyper, "--hyper"), vec=args.vec, device=args.device,
-        )  # fmt: skip
+            algo=args.algo,
+            env_id=args.env,
+            timesteps=args.timesteps,
+            seed=args.seed,
+            env_kwargs=parse_key_values(args.env_kwarg, "--env-kwarg"),
+            shaping=args.shaping,
+            bc=args.bc,
+            bc_episodes=args.bc_episodes,
+            dagger_rounds=args.dagger_rounds,
+            eval_freq=args.eval_freq,
+            eval_scenarios=args.eval_scenarios,
+            checkpoint_freq=args.checkpoint_freq,
+            hyperparams=parse_key_values(args.hyper, "--hyper"),
+            vec=args.vec,
+            device=args.device,
+        )
         if args.seeds is not None:
             return _train_seeds(cfg, args)
         if args.workers is not None or args.ray is not None:

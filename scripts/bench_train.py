@@ -36,8 +36,14 @@ CASES = (  # (algo, env id, layout, shaping)
 # The old layout keeps the hyperparameters it was tuned with (8 envs, n_steps 256, batch 256, 10 epochs).
 OLD = {"n_envs": 8, "n_steps": 256, "batch_size": 256, "n_epochs": 10}
 # --sweep: the layouts tried for the native PPO config (n_envs, n_steps, batch_size, n_epochs)
-SWEEP = ((64, 128, 2048, 4), (128, 64, 2048, 4), (256, 32, 2048, 4), (256, 64, 4096, 4), (256, 64, 4096, 10),
-         (512, 32, 4096, 4))  # fmt: skip
+SWEEP = (
+    (64, 128, 2048, 4),
+    (128, 64, 2048, 4),
+    (256, 32, 2048, 4),
+    (256, 64, 4096, 4),
+    (256, 64, 4096, 10),
+    (512, 32, 4096, 4),
+)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -55,30 +61,51 @@ def main(argv: list[str] | None = None) -> int:
     rows.append(("CartPole-v1 (SB3 PPO, 8 DummyVecEnv)", "-", "-", f"{cart:,.0f}", "1.00"))
     cases = [(None, *c) for c in CASES]
     if args.sweep:
-        cases = [(dict(zip(("n_envs", "n_steps", "batch_size", "n_epochs"), s, strict=True)),
-                  "ppo", "UAVTerrain-v0", "native", "bestcost-field") for s in SWEEP]  # fmt: skip
+        cases = [
+            (
+                dict(zip(("n_envs", "n_steps", "batch_size", "n_epochs"), s, strict=True)),
+                "ppo",
+                "UAVTerrain-v0",
+                "native",
+                "bestcost-field",
+            )
+            for s in SWEEP
+        ]
     with tempfile.TemporaryDirectory() as tmp:
         for layout, algo, env_id, vec, shaping in tqdm(cases, desc="cases"):
             hyper = OLD if vec == "dummy" else (layout or {})
-            cfg = TrainConfig(algo=algo, env_id=env_id, timesteps=10**9, eval_freq=0, checkpoint_freq=10**9,
-                              env_kwargs={"max_steps": args.max_steps}, shaping=shaping, hyperparams=hyper,
-                              vec=vec)  # fmt: skip
+            cfg = TrainConfig(
+                algo=algo,
+                env_id=env_id,
+                timesteps=10**9,
+                eval_freq=0,
+                checkpoint_freq=10**9,
+                env_kwargs={"max_steps": args.max_steps},
+                shaping=shaping,
+                hyperparams=hyper,
+                vec=vec,
+            )
             steps = args.dummy_steps if vec == "dummy" else args.steps
             res = training_throughput(cfg, steps, min(args.warmup, steps), tmp)
             label = f"uav-train {algo} {env_id}" + (f" {layout}" if layout else "")
             rows.append((label, vec, shaping or "none", f"{res.steps_per_s:,.0f}", f"{res.steps_per_s / cart:.2f}"))
     head = ("run", "--vec", "shaping", "env-steps/s", "x CartPole")
     widths = [max(len(str(r[c])) for r in [*rows, head]) for c in range(len(head))]
-    lines = ["| " + " | ".join(h.ljust(w) for h, w in zip(head, widths, strict=True)) + " |",
-             "|" + "|".join("-" * (w + 2) for w in widths) + "|"]  # fmt: skip
+    lines = [
+        "| " + " | ".join(h.ljust(w) for h, w in zip(head, widths, strict=True)) + " |",
+        "|" + "|".join("-" * (w + 2) for w in widths) + "|",
+    ]
     lines += ["| " + " | ".join(str(v).ljust(w) for v, w in zip(r, widths, strict=True)) + " |" for r in rows]
     print("\n".join(lines))
     cmd = "python scripts/bench_train.py " + " ".join(sys.argv[1:] if argv is None else argv)
     when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     machine = f"{platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}"
-    text = (f"# Training throughput\n\nMeasured by `{cmd.strip()}` on {when} ({machine}); steady state, one torch "
-            "thread, evaluation off, random jacksboro scenarios (the native layout draws them from a cached pool).\n\n"
-            + "\n".join(lines) + "\n")  # fmt: skip
+    text = (
+        f"# Training throughput\n\nMeasured by `{cmd.strip()}` on {when} ({machine}); steady state, one torch "
+        "thread, evaluation off, random jacksboro scenarios (the native layout draws them from a cached pool).\n\n"
+        + "\n".join(lines)
+        + "\n"
+    )
     out = args.out.with_name(args.out.stem + "_sweep.md") if args.sweep else args.out
     with atomic_path(out) as tmp_out:
         tmp_out.write_text(text)

@@ -23,8 +23,10 @@ def read_report(out_dir: Path) -> dict[str, dict[str, str]]:
 
 def table(runs: list[tuple[str, Path]]) -> list[str]:
     """Markdown rows: tile, policy, episodes, success [CI], success / ISAA's, cost / ISAA."""
-    lines = ["| tile | policy | episodes | success (95 % CI) | share of ISAA's successes | cost / ISAA |",
-             "|---|---|---:|---|---:|---:|"]  # fmt: skip
+    lines = [
+        "| tile | policy | episodes | success (95 % CI) | share of ISAA's successes | cost / ISAA |",
+        "|---|---|---:|---|---:|---:|",
+    ]
     for tile, out_dir in runs:
         rows = read_report(out_dir)
         isaa = float(rows["isaa"]["success_rate"]) if "isaa" in rows else float("nan")

@@ -21,13 +21,19 @@ def scenario():
 
 
 def _vector(cls: type, scenario, kind: str, gamma: float, n: int = 1, steps: int = 60):
-    return cls(num_envs=n, max_episode_steps=steps, scenario=scenario, shaping_gamma=gamma,
-               potential=lambda s: potential_arrays(s, kind))  # fmt: skip
+    return cls(
+        num_envs=n,
+        max_episode_steps=steps,
+        scenario=scenario,
+        shaping_gamma=gamma,
+        potential=lambda s: potential_arrays(s, kind),
+    )
 
 
 @pytest.mark.parametrize("kind", ["bestcost-field", "isaa-field"])
-@pytest.mark.parametrize(("env_id", "cls"), [("UAVTerrain-v0", UAVTerrainVectorEnv),
-                                             ("UAVTerrainDiscrete-v0", UAVTerrainDiscreteVectorEnv)])  # fmt: skip
+@pytest.mark.parametrize(
+    ("env_id", "cls"), [("UAVTerrain-v0", UAVTerrainVectorEnv), ("UAVTerrainDiscrete-v0", UAVTerrainDiscreteVectorEnv)]
+)
 def test_kernel_shaping_equals_the_wrapper(scenario, kind: str, env_id: str, cls: type) -> None:
     gamma = 0.97
     single = PotentialShaping(gym.make(env_id, scenario=scenario, max_steps=60), kind, gamma=gamma)

@@ -18,15 +18,31 @@ ENV = {"scenario": "eaco-simple", "max_steps": 40}
 def tiny(algo, env_id, **kw):
     hp = {**TINY, **(ON_POLICY if algo in ("ppo", "maskable_ppo") else OFF_POLICY), **kw.pop("hyperparams", {})}
     steps, seed, freq = kw.pop("timesteps", 256), kw.pop("seed", 0), kw.pop("eval_freq", 0)
-    return TrainConfig(algo=algo, env_id=env_id, timesteps=steps, seed=seed, env_kwargs=ENV, eval_freq=freq,
-                       eval_scenarios=1, checkpoint_freq=128, hyperparams=hp, **kw)  # fmt: skip
+    return TrainConfig(
+        algo=algo,
+        env_id=env_id,
+        timesteps=steps,
+        seed=seed,
+        env_kwargs=ENV,
+        eval_freq=freq,
+        eval_scenarios=1,
+        checkpoint_freq=128,
+        hyperparams=hp,
+        **kw,
+    )
 
 
 @pytest.mark.parametrize(
     "algo,env_id",
-    [("ppo", "UAVTerrain-v0"), ("ppo", "UAVTerrainDiscrete-v0"), ("sac", "UAVTerrain-v0"), ("td3", "UAVTerrain-v0"),
-     ("dqn", "UAVTerrainDiscrete-v0"), ("maskable_ppo", "UAVTerrainDiscrete-v0")],
-)  # fmt: skip
+    [
+        ("ppo", "UAVTerrain-v0"),
+        ("ppo", "UAVTerrainDiscrete-v0"),
+        ("sac", "UAVTerrain-v0"),
+        ("td3", "UAVTerrain-v0"),
+        ("dqn", "UAVTerrainDiscrete-v0"),
+        ("maskable_ppo", "UAVTerrainDiscrete-v0"),
+    ],
+)
 def test_tiny_run_writes_a_loadable_model_and_its_config(tmp_path, algo, env_id):
     final = train(tiny(algo, env_id), tmp_path)
     saved = yaml.safe_load((tmp_path / "config.yaml").read_text())
@@ -76,9 +92,14 @@ def test_both_layouts_train_the_same_env_with_field_shaping(tmp_path, vec):
 
 def test_native_layout_is_the_default_and_uses_a_pool_for_random_scenarios(tmp_path, monkeypatch):
     monkeypatch.setenv("UAV_POOL_CACHE", str(tmp_path / "cache"))
-    cfg = TrainConfig(algo="ppo", env_id="UAVTerrain-v0", timesteps=128, eval_freq=0,
-                      env_kwargs={"max_steps": 20, "generator": {"size_m": [4000.0, 4000.0]}},
-                      hyperparams={**TINY, **ON_POLICY, "pool_size": 3, "pool_refresh": 1})  # fmt: skip
+    cfg = TrainConfig(
+        algo="ppo",
+        env_id="UAVTerrain-v0",
+        timesteps=128,
+        eval_freq=0,
+        env_kwargs={"max_steps": 20, "generator": {"size_m": [4000.0, 4000.0]}},
+        hyperparams={**TINY, **ON_POLICY, "pool_size": 3, "pool_refresh": 1},
+    )
     assert cfg.vec == "native"
     train(cfg, tmp_path / "run")
     assert len(list((tmp_path / "cache").glob("pool-*.pkl"))) == 1  # the pool was built and cached

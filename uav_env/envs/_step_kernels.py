@@ -248,8 +248,9 @@ def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, a0, a
     end = N_OWN + 2 * kk
     c = int(cfg[C_CK])
     if c > 0:  # the coarse patch: c x c samples C_CSTRIDE legs apart (a minimap of the relief further out)
-        _terrain_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, out, wf, wi, c, fpar[w, F_STEP] * cfg[C_CSTRIDE],
-                       end, 6)  # fmt: skip
+        _terrain_patch(
+            fpar, ipar, heights, cfg, w, x, y, z, cf, sf, out, wf, wi, c, fpar[w, F_STEP] * cfg[C_CSTRIDE], end, 6
+        )
         end += c * c
     if cfg[C_LAST] != 0.0:
         out[end] = a0

@@ -151,8 +151,9 @@ class EnvConfig:
         return tuple(d if isinstance(d, Terrain) else _resolved(d) for d in self.dems())
 
     def observation_type(self) -> EgocentricObservation:
-        return EgocentricObservation(self.patch_size, self.alt_scale_m, self.dist_scale_m, self.coarse_size,
-                                     self.coarse_stride, self.last_action)  # fmt: skip
+        return EgocentricObservation(
+            self.patch_size, self.alt_scale_m, self.dist_scale_m, self.coarse_size, self.coarse_stride, self.last_action
+        )
 
 
 def _resolved(dem: str | Path) -> str | Path | None:
@@ -308,8 +309,9 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
             gym.logger.warn("step() called after the episode ended (terminated or truncated); call reset() first")
             obs, info = self._last  # type: ignore[misc]
             return obs.copy(), 0.0, self._done[0], self._done[1], copy.deepcopy(info)
-        S.step(self.discrete, self._act_f, self._act_i, self._active, self._table.tables, self._cfg, self._state,
-               self._out)  # fmt: skip
+        S.step(
+            self.discrete, self._act_f, self._act_i, self._active, self._table.tables, self._cfg, self._state, self._out
+        )
         outf, outi = self._out.outf[0], self._out.outi[0]
         code, steps, success = int(outi[K.O_CODE]), int(self._state.ist[0, K.IS_STEP]), bool(outi[K.O_SUCCESS])
         terminated = success or code != 0
@@ -320,11 +322,13 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
             "collision": COLLISIONS[code],
             "threat": float(outf[K.O_THREAT]),
             "reward_terms": {
-                "cost": float(outf[K.O_COST]), "goal": float(outf[K.O_GOAL]), "crash": float(outf[K.O_CRASH])
+                "cost": float(outf[K.O_COST]),
+                "goal": float(outf[K.O_GOAL]),
+                "crash": float(outf[K.O_CRASH]),
             },
             "step": steps,
             "time_s": self.time_s,
-        }  # fmt: skip
+        }
         obs = self._out.obs[0].copy()
         if terminated or truncated:
             info["path_metrics"] = LazyPathMetrics(self.scenario, self.path)  # type: ignore[arg-type]

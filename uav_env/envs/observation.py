@@ -90,10 +90,12 @@ class EgocentricObservation:
         """The flat float32 Box, bounds slot by slot."""
         kk, cc = self.patch_size**2, self.coarse_size**2
         na = 2 if self.last_action else 0
-        low = np.concatenate([[-10, -10, -1, -1, -1, 0, -1, -1, -1], np.full(kk, -10.0), np.zeros(kk),
-                              np.full(cc, -10.0), -np.ones(na)])  # fmt: skip
-        high = np.concatenate([[10, 10, 1, 1, 1, 10, 1, 1, 1], np.full(kk, 10.0), np.ones(kk), np.full(cc, 10.0),
-                               np.ones(na)])  # fmt: skip
+        low = np.concatenate(
+            [[-10, -10, -1, -1, -1, 0, -1, -1, -1], np.full(kk, -10.0), np.zeros(kk), np.full(cc, -10.0), -np.ones(na)]
+        )
+        high = np.concatenate(
+            [[10, 10, 1, 1, 1, 10, 1, 1, 1], np.full(kk, 10.0), np.ones(kk), np.full(cc, 10.0), np.ones(na)]
+        )
         return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
 
     def cfg(self, goal_bonus: float, crash_penalty: float, shaping_gamma: float = 1.0) -> np.ndarray:

@@ -117,8 +117,10 @@ def _build_world(s: Scenario, discrete: bool) -> World:
             "it must be >= 45 for UAVTerrainDiscrete-v0"
         )
     k1 = s.weights[0]
-    cells = [(*c.center, c.core_radius, c.influence_radius, math.inf if c.top is None else c.top, *c.velocity)
-             for c in s.weather]  # fmt: skip
+    cells = [
+        (*c.center, c.core_radius, c.influence_radius, math.inf if c.top is None else c.top, *c.velocity)
+        for c in s.weather
+    ]
     spheres = [(*sp.center, sp.radius, 0.0, 0.0, 0.0) for sp in s.spheres]
     nofly = [(*z.center, z.radius, z.floor, z.top, 0.0, 0.0) for z in s.no_fly]
     objs = np.array(cells + spheres + nofly, dtype=np.float64).reshape(-1, 7)
