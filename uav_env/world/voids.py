@@ -7,8 +7,8 @@ values stay within the range of the valid samples that bound the void.
 The system is solved directly (``scipy.sparse.linalg.spsolve``) when it is small; a large one (a tile that is
 mostly sea, say) by conjugate gradients preconditioned with a smoothed-aggregation algebraic multigrid V-cycle
 built here from the grid (3 x 3 aggregates per level, damped Jacobi smoothing), whose cost grows about linearly
-with the number of voids where the direct solve's grows much faster (a 1201 x 1201 tile 99 % void: 35 s direct,
-a few seconds here).
+with the number of voids where the direct solve's time and memory grow much faster (a 1201 x 1201 grid 99 %
+void: 37-68 s and 3.5 GB direct, 2-5 s and 0.75 GB here). Should it not converge, the direct solve answers.
 """
 
 from __future__ import annotations
@@ -115,9 +115,7 @@ def _pcg_multigrid(a: sparse.csr_matrix, rhs: np.ndarray, vi: np.ndarray, vj: np
 
     m = LinearOperator(a.shape, matvec=vcycle, dtype=float)
     x, info = cg(a, rhs, rtol=_RTOL, atol=0.0, maxiter=_MAX_ITER, M=m)
-    if info < 0:
-        raise RuntimeError(f"void filling: conjugate gradients broke down (info={info})")
-    return x
+    return x if info == 0 else spsolve(a.tocsc(), rhs)  # not converged: exact, if slow
 
 
 def _build(a: sparse.csr_matrix, vi: np.ndarray, vj: np.ndarray) -> tuple[list[_Level], sparse.csr_matrix]:
