@@ -48,6 +48,8 @@ def test_small_voids_are_solved_directly_and_linear_surfaces_are_exact():
 
 
 def test_bad_masks_are_errors():
+    with pytest.raises(ValueError, match=r"heights must be a 2D grid, got shape \(4,\)"):
+        fill_voids(np.zeros(4), np.zeros(4, bool))
     with pytest.raises(ValueError, match=r"void mask shape \(2, 3\) differs from heights shape \(3, 3\)"):
         fill_voids(np.zeros((3, 3)), np.zeros((2, 3), bool))
     with pytest.raises(ValueError, match="every sample is a void"):

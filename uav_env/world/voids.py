@@ -30,10 +30,12 @@ _MAX_ITER = 500
 def fill_voids(heights: np.ndarray, void: np.ndarray) -> np.ndarray:
     """Return a copy of the 2D ``heights`` (metres) with the samples where ``void`` is True interpolated.
 
-    Raises ValueError when the mask's shape differs or when every sample is a void.
+    Raises ValueError when ``heights`` is not 2D, the mask's shape differs, or every sample is a void.
     """
     h = np.array(heights, dtype=float)
     void = np.asarray(void, dtype=bool)
+    if h.ndim != 2:
+        raise ValueError(f"heights must be a 2D grid, got shape {h.shape}")
     if void.shape != h.shape:
         raise ValueError(f"void mask shape {void.shape} differs from heights shape {h.shape}")
     n_void = int(void.sum())
