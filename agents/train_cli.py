@@ -122,3 +122,7 @@ def _train_seeds(cfg: TrainConfig, args: argparse.Namespace) -> int:
         print(f"seed {seed}: {final}")
     print(f"wrote {len(finals)} runs under {args.out} ({seed_dir(args.out, seeds[0]).name}, ...)")
     return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
