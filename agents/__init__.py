@@ -3,3 +3,5 @@ behaviour cloning (``demos``, ``bc``), SB3 training from YAML configs (``train``
 suites (``suites``), the evaluation harness and report (``evaluate``, ``report``, ``plots``) and the benchmark
 ``uav-compare`` (``compare``). Shipped models live in ``agents/models/`` (SB3 zips are pickles: load only files
 you trust)."""
+
+import agents.shaping  # noqa: F401  (registers the planner fields that the env's field_sensor reads)

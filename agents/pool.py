@@ -49,6 +49,8 @@ class PoolConfig:
         dem: DEM names (sample names or file names within the DEM folder, see ``uav_env.io.dem_paths``).
         generator: ``GeneratorConfig`` overrides (e.g. ``{"size_m": [8000, 8000]}``).
         shaping: the in-kernel field shaping: None, ``"bestcost-field"`` or ``"isaa-field"``.
+        sensor: the field the observation's planner sensor reads (``field_sensor``): None or a field kind; with a
+            shaping too it must be the same field (a world carries one potential).
         discrete: pack the worlds for ``UAVTerrainDiscrete-v0`` (with planning grids).
         refresh: slots replaced by each ``refresh()`` (0: a fixed pool).
     """
@@ -60,6 +62,7 @@ class PoolConfig:
     shaping: str | None = None
     discrete: bool = False
     refresh: int = 0
+    sensor: str | None = None
 
     def __post_init__(self) -> None:
         for name, low in (("size", 1), ("refresh", 0)):
@@ -70,6 +73,10 @@ class PoolConfig:
             raise ValueError(f"pool refresh={self.refresh} must be <= size={self.size}")
         if self.shaping not in SHAPINGS:
             raise ValueError(f"pool shaping={self.shaping!r} must be one of {list(SHAPINGS)}")
+        if self.sensor not in SHAPINGS:
+            raise ValueError(f"pool sensor={self.sensor!r} must be one of {list(SHAPINGS)}")
+        if self.shaping and self.sensor and self.shaping != self.sensor:
+            raise ValueError(f"pool shaping={self.shaping!r} and sensor={self.sensor!r} must be the same field")
         if isinstance(self.dem, str) or not self.dem or not all(isinstance(d, str) for d in self.dem):
             raise ValueError(f"pool dem={self.dem!r} must be a non-empty tuple of DEM names")
         for d in self.dem:
@@ -105,10 +112,11 @@ def draw_entry(cfg: PoolConfig, k: int) -> PoolEntry:
     dem = cfg.dem[0] if len(cfg.dem) == 1 else cfg.dem[int(rng.integers(len(cfg.dem)))]
     s = generate_scenario(rng, dem=resolve_dem(dem), **dict(cfg.generator))
     potential = None
-    if cfg.shaping is not None:
+    kind = cfg.shaping or cfg.sensor
+    if kind is not None:
         from agents.shaping import potential_arrays
 
-        potential = potential_arrays(s, cfg.shaping)
+        potential = potential_arrays(s, kind)
     s.clear_cache()  # grids are rebuilt where the world is packed; the pickle stays small
     return PoolEntry(k, s, potential)
 

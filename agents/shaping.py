@@ -28,6 +28,7 @@ import gymnasium as gym
 import numpy as np
 
 from agents.reference import PathProjection, uav_state
+from uav_env.envs.potentials import register_potential
 from uav_env.world.grid import heading_index
 from uav_env.world.scenario import Scenario
 
@@ -171,3 +172,7 @@ def shaping_wrapper(env: gym.Env, kind: str, gamma: float = 0.99) -> gym.Env:
     if not math.isfinite(gamma):
         raise ValueError(f"gamma={gamma} must be finite")
     return PotentialShaping(env, kind, gamma)
+
+
+for _kind in FIELD_KINDS:  # the env's planner sensor (field_sensor=...) reads these fields
+    register_potential(_kind, lambda s, kind=_kind: potential_arrays(s, kind))

@@ -201,6 +201,7 @@ def build_vec_env(cfg: TrainConfig, pool: Any = None) -> VecEnv:
         for key in ("scenario", "dem", "generator"):
             kwargs.pop(key, None)
         extra["pool"] = pool.world_pool
+        extra["shape_rewards"] = cfg.shaping is not None
     elif cfg.shaping is not None:
         from agents.shaping import potential_arrays
 
@@ -237,6 +238,7 @@ def build_pool(cfg: TrainConfig, progress: bool = False) -> Any:
         shaping=cfg.shaping,
         discrete=cfg.env_id == "UAVTerrainDiscrete-v0",
         refresh=int(hp.get("pool_refresh", 0)),
+        sensor=cfg.env_kwargs.get("field_sensor"),
     )
     bar = None
     if progress:
@@ -386,21 +388,24 @@ def evaluate_batch(model: Any, scenarios: list[Any], cfg: TrainConfig) -> tuple[
     env (env i pinned to scenario i, the run's observation options, no shaping: the env's own reward)."""
     from gymnasium.vector import AutoresetMode
 
+    import agents.shaping  # noqa: F401  (registers the planner fields of field_sensor)
+    from uav_env.envs.env import EnvConfig
     from uav_env.envs.pool import WorldPool
     from uav_env.envs.vector import UAVTerrainDiscreteVectorEnv, UAVTerrainVectorEnv
-    from uav_env.envs.world_table import world_of
 
     discrete = cfg.env_id == "UAVTerrainDiscrete-v0"
     kwargs = _eval_kwargs(cfg)
     max_steps = int(kwargs.pop("max_steps", 1000))
     cls = UAVTerrainDiscreteVectorEnv if discrete else UAVTerrainVectorEnv
-    pool = WorldPool([world_of(s, discrete) for s in scenarios], discrete)
+    sensing = EnvConfig.from_kwargs({**kwargs, "max_steps": max_steps})  # the run's observation (its sensor too)
+    pool = WorldPool([sensing.sensed_world(s, discrete) for s in scenarios], discrete)
     n = len(scenarios)
     venv = cls(
         num_envs=n,
         max_episode_steps=max_steps,
         pool=pool,
         pool_pinned=True,
+        shape_rewards=False,
         autoreset_mode=AutoresetMode.NEXT_STEP,
         **kwargs,
     )

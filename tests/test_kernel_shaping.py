@@ -111,3 +111,32 @@ def test_unshaped_worlds_report_no_shaping_term(scenario) -> None:
     vec.reset(seed=0)
     _, _, _, _, info = vec.step(np.zeros((2, 2)))
     assert "shaping" not in info["reward_terms"] and (vec._state.fst[:, K.FS_PHI] == 0).all()
+
+
+def test_field_sensor_reads_the_slope_of_the_potential(scenario) -> None:
+    """The planner-as-a-sensor slots are the potential one leg ahead minus one behind, and left minus right,
+    halved (the Python potential at those points); they do not shape the reward."""
+    from agents.shaping import potential_for
+
+    env = gym.make("UAVTerrain-v0", scenario=scenario, field_sensor="bestcost-field")
+    plain = gym.make("UAVTerrain-v0", scenario=scenario)
+    phi = potential_for(scenario, "bestcost-field")
+    obs, _ = env.reset(seed=0)
+    plain.reset(seed=0)
+    rng = np.random.default_rng(3)
+    leg = scenario.limits.step_m
+    for _ in range(15):
+        a = rng.uniform(-1, 1, 2).astype(np.float32)
+        obs, r, te, tr, _ = env.step(a)
+        o2, r2, *_ = plain.step(a)
+        assert r == r2 and np.array_equal(obs[:-2], o2)  # the same env otherwise, no shaping
+        st = env.unwrapped._state.fst[0]
+        p, psi = st[:3], st[3]
+        f = np.array([np.cos(psi), np.sin(psi), 0.0]) * leg
+        left = np.array([-np.sin(psi), np.cos(psi), 0.0]) * leg
+        want = [0.5 * (phi(p + f, psi) - phi(p - f, psi)), 0.5 * (phi(p + left, psi) - phi(p - left, psi))]
+        np.testing.assert_allclose(obs[-2:], np.clip(want, -2, 2), atol=1e-5)
+        if te or tr:
+            break
+    with pytest.raises(ValueError, match="field_sensor='nothing' is not a registered potential"):
+        gym.make("UAVTerrain-v0", field_sensor="nothing")

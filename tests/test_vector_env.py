@@ -150,3 +150,8 @@ def test_last_action_and_coarse_patch_options() -> None:
     assert obs[0, -2:].tolist() == [move // 3 - 1, move % 3 - 1]
     with pytest.raises(ValueError, match="coarse_size=4 must be 0"):
         UAVTerrainVectorEnv(num_envs=1, coarse_size=4)
+
+
+def test_trajectory_buffers_are_refused_above_the_memory_budget() -> None:
+    with pytest.raises(ValueError, match=r"trajectory buffers .*4 x 1000000001 x 3 \(96.00 GB\).*final_metrics=False"):
+        UAVTerrainVectorEnv(num_envs=4, max_episode_steps=10**9, final_metrics=True, scenario="eaco-simple")

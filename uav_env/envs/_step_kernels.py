@@ -21,6 +21,8 @@ from uav_env.envs._env_kernels import (
     C_K,
     C_LAST,
     C_PENALTY,
+    C_SENSOR,
+    C_SHAPE,
     F_CEIL,
     F_CLIMB,
     F_DIVE,
@@ -203,8 +205,32 @@ def _threat_patch(fpar, ipar, objs, cfg, w, x, y, z, cf, sf, t, reach, out, wf):
         out[N_OWN + kk + q] = wf[5, q] if inside else 0.0
 
 
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def potential(fpar, ipar, phi, w, discrete, x, y, z, psi, i, j, k, h):  # pragma: no cover - compiled
+    """The shaping potential (legs) of world ``w`` at a state: the lattice state (i, j, k, h) when ``discrete``,
+    else the voxel nearest (x, y, z) and the lattice heading nearest psi (``PlanningGrid.to_index`` and
+    ``heading_index``); 0 for a world without shaping."""
+    kind = ipar[w, I_PHIKIND]
+    if kind == PHI_NONE:
+        return 0.0
+    gnx = ipar[w, I_GNX]
+    gny = ipar[w, I_GNY]
+    gnz = ipar[w, I_GNZ]
+    if not discrete:
+        i = min(max(int(np.rint(x / fpar[w, F_GDX])), 0), gnx - 1)
+        j = min(max(int(np.rint(y / fpar[w, F_GDY])), 0), gny - 1)
+        k = min(max(int(np.rint((z - fpar[w, F_GZ0]) / fpar[w, F_GDZ])), 0), gnz - 1)
+        h = int(np.rint(psi / (math.pi / 4))) % 8
+    off = ipar[w, I_PHIOFF]
+    if kind == PHI_COLUMN:
+        return phi[off + i * gny + j] - fpar[w, F_PALT] * max(ipar[w, I_GOALK] - k, 0)
+    return phi[off + ((i * gny + j) * gnz + k) * 8 + h]
+
+
 @nb.njit(cache=True, error_model="numpy", fastmath=_FAST)
-def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, a0, a1, out, wf, wi):  # pragma: no cover
+def observe_one(
+    fpar, ipar, heights, objs, phi, cfg, w, x, y, z, psi, gamma, t, a0, a1, out, wf, wi
+):  # pragma: no cover
     """Write one observation (see uav_env.envs.observation) into the float32 row ``out`` (``a0``, ``a1``: the last
     action; ``wf``, ``wi``: see :func:`scratch`)."""
     alt = cfg[C_ALT]
@@ -255,61 +281,49 @@ def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, a0, a
     if cfg[C_LAST] != 0.0:
         out[end] = a0
         out[end + 1] = a1
+        end += 2
+    if cfg[C_SENSOR] != 0.0:  # the planner as a sensor: the potential's slope ahead and to the left, legs per leg
+        sp = fpar[w, F_STEP]
+        fx, fy, lx, ly = sp * cf, sp * sf, -sp * sf, sp * cf
+        ahead = potential(fpar, ipar, phi, w, False, x + fx, y + fy, z, psi, 0, 0, 0, 0)
+        behind = potential(fpar, ipar, phi, w, False, x - fx, y - fy, z, psi, 0, 0, 0, 0)
+        left = potential(fpar, ipar, phi, w, False, x + lx, y + ly, z, psi, 0, 0, 0, 0)
+        right = potential(fpar, ipar, phi, w, False, x - lx, y - ly, z, psi, 0, 0, 0, 0)
+        out[end] = _clip(0.5 * (ahead - behind), -2.0, 2.0)
+        out[end + 1] = _clip(0.5 * (left - right), -2.0, 2.0)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e, wf, wi):  # pragma: no cover - compiled
+def _observe_env(fpar, ipar, heights, objs, phi, cfg, fst, ist, obs, e, wf, wi):  # pragma: no cover - compiled
     w = ist[e, IS_WORLD]
     x, y, z, psi, gamma, t = fst[e, 0], fst[e, 1], fst[e, 2], fst[e, 3], fst[e, 4], fst[e, FS_T]
-    observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, fst[e, FS_A0], fst[e, FS_A1], obs[e], wf, wi)
+    a0, a1 = fst[e, FS_A0], fst[e, FS_A1]
+    observe_one(fpar, ipar, heights, objs, phi, cfg, w, x, y, z, psi, gamma, t, a0, a1, obs[e], wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")
 def observe(tab, cfg, st, active, obs):  # pragma: no cover - compiled
     """Observations of the active envs (``tab``: :class:`Tables`, ``st``: :class:`State`) at their current flight
     time, into ``obs`` (n, size) float32."""
-    fpar, ipar, heights, objs = tab.fpar, tab.ipar, tab.heights, tab.objs
+    fpar, ipar, heights, objs, phi = tab.fpar, tab.ipar, tab.heights, tab.objs, tab.phi
     fst, ist = st.fst, st.ist
     wf, wi = scratch(cfg)
     for e in range(fst.shape[0]):
         if active[e]:
-            _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e, wf, wi)
+            _observe_env(fpar, ipar, heights, objs, phi, cfg, fst, ist, obs, e, wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy", parallel=True)
 def observe_par(tab, cfg, st, active, obs):  # pragma: no cover - compiled
     """:func:`observe` with the envs spread over threads (for large batches), in chunks of ``CHUNK`` envs."""
-    fpar, ipar, heights, objs = tab.fpar, tab.ipar, tab.heights, tab.objs
+    fpar, ipar, heights, objs, phi = tab.fpar, tab.ipar, tab.heights, tab.objs, tab.phi
     fst, ist = st.fst, st.ist
     n = fst.shape[0]
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
         wf, wi = scratch(cfg)
         for e in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
             if active[e]:
-                _observe_env(fpar, ipar, heights, objs, cfg, fst, ist, obs, e, wf, wi)
-
-
-@nb.njit(cache=True, error_model="numpy", inline="always")
-def potential(tab, w, discrete, x, y, z, psi, i, j, k, h):  # pragma: no cover - compiled
-    """The shaping potential (legs) of world ``w`` at a state: the lattice state (i, j, k, h) when ``discrete``,
-    else the voxel nearest (x, y, z) and the lattice heading nearest psi (``PlanningGrid.to_index`` and
-    ``heading_index``); 0 for a world without shaping."""
-    kind = tab.ipar[w, I_PHIKIND]
-    if kind == PHI_NONE:
-        return 0.0
-    fpar = tab.fpar
-    gnx = tab.ipar[w, I_GNX]
-    gny = tab.ipar[w, I_GNY]
-    gnz = tab.ipar[w, I_GNZ]
-    if not discrete:
-        i = min(max(int(np.rint(x / fpar[w, F_GDX])), 0), gnx - 1)
-        j = min(max(int(np.rint(y / fpar[w, F_GDY])), 0), gny - 1)
-        k = min(max(int(np.rint((z - fpar[w, F_GZ0]) / fpar[w, F_GDZ])), 0), gnz - 1)
-        h = int(np.rint(psi / (math.pi / 4))) % 8
-    off = tab.ipar[w, I_PHIOFF]
-    if kind == PHI_COLUMN:
-        return tab.phi[off + i * gny + j] - fpar[w, F_PALT] * max(tab.ipar[w, I_GOALK] - k, 0)
-    return tab.phi[off + ((i * gny + j) * gnz + k) * 8 + h]
+                _observe_env(fpar, ipar, heights, objs, phi, cfg, fst, ist, obs, e, wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -422,8 +436,10 @@ def _step_env(discrete, act_f, act_i, tab, cfg, fst, ist, obs, outf, outi, e, wf
     outf[e, O_GOAL] = g_term
     outf[e, O_CRASH] = x_term
     outf[e, O_SHAPING] = 0.0
-    if ipar[w, I_PHIKIND] != PHI_NONE:  # potential-based shaping F = gamma Phi(s') - Phi(s), Phi = 0 when terminal
-        phi1 = 0.0 if (success or code != 0) else potential(tab, w, discrete, qx, qy, qz, psi, ni, nj, nk, nh)
+    if ipar[w, I_PHIKIND] != PHI_NONE and cfg[C_SHAPE] != 0.0:  # F = gamma Phi(s') - Phi(s), Phi = 0 when terminal
+        phi1 = 0.0
+        if not (success or code != 0):
+            phi1 = potential(fpar, ipar, tab.phi, w, discrete, qx, qy, qz, psi, ni, nj, nk, nh)
         f_term = cfg[C_GAMMA] * phi1 - fst[e, FS_PHI]
         fst[e, FS_PHI] = phi1
         outf[e, O_SHAPING] = f_term
@@ -439,7 +455,7 @@ def _step_env(discrete, act_f, act_i, tab, cfg, fst, ist, obs, outf, outi, e, wf
     outi[e, O_SUCCESS] = 1 if success else 0
     fst[e, FS_A0] = a0
     fst[e, FS_A1] = a1
-    observe_one(fpar, ipar, heights, objs, cfg, w, qx, qy, qz, psi, gamma, t1, a0, a1, obs[e], wf, wi)
+    observe_one(fpar, ipar, heights, objs, tab.phi, cfg, w, qx, qy, qz, psi, gamma, t1, a0, a1, obs[e], wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")

@@ -22,7 +22,8 @@ from gymnasium import spaces
 from uav_env.envs import _env_kernels as K
 from uav_env.envs import _step_kernels as S
 from uav_env.envs.observation import EgocentricObservation
-from uav_env.envs.world_table import State, StepOut, WorldTable, reset_states, world_of
+from uav_env.envs.potentials import potential_fn
+from uav_env.envs.world_table import State, StepOut, World, WorldTable, reset_states, with_potential, world_of
 from uav_env.io.dem_paths import DEM_DIR_VAR, dem_dir, resolve_dem
 from uav_env.io.dem_readers import SAMPLE_NAMES
 from uav_env.world.generator import generate_scenario
@@ -85,6 +86,8 @@ class EnvConfig:
         generator: GeneratorConfig overrides of random scenarios (e.g. ``{"size_m": (8000, 8000)}``).
         patch_size, alt_scale_m, dist_scale_m, coarse_size, coarse_stride, last_action: the observation
             (:class:`EgocentricObservation`).
+        field_sensor: None, or the name of a registered potential (``uav_env.envs.potentials``; ``import
+            agents.shaping`` registers ``"bestcost-field"`` and ``"isaa-field"``) whose slope the observation adds.
         goal_bonus: reward added on reaching the goal.
         crash_penalty: reward subtracted on a collision (terrain, outside, ceiling, weather core, no-fly, sphere).
         max_steps: the env truncates after this many steps (equal to the registered ``max_episode_steps``).
@@ -101,6 +104,7 @@ class EnvConfig:
     coarse_size: int = 0
     coarse_stride: float = 4.0
     last_action: bool = False
+    field_sensor: str | None = None
     goal_bonus: float = 100.0
     crash_penalty: float = 100.0
     max_steps: int = 1000
@@ -128,6 +132,8 @@ class EnvConfig:
                 f"dem: no such DEM file {missing}; a DEM is a sample name {list(SAMPLE_NAMES)}, a file (a bare file "
                 f"name is looked up in the DEM folder {str(dem_dir())!r}, ${DEM_DIR_VAR}) or a Terrain"
             )
+        if self.field_sensor is not None:
+            potential_fn(self.field_sensor)  # registered, or an error naming the registered ones
         if not isinstance(self.generator, Mapping):
             raise ValueError(f"generator={self.generator!r} must be a mapping of GeneratorConfig overrides")
 
@@ -152,8 +158,22 @@ class EnvConfig:
 
     def observation_type(self) -> EgocentricObservation:
         return EgocentricObservation(
-            self.patch_size, self.alt_scale_m, self.dist_scale_m, self.coarse_size, self.coarse_stride, self.last_action
+            self.patch_size,
+            self.alt_scale_m,
+            self.dist_scale_m,
+            self.coarse_size,
+            self.coarse_stride,
+            self.last_action,
+            self.field_sensor is not None,
         )
+
+    def sensed_world(self, scenario: Scenario, discrete: bool) -> World:
+        """The packed world of ``scenario``, with the ``field_sensor`` potential when there is one (cached)."""
+        world = world_of(scenario, discrete)
+        if self.field_sensor is None:
+            return world
+        fn, kind = potential_fn(self.field_sensor), self.field_sensor
+        return scenario.cached(("env_world_sensor", discrete, kind), lambda: with_potential(world, *fn(scenario)))
 
 
 def _resolved(dem: str | Path) -> str | Path | None:
@@ -264,7 +284,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         self.action_space = action_space(self.discrete)
         self._fixed = resolve_scenario(self.config.scenario)
         if self._fixed is not None:
-            world_of(self._fixed, self.discrete)  # validate (and cache) now rather than at the first reset
+            self.config.sensed_world(self._fixed, self.discrete)  # validate (and cache) now, not at the first reset
         self._cfg = self.obs_type.cfg(self.config.goal_bonus, self.config.crash_penalty)
         self._state = State.zeros(1)
         self._out = StepOut.zeros(1, self.obs_type.size)
@@ -289,7 +309,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
             self.scenario.clear_cache()
         self._drawn = self._fixed is None
         scenario = draw_scenario(self.config, self._fixed, self.np_random)
-        world = world_of(scenario, self.discrete)
+        world = self.config.sensed_world(scenario, self.discrete)
         if self._table is None or self._table.worlds[0] is not world:
             self._table = WorldTable([world])
         self.scenario = scenario

@@ -29,6 +29,9 @@ Options that append slots (off by default, so the default observation is the one
                        ``coarse_stride`` legs apart, after the threat patch
 ``last_action``        the last action: the continuous one (heading change, flight-path          [-1, 1]
                        angle), or the lattice move's turn and climb in {-1, 0, 1}; 0 at start
+``field_sensor``       the planner as a sensor: the slope of the world's potential (e.g. the     [-2, 2]
+                       best-cost field, in legs) one leg ahead minus one behind, and left
+                       minus right, halved; 0 in a world without one
 =====================  ======================================================================  ==============
 """
 
@@ -55,6 +58,7 @@ class EgocentricObservation:
         coarse_size: c, 0 (no coarse patch) or odd >= 3.
         coarse_stride: legs between the coarse patch's samples (> 0).
         last_action: append the last action's two slots.
+        field_sensor: append the potential's two slope slots.
     """
 
     patch_size: int = 11
@@ -63,6 +67,7 @@ class EgocentricObservation:
     coarse_size: int = 0
     coarse_stride: float = 4.0
     last_action: bool = False
+    field_sensor: bool = False
 
     def __post_init__(self) -> None:
         k = self.patch_size
@@ -74,8 +79,9 @@ class EgocentricObservation:
         s = self.coarse_stride
         if not (isinstance(s, int | float) and not isinstance(s, bool) and np.isfinite(s) and s > 0):
             raise ValueError(f"coarse_stride={s!r} must be a positive number of legs")
-        if not isinstance(self.last_action, bool | np.bool_):
-            raise ValueError(f"last_action={self.last_action!r} must be True or False")
+        for name in ("last_action", "field_sensor"):
+            if not isinstance(getattr(self, name), bool | np.bool_):
+                raise ValueError(f"{name}={getattr(self, name)!r} must be True or False")
         for name in ("alt_scale_m", "dist_scale_m"):
             v = getattr(self, name)
             if not (isinstance(v, int | float) and np.isfinite(v) and v > 0):
@@ -84,26 +90,46 @@ class EgocentricObservation:
     @property
     def size(self) -> int:
         """Number of slots."""
-        return K.N_OWN + 2 * self.patch_size**2 + self.coarse_size**2 + (2 if self.last_action else 0)
+        extra = (2 if self.last_action else 0) + (2 if self.field_sensor else 0)
+        return K.N_OWN + 2 * self.patch_size**2 + self.coarse_size**2 + extra
 
     def space(self) -> spaces.Box:
         """The flat float32 Box, bounds slot by slot."""
         kk, cc = self.patch_size**2, self.coarse_size**2
         na = 2 if self.last_action else 0
+        ns = 2 if self.field_sensor else 0
         low = np.concatenate(
-            [[-10, -10, -1, -1, -1, 0, -1, -1, -1], np.full(kk, -10.0), np.zeros(kk), np.full(cc, -10.0), -np.ones(na)]
+            [
+                [-10, -10, -1, -1, -1, 0, -1, -1, -1],
+                np.full(kk, -10.0),
+                np.zeros(kk),
+                np.full(cc, -10.0),
+                -np.ones(na),
+                np.full(ns, -2.0),
+            ]
         )
         high = np.concatenate(
-            [[10, 10, 1, 1, 1, 10, 1, 1, 1], np.full(kk, 10.0), np.ones(kk), np.full(cc, 10.0), np.ones(na)]
+            [
+                [10, 10, 1, 1, 1, 10, 1, 1, 1],
+                np.full(kk, 10.0),
+                np.ones(kk),
+                np.full(cc, 10.0),
+                np.ones(na),
+                np.full(ns, 2.0),
+            ]
         )
         return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
 
-    def cfg(self, goal_bonus: float, crash_penalty: float, shaping_gamma: float = 1.0) -> np.ndarray:
-        """The kernels' cfg vector (reward terms, the shaping's discount and the observation's options)."""
+    def cfg(
+        self, goal_bonus: float, crash_penalty: float, shaping_gamma: float = 1.0, shape: bool = False
+    ) -> np.ndarray:
+        """The kernels' cfg vector (reward terms, whether and with which discount worlds with a potential shape the
+        reward, and the observation's options)."""
         out = np.zeros(K.N_CFG)
         out[K.C_BONUS], out[K.C_PENALTY], out[K.C_GAMMA] = goal_bonus, crash_penalty, shaping_gamma
         out[K.C_ALT], out[K.C_DIST], out[K.C_K] = self.alt_scale_m, self.dist_scale_m, self.patch_size
         out[K.C_CK], out[K.C_CSTRIDE], out[K.C_LAST] = self.coarse_size, self.coarse_stride, float(self.last_action)
+        out[K.C_SHAPE], out[K.C_SENSOR] = float(shape), float(self.field_sensor)
         return out
 
     def observe(

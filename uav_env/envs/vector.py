@@ -26,7 +26,9 @@ from uav_env.envs import _env_kernels as K
 from uav_env.envs import _step_kernels as S
 from uav_env.envs.env import EnvConfig, action_space, draw_scenario, options_switch_scenario, resolve_scenario
 from uav_env.envs.pool import WorldPool
+from uav_env.envs.potentials import potential_fn
 from uav_env.envs.world_table import State, StepOut, World, WorldTable, reset_states, with_potential, world_of
+from uav_env.world.memory import check_allocation
 from uav_env.world.metrics import path_metrics
 from uav_env.world.scenario import Scenario
 
@@ -47,6 +49,8 @@ class UAVTerrainVectorEnv(VectorEnv):
         potential: for fresh scenarios (no pool), ``scenario -> (values, palt_legs)`` of the shaping potential
             (:func:`uav_env.envs.world_table.with_potential`), built at each draw; pool worlds carry their own.
         shaping_gamma: the discount of the in-kernel shaping (the agent's gamma), in (0, 1].
+        shape_rewards: whether worlds that carry a potential add its shaping to the reward (default: when
+            ``potential=`` or a pool is given; a potential that only feeds ``field_sensor`` does not shape).
         autoreset_mode: ``AutoresetMode.NEXT_STEP`` (Gymnasium's default) or ``AutoresetMode.SAME_STEP``.
         **config: the single env's options (:class:`uav_env.envs.env.EnvConfig`, ``max_steps`` excluded).
 
@@ -74,6 +78,7 @@ class UAVTerrainVectorEnv(VectorEnv):
         pool_pinned: bool = False,
         potential: Callable[[Scenario], tuple[np.ndarray, float]] | None = None,
         shaping_gamma: float = 1.0,
+        shape_rewards: bool | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         **config: Any,
     ) -> None:
@@ -108,8 +113,11 @@ class UAVTerrainVectorEnv(VectorEnv):
         self.final_metrics = bool(final_metrics)
         self.pool = pool
         self.pool_pinned = bool(pool_pinned)
-        self.potential = potential
         self.config = EnvConfig.from_kwargs({**config, "max_steps": int(max_episode_steps)})
+        self._shape = bool(shape_rewards) if shape_rewards is not None else (potential is not None or pool is not None)
+        if potential is None and pool is None and self.config.field_sensor is not None:
+            potential = potential_fn(self.config.field_sensor)
+        self.potential = potential
         self.max_episode_steps = self.config.max_steps
         self.obs_type = self.config.observation_type()
         self.single_observation_space = self.obs_type.space()
@@ -119,7 +127,9 @@ class UAVTerrainVectorEnv(VectorEnv):
         self._fixed = resolve_scenario(self.config.scenario) if pool is None else None
         if self._fixed is not None:
             self._world(self._fixed)
-        self._cfg = self.obs_type.cfg(self.config.goal_bonus, self.config.crash_penalty, float(shaping_gamma))
+        self._cfg = self.obs_type.cfg(
+            self.config.goal_bonus, self.config.crash_penalty, float(shaping_gamma), shape=self._shape
+        )
         n = self.num_envs
         self._rngs: list[np.random.Generator] = [seeding.np_random(None)[0] for _ in range(n)]
         self._state = State.zeros(n)
@@ -131,7 +141,16 @@ class UAVTerrainVectorEnv(VectorEnv):
         self._scenarios: list[Scenario | None] = []
         self._pool_version = -1
         self._table: WorldTable | None = None
-        self._paths = np.zeros((n, self.max_episode_steps + 1, 3)) if self.final_metrics else None
+        self._paths = None
+        if self.final_metrics:  # the flown paths, for path_metrics at each episode's end: bounded memory first
+            shape = (n, self.max_episode_steps + 1, 3)
+            check_allocation(
+                "vector env trajectory buffers (num_envs, max_episode_steps + 1, 3)",
+                shape,
+                np.float64,
+                "lower max_episode_steps or num_envs, or final_metrics=False",
+            )
+            self._paths = np.zeros(shape)
         self._renderer: Any = None
         self._parallel = bool(threads)
         self._step_fn = S.step_par if self._parallel else S.step
@@ -276,7 +295,7 @@ class UAVTerrainVectorEnv(VectorEnv):
         truncated = active & ~terminated & (steps >= self.max_episode_steps)
         rewards = np.where(active, outf[:, K.O_REWARD], 0.0)
         terms = {"cost": outf[:, K.O_COST].copy(), "goal": outf[:, K.O_GOAL].copy(), "crash": outf[:, K.O_CRASH].copy()}
-        if self.potential is not None or self.pool is not None:
+        if self._shape:
             terms["shaping"] = outf[:, K.O_SHAPING].copy()
         infos: dict[str, Any] = {
             "is_success": success,

@@ -241,7 +241,7 @@ def with_potential(world: World, values: np.ndarray, palt_legs: float = 0.0) -> 
     )
     one = WorldTable([out]).tables
     for rf, discrete in ((out.reset_f, False), (out.reset_fd, True)):
-        rf[K.FS_PHI] = S.potential(one, 0, discrete, rf[0], rf[1], rf[2], rf[3], *out.reset_i)
+        rf[K.FS_PHI] = S.potential(one.fpar, one.ipar, one.phi, 0, discrete, rf[0], rf[1], rf[2], rf[3], *out.reset_i)
     return out
 
 
