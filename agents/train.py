@@ -462,9 +462,12 @@ def save_checkpoint(model: BaseAlgorithm, out_dir: Path, curve: list[dict[str, f
 
 def config_differences(saved: dict[str, Any], cfg: TrainConfig, ignore: tuple[str, ...] = ()) -> list[str]:
     """The fields of ``cfg`` whose value differs from the ``saved`` config record (``asdict`` of a TrainConfig)."""
+    def plain(x: Any) -> Any:  # tuples and lists compare equal, as they do after the YAML round trip
+        return json.loads(json.dumps(x, default=str))
+
     mine = asdict(cfg)
     defaults = asdict(TrainConfig(algo=cfg.algo, env_id=cfg.env_id, timesteps=cfg.timesteps))
-    return [k for k in mine if k not in ignore and saved.get(k, defaults[k]) != mine[k]]
+    return [k for k in mine if k not in ignore and plain(saved.get(k, defaults[k])) != plain(mine[k])]
 
 
 def _check_run_dir(cfg: TrainConfig, out: Path, resume: bool) -> None:
