@@ -45,3 +45,14 @@ def test_bad_agent_names_and_files(tmp_path: Path) -> None:
     (copy / "model.zip").write_bytes(b"not a zip")
     with pytest.raises(ValueError, match="corrupt model file"):
         load_agent(copy)
+
+
+def test_shipped_configs_name_dems_portably() -> None:
+    """A shipped agent's config names its DEMs by sample name or file name within the DEM folder, never by a path
+    of the machine that trained it."""
+    from agents.loader import MODELS_DIR
+
+    for d in sorted(p for p in MODELS_DIR.iterdir() if (p / "config.yaml").is_file()):
+        dem = load_agent(d).config["env_kwargs"].get("dem", "jacksboro")
+        for name in [dem] if isinstance(dem, str) else dem:
+            assert "/" not in name and "\\" not in name, f"{d.name}: dem {name!r} is a path"

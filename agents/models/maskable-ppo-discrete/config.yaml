@@ -8,7 +8,7 @@ config:
     alt_scale_m: 200.0
     dem:
     - jacksboro
-    - /work/shared/data/dem/N27E086.hgt
+    - N27E086.hgt
   shaping: bestcost-field
   bc: isaa
   bc_episodes: 30
