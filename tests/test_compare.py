@@ -58,7 +58,7 @@ def test_shipped_agents_load_and_act():
     assert {s.name for s in specs} >= {"ppo-continuous", "maskable-ppo-discrete"}
     for spec in specs:
         model = spec.build()
-        env = gym.make(spec.env_id, scenario="eaco-simple")
+        env = gym.make(spec.env_id, scenario="eaco-simple", **spec.env_kwargs)  # its training observation
         obs, _ = env.reset(seed=0)
         action, _ = model.predict(obs, deterministic=True)
         assert env.action_space.contains(action if action.ndim else int(action))

@@ -13,9 +13,13 @@ from agents.loader import OBSERVATION_KEYS, load_agent
 def test_loaded_agent_env_has_its_training_observation_options() -> None:
     agent = load_agent("ppo-continuous")
     trained = agent.config["env_kwargs"]
-    assert agent.env_id == "UAVTerrain-v0" and agent.env_kwargs == {"alt_scale_m": trained["alt_scale_m"]}
+    assert agent.env_id == "UAVTerrain-v0"
+    assert agent.env_kwargs == {k: v for k, v in trained.items() if k in OBSERVATION_KEYS} and agent.env_kwargs
     env = agent.make_env(scenario="jacksboro", max_steps=5)
-    assert env.unwrapped.config.alt_scale_m == trained["alt_scale_m"] == 200.0
+    for key, value in agent.env_kwargs.items():  # every observation option the agent was trained with
+        assert getattr(env.unwrapped.config, key) == value
+    assert env.unwrapped.config.alt_scale_m == 200.0
+    assert env.observation_space == agent.model.observation_space  # a plain gym.make would not fit the model
     obs, _ = env.reset(seed=0)
     done = False
     while not done:
