@@ -10,8 +10,9 @@ import pytest
 from agents.loader import OBSERVATION_KEYS, load_agent
 
 
-def test_loaded_agent_env_has_its_training_observation_options() -> None:
-    agent = load_agent("ppo-continuous")
+@pytest.mark.parametrize("name", ["ppo-continuous", "ppo-sensor"])
+def test_loaded_agent_env_has_its_training_observation_options(name: str) -> None:
+    agent = load_agent(name)
     trained = agent.config["env_kwargs"]
     assert agent.env_id == "UAVTerrain-v0"
     assert agent.env_kwargs == {k: v for k, v in trained.items() if k in OBSERVATION_KEYS} and agent.env_kwargs

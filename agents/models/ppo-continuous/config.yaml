@@ -1,43 +1,28 @@
 config:
   algo: ppo
   env_id: UAVTerrain-v0
-  timesteps: 8000000
-  seed: 2
+  timesteps: 300000
+  seed: 1
   env_kwargs:
     max_steps: 300
     alt_scale_m: 200.0
-    coarse_size: 7
-    coarse_stride: 4.0
-    last_action: true
-    field_sensor: bestcost-field
     dem:
     - jacksboro
     - N27E086.hgt
-    - gh_N42E001.hgt.zip
-    - gh_S29W072.hgt.zip
-    - gh_N50E011.hgt.zip
-    - N49W123.tif
-    - S36E149.tif
   shaping: bestcost-field
   bc: isaa
-  bc_episodes: 40
+  bc_episodes: 30
   dagger_rounds: 3
-  eval_freq: 400000
-  eval_scenarios: 21
-  checkpoint_freq: 1000000
-  hyperparams:
-    pool_size: 512
-    pool_refresh: 16
-  vec: native
-  device: cpu
+  eval_freq: 10000
+  eval_scenarios: 10
+  checkpoint_freq: 20000
+  hyperparams: {}
 resolved_hyperparams:
-  n_envs: 256
-  pool_size: 512
-  pool_refresh: 16
+  n_envs: 8
   policy: MlpPolicy
-  n_steps: 64
-  batch_size: 4096
-  n_epochs: 4
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 10
   learning_rate: 0.0003
   gamma: 0.99
   gae_lambda: 0.95
