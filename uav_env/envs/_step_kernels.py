@@ -345,7 +345,9 @@ def _grid_move(fpar, ipar, heights, objs, gbits, w, i, j, k, m, h, t):  # pragma
         return 2, ni, nj, nk, nh
     off = ipar[w, I_GOFF]
     bq = gbits[off + (ni * gny + nj) * gnz + nk]
-    ok = layer_rule(dk, (bq & 1) != 0, (bq & 2) != 0, (gbits[off + (i * gny + j) * gnz + k] & 2) != 0)
+    ok = layer_rule(
+        dk, (bq & 1) != 0, dk > 0 and (bq & 2) != 0, dk < 0 and (gbits[off + (i * gny + j) * gnz + k] & 2) != 0
+    )
     qx = ni * fpar[w, F_GDX]
     qy = nj * fpar[w, F_GDY]
     qz = fpar[w, F_GZ0] + nk * fpar[w, F_GDZ]
