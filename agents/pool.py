@@ -243,6 +243,26 @@ class ScenarioPool:
     def scenarios(self) -> list[Scenario]:
         return [e.scenario for e in self.entries]
 
+    def get_state(self) -> dict[str, Any]:
+        """The pool's contents and clock (a checkpoint's): entries, the next scenario index, refreshes."""
+        return {
+            "entries": list(self.entries),
+            "worlds": list(self.world_pool.worlds),
+            "next_k": self._next_k,
+            "refreshes": self.refreshes,
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore :meth:`get_state`: the same contents and packed worlds, and draws ahead from the same clock."""
+        for fut in self._ahead:
+            fut.cancel()
+        self._ahead.clear()
+        self.entries = list(state["entries"])
+        self._next_k = int(state["next_k"])
+        self.refreshes = int(state["refreshes"])
+        self.world_pool.replace(range(self.cfg.size), state["worlds"])
+        self._prefetch()
+
     def close(self) -> None:
         """Stop the background worker (pending draws are cancelled)."""
         if self._executor is not None:

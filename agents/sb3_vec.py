@@ -87,6 +87,22 @@ class NativeVecEnv(VecEnv):
         """(num_envs, 9) bool allowed moves (all True for continuous actions)."""
         return self.venv.action_masks()
 
+    def get_state(self) -> dict[str, Any]:
+        """The vector env's state and the episode statistics (a checkpoint's; see ``agents.run_state``)."""
+        return {
+            "venv": self.venv.get_state(),
+            "ep_return": self._ep_return.copy(),
+            "ep_length": self._ep_length.copy(),
+            "episodes": self.episodes,
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        self.venv.set_state(state["venv"])
+        self._ep_return[:] = state["ep_return"]
+        self._ep_length[:] = state["ep_length"]
+        self.episodes = int(state["episodes"])
+        self._reset_seeds()
+
     # ------------------------------------------------------------------ the rest of SB3's VecEnv API
     def close(self) -> None:
         self.venv.close()

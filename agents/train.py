@@ -313,15 +313,32 @@ class ValidationCallback(BaseCallback):
             while self._next_eval <= steps:
                 self._next_eval += self.cfg.eval_freq
             self.evaluate()
+        if self.pool is not None:
+            self.pool.refresh()
         if steps >= self._next_ckpt:
             while self._next_ckpt <= steps:
                 self._next_ckpt += self.cfg.checkpoint_freq
-            save_checkpoint(self.model, self.out_dir, self.curve, self.wall_s())
-        if self.pool is not None:
-            self.pool.refresh()
+            save_checkpoint(self.model, self.out_dir, self.curve, self.wall_s(), run_state=self._run_state())
 
     def _on_step(self) -> bool:
         return True
+
+    def _run_state(self) -> dict[str, Any] | None:
+        """What an exact resume needs beside the model (the native layout only)."""
+        from agents.sb3_vec import NativeVecEnv
+
+        venv = self.model.get_env()
+        if not isinstance(venv, NativeVecEnv):
+            return None
+        from agents.run_state import capture
+
+        return capture(self.model, venv, self.pool, self)
+
+    def get_state(self) -> dict[str, Any]:
+        return {"next_eval": self._next_eval, "next_ckpt": self._next_ckpt, "best": self.best}
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        self._next_eval, self._next_ckpt, self.best = state["next_eval"], state["next_ckpt"], state["best"]
 
     def evaluate(self) -> None:
 
@@ -434,9 +451,16 @@ def write_curve(out_dir: Path, curve: list[dict[str, float]]) -> None:
         w.writerows(curve)
 
 
-def save_checkpoint(model: BaseAlgorithm, out_dir: Path, curve: list[dict[str, float]], wall_s: float = 0.0) -> Path:
-    """Write ``checkpoints/step_<n>.zip`` (and the replay buffer of off-policy algorithms) atomically, then
-    ``state.json`` naming it; older checkpoints are removed."""
+def save_checkpoint(
+    model: BaseAlgorithm,
+    out_dir: Path,
+    curve: list[dict[str, float]],
+    wall_s: float = 0.0,
+    run_state: dict[str, Any] | None = None,
+) -> Path:
+    """Write ``checkpoints/step_<n>.zip`` (and the replay buffer of off-policy algorithms, and the run state of
+    an exact resume, ``agents.run_state``) atomically, then ``state.json`` naming them; older checkpoints are
+    removed."""
     ckpt_dir = out_dir / "checkpoints"
     path = ckpt_dir / f"step_{model.num_timesteps:09d}.zip"
     with atomic_path(path) as tmp, open(tmp, "wb") as f:
@@ -446,22 +470,30 @@ def save_checkpoint(model: BaseAlgorithm, out_dir: Path, curve: list[dict[str, f
         buffer = path.with_suffix(".buffer.pkl")
         with atomic_path(buffer) as tmp:
             model.save_replay_buffer(tmp)
+    run = None
+    if run_state is not None:
+        from agents.run_state import write
+
+        run = path.with_suffix(".run.pkl")
+        write(run, run_state)
     state = {
         "checkpoint": path.name,
         "timesteps": model.num_timesteps,
         "buffer": buffer.name if buffer else None,
+        "run_state": run.name if run else None,
         "wall_s": round(wall_s, 3),
     }
     with atomic_path(out_dir / "state.json") as tmp:
         tmp.write_text(json.dumps(state))
     for old in ckpt_dir.glob("step_*"):
-        if old.name not in (path.name, state["buffer"]):
+        if old.name not in (path.name, state["buffer"], state["run_state"]):
             old.unlink()
     return path
 
 
 def config_differences(saved: dict[str, Any], cfg: TrainConfig, ignore: tuple[str, ...] = ()) -> list[str]:
     """The fields of ``cfg`` whose value differs from the ``saved`` config record (``asdict`` of a TrainConfig)."""
+
     def plain(x: Any) -> Any:  # tuples and lists compare equal, as they do after the YAML round trip
         return json.loads(json.dumps(x, default=str))
 
@@ -520,6 +552,10 @@ def _train(cfg: TrainConfig, out: Path, resume: bool, progress_bar: bool, pool: 
             with open(out / "learning_curve.csv") as f:
                 curve = [{k: float(v) for k, v in row.items() if v not in (None, "")} for row in csv.DictReader(f)]
     callback = ValidationCallback(cfg, out, curve, pool=pool, wall0=wall0)
+    if resume and state_file.is_file() and state.get("run_state"):  # an exact resume: the run's state too
+        from agents.run_state import read, restore
+
+        restore(read(out / "checkpoints" / state["run_state"]), model, venv, pool, callback)
     if not (resume and state_file.is_file()):
         model = build_model(cfg, venv)
         write_config(cfg, out)

@@ -330,6 +330,46 @@ class UAVTerrainVectorEnv(VectorEnv):
             self._autoreset = done
         return out.obs, rewards, terminated, truncated, infos
 
+    def get_state(self) -> dict[str, Any]:
+        """The envs' state (a checkpoint of a pool-driven training run; fixed and pool worlds only, whose worlds
+        the caller restores first): states, worlds, generators, pending resets and the last observations."""
+        if self._table is None:
+            raise gym.error.ResetNeeded("call reset() before get_state()")
+        worlds = self._table.worlds
+        return {
+            "fst": self._state.fst.copy(),
+            "ist": self._state.ist.copy(),
+            "world_ids": self._world_ids.copy(),
+            "rngs": [r.bit_generator.state for r in self._rngs],
+            "autoreset": self._autoreset.copy(),
+            "obs": self._out.obs.copy(),
+            "worlds": [worlds[w] for w in self._world_ids],
+            "pool_version": self._pool_version,
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore :meth:`get_state` (after the pool, when there is one, got its worlds back from the same
+        pickle, so that the envs' worlds are the pool's own objects)."""
+        n = self.num_envs
+        if len(state["rngs"]) != n:
+            raise ValueError(f"the state has {len(state['rngs'])} envs; this vector env has num_envs={n}")
+        if self.pool is not None:  # the envs' worlds: the pool's, or retired ones still flown (pickled with it)
+            worlds = state["worlds"]
+            kept = [w for w in worlds if not any(w is p for p in self.pool.worlds)]
+            self._table = WorldTable(list(self.pool.worlds) + kept)
+            self._world_ids = np.array([self._table.index[id(w)] for w in worlds], dtype=np.int64)
+            self._pool_version = self.pool.version
+        else:
+            self.reset()
+            self._world_ids = np.asarray(state["world_ids"], dtype=np.int64).copy()
+        self._state.fst[:] = state["fst"]
+        self._state.ist[:] = state["ist"]
+        self._state.ist[:, K.IS_WORLD] = self._world_ids
+        for r, s in zip(self._rngs, state["rngs"], strict=True):
+            r.bit_generator.state = s
+        self._autoreset = np.asarray(state["autoreset"], dtype=np.bool_).copy()
+        self._out = StepOut(np.asarray(state["obs"]).copy(), self._out.outf, self._out.outi)
+
     def action_masks(self) -> np.ndarray:
         """(num_envs, 9) bool allowed discrete moves (all True for continuous actions)."""
         if self._table is None:

@@ -1,0 +1,69 @@
+"""What a checkpoint needs beyond the model for a resumed run to equal an uninterrupted one (native layout): the
+vector env's state (positions, step counts, worlds, each env's generator), the adapter's episode statistics, the
+scenario pool's contents and clock, SB3's last observation and episode buffers, the callback's schedule, and the
+global random states SB3 draws from (NumPy's minibatch shuffles, torch's action samples, Python's random).
+
+A checkpoint is taken at a rollout boundary, after the update, where all of these agree with each other.
+"""
+
+from __future__ import annotations
+
+import pickle
+import random
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from uav_env.io.atomic import atomic_path
+
+SB3_FIELDS = ("_last_obs", "_last_episode_starts", "_last_original_obs", "ep_info_buffer", "ep_success_buffer")
+
+
+def capture(model: Any, venv: Any, pool: Any, callback: Any) -> dict[str, Any]:
+    """The run's state beside ``model`` (``venv`` a :class:`agents.sb3_vec.NativeVecEnv`)."""
+    import torch
+
+    return {
+        "env": venv.get_state(),
+        "pool": pool.get_state() if pool is not None else None,
+        "sb3": {k: getattr(model, k, None) for k in SB3_FIELDS},
+        "callback": callback.get_state(),
+        "rng": {
+            "numpy": np.random.get_state(),  # noqa: NPY002 - SB3 shuffles with the global RNG
+            "torch": torch.get_rng_state(),
+            "python": random.getstate(),
+        },
+    }
+
+
+def restore(state: dict[str, Any], model: Any, venv: Any, pool: Any, callback: Any) -> None:
+    """Put a captured state back (the inverse of :func:`capture`)."""
+    import torch
+
+    if pool is not None and state["pool"] is not None:
+        pool.set_state(state["pool"])
+    venv.set_state(state["env"])
+    for k, v in state["sb3"].items():
+        setattr(model, k, v)
+    callback.set_state(state["callback"])
+    np.random.set_state(state["rng"]["numpy"])  # noqa: NPY002 - SB3 shuffles with the global RNG
+    torch.set_rng_state(state["rng"]["torch"])
+    random.setstate(state["rng"]["python"])
+
+
+def write(path: Path, state: dict[str, Any]) -> None:
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        pickle.dump(state, f)
+
+
+def read(path: Path) -> dict[str, Any]:
+    """The run state at ``path``; ValueError naming the file when it is not one."""
+    try:
+        with open(path, "rb") as f:
+            state = pickle.load(f)
+        if not isinstance(state, dict) or "env" not in state:
+            raise TypeError("not a run state")
+    except Exception as exc:
+        raise ValueError(f"{path}: not a run state ({type(exc).__name__}: {exc})") from None
+    return state
