@@ -161,18 +161,7 @@ def test_the_register_decorator_still_works(open_world: Scenario, monkeypatch: p
         base.register("test-bad", int)
 
 
-_OWN_SMOOTHING_DICT = {"eaco-csi"}  # planners/aco/colony.py still writes its own dict, not Smoothed.as_stats()
-
-
-@pytest.mark.parametrize(
-    "name",
-    [
-        pytest.param(n, marks=pytest.mark.xfail(reason="colony.py: use Smoothed.as_stats()", strict=False))
-        if n in _OWN_SMOOTHING_DICT
-        else n
-        for n in NAMES
-    ],
-)
+@pytest.mark.parametrize("name", NAMES)
 def test_smoothing_stats_are_the_one_type(name: str, open_world: Scenario) -> None:
     st = _first_plan(name, open_world).stats.get("smoothing")
     if st is None:

@@ -355,7 +355,7 @@ def _plan(scenario: Scenario, p: ACOParams, rng: np.random.Generator) -> PlanRes
 
         sm = smooth(scenario, waypoints, method="natural", max_refinements=p.max_refinements)
         path = sm.path
-        stats["smoothing"] = {"ok": bool(sm.ok), "reason": sm.reason, "refinements": int(sm.refinements)}
+        stats["smoothing"] = sm.as_stats()
     metrics = path_metrics(scenario, path)
     stats["time_s"] = time.perf_counter() - t0
     reason = "" if metrics.feasible else "path not feasible: " + "; ".join(metrics.violations)
