@@ -23,7 +23,8 @@ import numpy as np
 
 from planners import PlanResult, plan
 from uav_env.envs.world_table import world_of
-from uav_env.world.grid import HEADINGS, PlanningGrid, heading_index
+from uav_env.world.grid import PlanningGrid, heading_index
+from uav_env.world.move_rule import isaa_move
 from uav_env.world.scenario import Scenario
 
 
@@ -115,15 +116,15 @@ class _Tracker:
         if step + 1 < len(self.waypoints):
             nxt = grid.to_index(self.waypoints[step + 1])
             for m in range(9):
-                h2 = (h + m // 3 - 1) % 8
-                if np.array_equal(here + np.array([*HEADINGS[h2], m % 3 - 1]), nxt) and mask[m]:
+                _, di, dj, dk = isaa_move(h, m, 1)
+                if np.array_equal(here + np.array([di, dj, dk]), nxt) and mask[m]:
                     return m
         # otherwise: the allowed move landing nearest to the path one leg ahead
         q = self.target(p, self.scenario.limits.step_m)
         best, best_d = int(np.argmax(mask)) if mask.any() else 4, math.inf
         for m in np.flatnonzero(mask):
-            h2 = (h + m // 3 - 1) % 8
-            cand = grid.to_point(here + np.array([*HEADINGS[h2], m % 3 - 1]))
+            _, di, dj, dk = isaa_move(h, int(m), 1)
+            cand = grid.to_point(here + np.array([di, dj, dk]))
             dist = float(np.linalg.norm(cand - q))
             if dist < best_d:
                 best, best_d = int(m), dist
