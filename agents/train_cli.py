@@ -13,6 +13,7 @@ from tqdm import tqdm
 from agents.cli import add_parallel_arguments
 from agents.parallel import MissingExtraError
 from uav_env.io.cli_args import parse_key_values
+from uav_env.io.cli_errors import check_writable, one_line
 
 if TYPE_CHECKING:
     from agents.train import TrainConfig
@@ -74,6 +75,9 @@ def main(argv: list[str] | None = None) -> int:
             vec=args.vec,
             device=args.device,
         )
+        check_writable(args.out, "--out", directory=True)  # before minutes of training, not after
+        if args.export:
+            check_writable(args.export, "--export", directory=True)
         if args.seeds is not None:
             return _train_seeds(cfg, args)
         if args.workers is not None or args.ray is not None:
@@ -86,8 +90,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.export:
             export_run(args.out, args.export)
             print(f"exported the model, config and learning curve to {args.export}")
-    except (ValueError, FileNotFoundError, MissingExtraError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+    except (ValueError, OSError, MissingExtraError) as exc:  # a user's error: one line (as user_errors_exit_2)
+        print(f"uav-train: error: {one_line(exc)}", file=sys.stderr)
         return 2
     except ConnectionError as exc:  # no Ray cluster at --ray
         print(f"error: --ray {args.ray}: {exc}", file=sys.stderr)

@@ -191,3 +191,11 @@ def test_uav_compare_reads_the_agents_learning_curves_before_the_work(tmp_path, 
     assert compare_main([*argv, "--policies", "random"]) == 2
     err = capsys.readouterr().err.strip()
     assert "learning_curve.csv: line 3: mean_return='oops' is not a number" in err and len(err.splitlines()) == 1
+
+
+def test_uav_train_unwritable_out_is_refused_before_training(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("a file, not a directory")
+    args = ["--algo", "ppo", "--env", "UAVTerrain-v0", "--timesteps", "64", "--out", str(blocker / "run")]
+    r = run_cli("uav-train", *args)
+    assert_one_line_error(r, "uav-train", "--out", "is not a directory")
