@@ -81,9 +81,8 @@ def metrics_table(result: PlanResult) -> str:
             v = result.stats[key]
             rows.append((key, f"{v:.4f}" if isinstance(v, float) else str(v)))
     if "smoothing" in result.stats:
-        s = result.stats["smoothing"]  # planners report different keys (ACO has no "method")
-        head = f"{s['method']}, " if "method" in s else ""
-        rows.append(("smoothing", f"{head}ok={s.get('ok')}, refinements={s.get('refinements')} {s.get('reason', '')}"))
+        s = result.stats["smoothing"]  # planners.smoothing.SmoothingStats, the one type every planner reports
+        rows.append(("smoothing", f"{s['method']}, ok={s['ok']}, refinements={s['refinements']} {s['reason']}"))
     if result.metrics is not None:
         for key, value in result.metrics.as_dict().items():
             if key == "violations":

@@ -237,7 +237,7 @@ def test_uav_plan_html_with_several_planners(tmp_path, capsys):
     assert main([*args, "--html", str(dest)]) == 0
     out = capsys.readouterr().out
     assert f"wrote {dest}" in out and "eaco-csi on eaco-simple (seed 0)" in out
-    assert "smoothing         ok=True" in out  # ACO's smoothing stats have no method
+    assert "smoothing         natural, ok=True" in out  # EACO-CSI's cubic spline, in the one smoothing-stats type
     data = figure_from_html(dest.read_text())
     assert [t["name"] for t in data][-2:] == ["astar", "eaco-csi"]
 
