@@ -140,3 +140,17 @@ def test_field_sensor_reads_the_slope_of_the_potential(scenario) -> None:
             break
     with pytest.raises(ValueError, match="field_sensor='nothing' is not a registered potential"):
         gym.make("UAVTerrain-v0", field_sensor="nothing")
+
+
+def test_each_potential_gets_its_own_packed_world(scenario) -> None:
+    """Envs over one scenario with different potentials never share a cached world (the cache is keyed by the
+    potential function itself, not by an id a later function can reuse)."""
+    starts = {}
+    for _ in range(3):
+        for kind in ("bestcost-field", "isaa-field"):
+            vec = _vector(UAVTerrainVectorEnv, scenario, kind, 1.0)
+            vec.reset(seed=0)
+            starts.setdefault(kind, set()).add(float(vec._state.fst[0, K.FS_PHI]))
+            del vec
+    assert len(starts["bestcost-field"]) == len(starts["isaa-field"]) == 1
+    assert starts["bestcost-field"] != starts["isaa-field"]

@@ -169,7 +169,7 @@ class UAVTerrainVectorEnv(VectorEnv):
             return world_of(s, self.discrete)
         fn = self.potential
         return s.cached(
-            ("env_world_shaped", self.discrete, id(fn)), lambda: with_potential(world_of(s, self.discrete), *fn(s))
+            ("env_world_shaped", self.discrete, fn), lambda: with_potential(world_of(s, self.discrete), *fn(s))
         )
 
     def _draw(self, envs: Sequence[int] | np.ndarray) -> None:
