@@ -378,9 +378,22 @@ def masks(tab, st, out):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _step_env(discrete, act_f, act_i, tab, cfg, fst, ist, obs, outf, outi, e, wf, wi):  # pragma: no cover
-    """One leg of env e (see :func:`step`)."""
-    fpar, ipar, heights, objs, gbits = tab.fpar, tab.ipar, tab.heights, tab.objs, tab.gbits
+def _shape(fpar, ipar, phi, cfg, fst, outf, e, w, discrete, terminal, x, y, z, psi, i, j, k, h):  # pragma: no cover
+    """Potential-based shaping of env e's step: F = gamma Phi(s') - Phi(s), Phi = 0 when terminal, added to the
+    reward (out of line, so that the unshaped step stays lean)."""
+    phi1 = 0.0 if terminal else potential(fpar, ipar, phi, w, discrete, x, y, z, psi, i, j, k, h)
+    f_term = cfg[C_GAMMA] * phi1 - fst[e, FS_PHI]
+    fst[e, FS_PHI] = phi1
+    outf[e, O_SHAPING] = f_term
+    outf[e, O_REWARD] += f_term
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _step_env(
+    discrete, act_f, act_i, fpar, ipar, heights, objs, gbits, phi, cfg, fst, ist, obs, outf, outi, e, wf, wi
+):  # pragma: no cover - compiled
+    """One leg of env e (see :func:`step`; the world table's arrays passed one by one, which keeps this per-env
+    call as cheap as it was before the named tuples)."""
     w = ist[e, IS_WORLD]
     t = fst[e, FS_T]
     px = fst[e, 0]
@@ -438,14 +451,9 @@ def _step_env(discrete, act_f, act_i, tab, cfg, fst, ist, obs, outf, outi, e, wf
     outf[e, O_GOAL] = g_term
     outf[e, O_CRASH] = x_term
     outf[e, O_SHAPING] = 0.0
-    if ipar[w, I_PHIKIND] != PHI_NONE and cfg[C_SHAPE] != 0.0:  # F = gamma Phi(s') - Phi(s), Phi = 0 when terminal
-        phi1 = 0.0
-        if not (success or code != 0):
-            phi1 = potential(fpar, ipar, tab.phi, w, discrete, qx, qy, qz, psi, ni, nj, nk, nh)
-        f_term = cfg[C_GAMMA] * phi1 - fst[e, FS_PHI]
-        fst[e, FS_PHI] = phi1
-        outf[e, O_SHAPING] = f_term
-        outf[e, O_REWARD] += f_term
+    if ipar[w, I_PHIKIND] != PHI_NONE and cfg[C_SHAPE] != 0.0:
+        terminal = success or code != 0
+        _shape(fpar, ipar, phi, cfg, fst, outf, e, w, discrete, terminal, qx, qy, qz, psi, ni, nj, nk, nh)
     # The leg takes its length / speed: step_m for every continuous leg, 1 to about 1.5 cells for a lattice move.
     if discrete:
         t1 = t + math.sqrt((qx - px) ** 2 + (qy - py) ** 2 + (qz - pz) ** 2) / fpar[w, F_SPEED]
@@ -457,7 +465,7 @@ def _step_env(discrete, act_f, act_i, tab, cfg, fst, ist, obs, outf, outi, e, wf
     outi[e, O_SUCCESS] = 1 if success else 0
     fst[e, FS_A0] = a0
     fst[e, FS_A1] = a1
-    observe_one(fpar, ipar, heights, objs, tab.phi, cfg, w, qx, qy, qz, psi, gamma, t1, a0, a1, obs[e], wf, wi)
+    observe_one(fpar, ipar, heights, objs, phi, cfg, w, qx, qy, qz, psi, gamma, t1, a0, a1, obs[e], wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -466,17 +474,21 @@ def step(discrete, act_f, act_i, active, tab, cfg, st, out):  # pragma: no cover
     ``out`` the :class:`StepOut` (columns ``O_*``: reward, its cost, goal, crash and shaping terms, the threat at
     the new point, the collision code and success). The leg is checked and costed with the weather at the
     departure time; the observation is at the arrival time."""
+    fpar, ipar, heights, objs, gbits, phi = tab.fpar, tab.ipar, tab.heights, tab.objs, tab.gbits, tab.phi
     fst, ist = st.fst, st.ist
     obs, outf, outi = out.obs, out.outf, out.outi
     wf, wi = scratch(cfg)
     for e in range(fst.shape[0]):
         if active[e]:
-            _step_env(discrete, act_f, act_i, tab, cfg, fst, ist, obs, outf, outi, e, wf, wi)
+            _step_env(
+                discrete, act_f, act_i, fpar, ipar, heights, objs, gbits, phi, cfg, fst, ist, obs, outf, outi, e, wf, wi
+            )
 
 
 @nb.njit(cache=True, error_model="numpy", parallel=True)
 def step_par(discrete, act_f, act_i, active, tab, cfg, st, out):  # pragma: no cover - compiled
     """:func:`step` with the envs spread over threads in chunks of ``CHUNK`` envs (the same result per env)."""
+    fpar, ipar, heights, objs, gbits, phi = tab.fpar, tab.ipar, tab.heights, tab.objs, tab.gbits, tab.phi
     fst, ist = st.fst, st.ist
     obs, outf, outi = out.obs, out.outf, out.outi
     n = fst.shape[0]
@@ -484,4 +496,23 @@ def step_par(discrete, act_f, act_i, active, tab, cfg, st, out):  # pragma: no c
         wf, wi = scratch(cfg)
         for e in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
             if active[e]:
-                _step_env(discrete, act_f, act_i, tab, cfg, fst, ist, obs, outf, outi, e, wf, wi)
+                _step_env(
+                    discrete,
+                    act_f,
+                    act_i,
+                    fpar,
+                    ipar,
+                    heights,
+                    objs,
+                    gbits,
+                    phi,
+                    cfg,
+                    fst,
+                    ist,
+                    obs,
+                    outf,
+                    outi,
+                    e,
+                    wf,
+                    wi,
+                )
