@@ -18,7 +18,6 @@ so a record does not depend on which other episodes ran before it, in which proc
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 import hashlib
 import json
 from collections.abc import Callable, Sequence
@@ -31,15 +30,14 @@ import numpy as np
 import yaml
 
 from agents.evaluate import RandomPolicy, evaluate_policy_on_suite, isaa_costs
+from agents.loader import MODELS_DIR, observation_kwargs
 from agents.parallel import JobRunner, check_workers, default_workers
 from agents.records import EpisodeRecord, append_record, read_records, run_lock, write_records
 from agents.reference import PlannerPolicy
 from agents.report import PolicySummary, aggregate, write_tables
 from agents.suites import SuiteEntry
-from uav_env.envs.observation import EgocentricObservation
 from uav_env.io.atomic import atomic_path
 
-MODELS_DIR = Path(__file__).resolve().parent / "models"
 DISCRETE, CONTINUOUS = "UAVTerrainDiscrete-v0", "UAVTerrain-v0"
 
 
@@ -58,15 +56,9 @@ class PolicySpec:
     env_kwargs: dict[str, Any] = field(default_factory=dict)
 
 
-# The env options that change what an agent observes: a shipped agent flies with the values it was trained with.
-# The episode's length and reward stay the benchmark's, the same for every policy.
-OBSERVATION_KEYS = tuple(f.name for f in dataclasses.fields(EgocentricObservation))  # what an agent sees
+# A shipped agent flies with the observation options it was trained with (agents.loader.observation_kwargs); the
+# episode's length and reward stay the benchmark's, the same for every policy.
 REPLAN_DRIFT_M = 300.0  # how far a cell may drift before the replanning planners plan again
-
-
-def observation_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
-    """The observation options (``OBSERVATION_KEYS``) of a run config's ``env_kwargs``, which the agent flies with."""
-    return {k: v for k, v in (cfg.get("env_kwargs") or {}).items() if k in OBSERVATION_KEYS}
 
 
 REPO_ROOT = Path(__file__).resolve().parents[1]

@@ -35,7 +35,8 @@ def time_predict(model, env_id: str, env_kwargs: dict, steps: int, seed: int = 0
 def main(argv: list[str] | None = None) -> int:
     import torch
 
-    from agents.compare import MODELS_DIR, load_model, observation_kwargs
+    from agents.compare import load_model
+    from agents.loader import MODELS_DIR, observation_kwargs
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--steps", type=int, default=2000)

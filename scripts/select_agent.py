@@ -20,8 +20,9 @@ from tqdm import tqdm
 def main(argv: list[str] | None = None) -> int:
     import torch
 
-    from agents.compare import observation_kwargs, read_model_config
+    from agents.compare import read_model_config
     from agents.evaluate import evaluate_policy_on_suite
+    from agents.loader import observation_kwargs
     from agents.suites import suite
     from agents.train import algorithms, export_run
 

@@ -6,8 +6,9 @@ import shutil
 import gymnasium as gym
 import yaml
 
-from agents.compare import MODELS_DIR, OBSERVATION_KEYS, model_specs, planner_specs
+from agents.compare import MODELS_DIR, model_specs, planner_specs
 from agents.evaluate import run_episode
+from agents.loader import OBSERVATION_KEYS
 from agents.suites import suite
 
 

@@ -26,7 +26,6 @@ from uav_env.envs import _env_kernels as K
 from uav_env.envs import _step_kernels as S
 from uav_env.envs.env import EnvConfig, action_space, draw_scenario, options_switch_scenario, resolve_scenario
 from uav_env.envs.pool import WorldPool
-from uav_env.envs.potentials import potential_fn
 from uav_env.envs.world_table import State, StepOut, World, WorldTable, reset_states, with_potential, world_of
 from uav_env.world.memory import check_allocation
 from uav_env.world.metrics import path_metrics
@@ -115,8 +114,6 @@ class UAVTerrainVectorEnv(VectorEnv):
         self.pool_pinned = bool(pool_pinned)
         self.config = EnvConfig.from_kwargs({**config, "max_steps": int(max_episode_steps)})
         self._shape = bool(shape_rewards) if shape_rewards is not None else (potential is not None or pool is not None)
-        if potential is None and pool is None and self.config.field_sensor is not None:
-            potential = potential_fn(self.config.field_sensor)
         self.potential = potential
         self.max_episode_steps = self.config.max_steps
         self.obs_type = self.config.observation_type()
@@ -165,8 +162,8 @@ class UAVTerrainVectorEnv(VectorEnv):
 
     def _world(self, s: Scenario) -> World:
         """The packed world of a scenario (with its potential when ``potential`` is set), cached on it."""
-        if self.potential is None:
-            return world_of(s, self.discrete)
+        if self.potential is None:  # the plain world, or the field_sensor's (the single env's own cached world)
+            return self.config.sensed_world(s, self.discrete)
         fn = self.potential
         return s.cached(
             ("env_world_shaped", self.discrete, fn), lambda: with_potential(world_of(s, self.discrete), *fn(s))
