@@ -154,3 +154,10 @@ def test_each_potential_gets_its_own_packed_world(scenario) -> None:
             del vec
     assert len(starts["bestcost-field"]) == len(starts["isaa-field"]) == 1
     assert starts["bestcost-field"] != starts["isaa-field"]
+
+
+def test_vector_env_field_sensor_equals_the_single_env(scenario) -> None:
+    vec = UAVTerrainVectorEnv(num_envs=1, scenario=scenario, field_sensor="bestcost-field")
+    single = gym.make("UAVTerrain-v0", scenario=scenario, field_sensor="bestcost-field")
+    np.testing.assert_array_equal(vec.reset(seed=0)[0][0], single.reset(seed=0)[0])
+    assert (vec._state.fst[:, K.FS_PHI] != 0).all() and "shaping" not in vec.step(np.zeros((1, 2)))[4]["reward_terms"]
