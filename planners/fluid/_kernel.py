@@ -1,5 +1,6 @@
 """Compiled kernels of the fluid planner (numba): the blended flow field, the fixed-step RK4 streamline
-integrator of a whole bundle, and the chamfer cone envelope used for the terrain floor.
+integrator of a whole bundle, the chamfer cone envelope used for the terrain floor, and the distance of many
+points to the nearest sphere (f2).
 
 Coordinates are metres in the planner's flow frame (x, y as the scenario, z = height above the terrain floor,
 see ``planners.fluid.obstacles``). Obstacles: spheres (centre (n, 3), radius (n,)) and vertical cylinders
@@ -30,23 +31,41 @@ def surface_distances(p: np.ndarray, sc: np.ndarray, sr: np.ndarray, cc: np.ndar
 
 
 @nb.njit(cache=True)
+def nearest_sphere_distance(pts: np.ndarray, sc: np.ndarray, sr: np.ndarray, out: np.ndarray) -> None:
+    """out[k] = min(out[k], min_i |pts[k] - sc[i]| - sr[i]): the distance (m) from each of (N, 3) points to the
+    nearest sphere surface (negative inside), folded into ``out`` (N,)."""
+    for k in range(pts.shape[0]):
+        d = out[k]
+        for i in range(sr.shape[0]):
+            dx, dy, dz = pts[k, 0] - sc[i, 0], pts[k, 1] - sc[i, 1], pts[k, 2] - sc[i, 2]
+            d = min(d, np.sqrt(dx * dx + dy * dy + dz * dz) - sr[i])
+        out[k] = d
+
+
+@nb.njit(cache=True)
 def blend_weights(b: np.ndarray, alpha: np.ndarray) -> None:
-    """alpha_i = prod_{j != i} b_j / (b_i + b_j) (seed eq. 6), normalised to sum 1, from surface distances b."""
+    """alpha_i = prod_{j != i} b_j / (b_i + b_j) (seed eq. 6), normalised to sum 1, from surface distances b.
+
+    Computed as 1 / prod_{j != i} (1 + b_i / b_j): 2 n divisions instead of n^2, and the products over j run
+    across i at once (they vectorise); a product that overflows gives alpha_i = 0, as the quotients' product
+    underflows to 0."""
     n = b.shape[0]
+    for i in range(n):
+        alpha[i] = 1.0
+    for j in range(n):
+        inv_j = 1.0 / max(b[j], 1e-12)
+        for i in range(n):
+            f = 1.0 + max(b[i], 1e-12) * inv_j
+            alpha[i] *= f if i != j else 1.0
     total = 0.0
     for i in range(n):
-        bi = max(b[i], 1e-12)
-        a = 1.0
-        for j in range(n):
-            if j != i:
-                bj = max(b[j], 1e-12)
-                a *= bj / (bi + bj)
-        alpha[i] = a
-        total += a
+        alpha[i] = 1.0 / alpha[i]
+        total += alpha[i]
     if total > 0.0 and np.isfinite(total):
+        scale = 1.0 / total
         for i in range(n):
-            alpha[i] /= total
-    else:  # every product underflowed: the nearest obstacle alone
+            alpha[i] *= scale
+    else:  # every product overflowed: the nearest obstacle alone
         k = np.argmin(b)
         for i in range(n):
             alpha[i] = 1.0 if i == k else 0.0

@@ -2,8 +2,9 @@
 
 Start points are drawn (from the planner's Generator) in a small disc perpendicular to the start-goal
 direction, ``lead`` metres ahead of the start; each streamline runs from its start point to the goal and its
-path is [start] + streamline, resampled at ``step_m`` and checked by the shared ``path_metrics``: a streamline
-that does not reach the goal or breaks a limit is rejected. Sub-objectives per path:
+path is [start] + streamline, resampled at ``step_m`` and checked by the shared path metrics (all paths at once,
+``path_metrics_many``): a streamline that does not reach the goal or breaks a limit is rejected.
+Sub-objectives per path:
 
 - f1: 3D Manhattan length sum |dx| + |dy| + |dz| (m) in the stream frame (x along start -> goal, as eq. 4's
   frame; in the map frame a diagonal flight's Manhattan length hardly changes with detours);
@@ -25,7 +26,7 @@ import numpy as np
 
 from planners.fluid import _kernel as kernel
 from planners.fluid.obstacles import FlowWorld
-from uav_env.world.metrics import PathMetrics, path_metrics
+from uav_env.world.metrics import PathMetrics, path_metrics_many
 from uav_env.world.scenario import Scenario
 
 STATUS_TEXT = {
@@ -187,10 +188,11 @@ def obstacle_distance(scenario: Scenario, pts: np.ndarray) -> np.ndarray:
     """(N,) distance (m) from points (metres AMSL) to the nearest real obstacle, the ground included."""
     x, y, z = pts[:, 0], pts[:, 1], pts[:, 2]
     d = scenario.clearance_at(pts)
-    if scenario.spheres:  # all spheres at once: (N, n) distances to the surfaces, as Sphere.surface_distance
+    if scenario.spheres:  # compiled: the nearest sphere surface per point, as Sphere.surface_distance
         c = np.array([s.center for s in scenario.spheres], dtype=float)
         r = np.array([s.radius for s in scenario.spheres], dtype=float)
-        d = np.minimum(d, (np.linalg.norm(pts[:, None, :] - c[None], axis=2) - r).min(axis=1))
+        d = np.array(d, dtype=float)
+        kernel.nearest_sphere_distance(np.ascontiguousarray(pts, dtype=float), c.reshape(-1, 3), r, d)
     for c in scenario.weather:
         below = np.ones_like(z, dtype=bool) if c.top is None else z <= c.top
         d = np.where(below, np.minimum(d, c.distance(x, y) - c.core_radius), d)
@@ -200,15 +202,30 @@ def obstacle_distance(scenario: Scenario, pts: np.ndarray) -> np.ndarray:
     return d
 
 
-def objectives(scenario: Scenario, dense: np.ndarray, path: np.ndarray, m: PathMetrics, ds_safe: float) -> np.ndarray:
-    """(4,) raw f1..f4 of one path (see the module docstring)."""
+def stream_frame(scenario: Scenario) -> np.ndarray:
+    """(3, 3) rows e1, e2, e3 of f1's stream frame: x along start -> goal, y level and across, z completes it."""
     d = scenario.goal - scenario.start
-    e1 = d / np.linalg.norm(d)  # the stream frame: x along start -> goal, y level and across, z completes it
+    e1 = d / np.linalg.norm(d)
     e2 = np.array([-e1[1], e1[0], 0.0]) if np.hypot(e1[0], e1[1]) > 1e-9 else np.array([0.0, 1.0, 0.0])
     e2 /= np.linalg.norm(e2)
-    frame = np.stack([e1, e2, np.cross(e1, e2)])
+    return np.stack([e1, e2, np.cross(e1, e2)])
+
+
+def objectives(
+    scenario: Scenario,
+    dense: np.ndarray,
+    path: np.ndarray,
+    m: PathMetrics,
+    ds_safe: float,
+    dmin: float | None = None,
+    frame: np.ndarray | None = None,
+) -> np.ndarray:
+    """(4,) raw f1..f4 of one path (see the module docstring); ``dmin`` (m, the nearest obstacle distance of
+    ``dense``) and ``frame`` (:func:`stream_frame`), when given, are used as computed once for the bundle."""
+    frame = stream_frame(scenario) if frame is None else frame
     f1 = float(np.abs(np.diff(path, axis=0) @ frame.T).sum())
-    dmin = float(obstacle_distance(scenario, dense).min())
+    if dmin is None:
+        dmin = float(obstacle_distance(scenario, dense).min())
     f2 = 1.0 / ds_safe if dmin > ds_safe else 1.0 / max(dmin, 1e-6)
     return np.array([f1, f2, m.n_manoeuvres_lon, m.n_manoeuvres_lat], dtype=float)
 
@@ -237,27 +254,35 @@ def make_bundle(
     heads = res[4] if len(res) > 4 else np.tile(scenario.start, (len(starts), 1))
     t_int = time.perf_counter() - t0
     n = len(starts)
-    lines, paths, reasons, mets = [], [], [], []
+    lines, paths, reasons = [], [], []
+    mets: list[PathMetrics | None] = [None] * n
     feasible = np.zeros(n, dtype=bool)
     raw, energy = np.full((n, 4), np.nan), np.full(n, np.nan)
+    flow = world.to_world(np.concatenate([out[i, : counts[i]] for i in range(n)]))  # all lines, mapped at once
+    ends = np.cumsum(counts)
     for i in range(n):
-        dense = np.vstack([heads[i], world.to_world(out[i, : counts[i]])])
+        dense = np.vstack([heads[i], flow[ends[i] - counts[i] : ends[i]]])
         dense[-1] = scenario.goal if status[i] == kernel.REACHED else dense[-1]
         lines.append(dense)
-        if status[i] != kernel.REACHED:
-            paths.append(np.zeros((0, 3)))
-            reasons.append(STATUS_TEXT[int(status[i])])
-            mets.append(None)
-            continue
-        path = resample(dense, scenario.limits.step_m)
-        m = path_metrics(scenario, path, manoeuvre_threshold_deg=manoeuvre_deg)
-        paths.append(path)
-        mets.append(m)
-        problems = list(m.violations)
-        if min_radius_m > 0 and m.max_curvature > 1.0 / min_radius_m + 1e-9:
-            problems.append(f"turn radius {1.0 / m.max_curvature:.1f} m is below R_lat={min_radius_m:.1f} m")
-        feasible[i] = not problems
-        reasons.append("; ".join(problems))
-        raw[i] = objectives(scenario, dense, path, m, ds_safe)
-        energy[i] = m.energy_j
+        reached = status[i] == kernel.REACHED
+        paths.append(resample(dense, scenario.limits.step_m) if reached else np.zeros((0, 3)))
+        reasons.append("" if reached else STATUS_TEXT[int(status[i])])
+    done = np.flatnonzero(status == kernel.REACHED)
+    if done.size:  # the checks and f2's obstacle distances of all reached paths at once
+        checked = path_metrics_many(scenario, [paths[i] for i in done], manoeuvre_threshold_deg=manoeuvre_deg)
+        sizes = np.array([len(lines[i]) for i in done])
+        dmins = np.minimum.reduceat(
+            obstacle_distance(scenario, np.concatenate([lines[i] for i in done])),
+            np.concatenate([[0], np.cumsum(sizes)[:-1]]),
+        )
+        frame = stream_frame(scenario)
+        for i, m, dmin in zip(done, checked, dmins, strict=True):
+            mets[i] = m
+            problems = list(m.violations)
+            if min_radius_m > 0 and m.max_curvature > 1.0 / min_radius_m + 1e-9:
+                problems.append(f"turn radius {1.0 / m.max_curvature:.1f} m is below R_lat={min_radius_m:.1f} m")
+            feasible[i] = not problems
+            reasons[i] = "; ".join(problems)
+            raw[i] = objectives(scenario, lines[i], paths[i], m, ds_safe, float(dmin), frame)
+            energy[i] = m.energy_j
     return Bundle(lines, paths, status, reasons, mets, feasible, raw, energy, steps, t_int)

@@ -8,6 +8,7 @@ move in metres and W the weather threat (ISAA eq. 4: distance, climb and threat 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -75,10 +76,14 @@ class EnergyModel:
         p = as_points(path)
         if len(p) < 2:
             return 0.0
+        return float(self.leg_energies(p).sum())
+
+    def leg_energies(self, path: np.ndarray) -> np.ndarray:
+        """(N - 1,) the terms of :meth:`path_energy`, one per leg of an (N, 3) path, joules."""
+        p = as_points(path)
         legs = np.linalg.norm(np.diff(p, axis=0), axis=1)
         m, g = self.mass, self.g
-        e = m * g * p[1:, 2] + 0.5 * m * self.v0**2 + m * g * self.specific_energy_per_metre() * legs
-        return float(e.sum())
+        return m * g * p[1:, 2] + 0.5 * m * self.v0**2 + m * g * self.specific_energy_per_metre() * legs
 
 
 @dataclass(frozen=True)
@@ -122,8 +127,23 @@ def turn_angles(path: np.ndarray, min_leg_m: float = 1e-6) -> np.ndarray:
     """Absolute heading changes (deg) at the interior vertices, skipping legs shorter than ``min_leg_m``
     horizontally (a heading is undefined there)."""
     heading, _, horiz = leg_angles(path)
-    h = heading[horiz > min_leg_m]
-    return np.abs(_wrap_deg(np.diff(h))) if len(h) > 1 else np.zeros(0)
+    return _turns(heading, horiz, np.zeros(len(heading), dtype=np.int64), min_leg_m)[0]
+
+
+def _within(values: np.ndarray, group: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Differences of consecutive values that belong to the same group (ids non-decreasing), and their group."""
+    same = group[1:] == group[:-1]
+    return np.diff(values)[same], group[1:][same]
+
+
+def _turns(
+    heading: np.ndarray, horiz: np.ndarray, group: np.ndarray, min_leg_m: float = 1e-6
+) -> tuple[np.ndarray, np.ndarray]:
+    """The turn rule of :func:`turn_angles` over legs tagged with a path id: (absolute heading changes deg, path
+    id of each); legs shorter than ``min_leg_m`` horizontally are skipped."""
+    keep = horiz > min_leg_m
+    d, g = _within(heading[keep], group[keep])
+    return np.abs(_wrap_deg(d)), g
 
 
 def curvatures(path: np.ndarray) -> np.ndarray:
@@ -152,51 +172,116 @@ def path_metrics(
     come from dense samples (``scenario.densify``). Manoeuvre counts are the fluid paper's f3 and f4 (eq. 8):
     vertices where the flight-path angle (f3) or the heading (f4) changes by more than the threshold.
     ``feasible`` holds when nothing is hit and every limit of ``scenario.limits`` is met (``tol`` slack).
+    The one-path case of :func:`path_metrics_many` (the same code).
     """
     p = as_points(path)
     if len(p) < 2 or not np.all(np.isfinite(p)):
         raise ValueError(f"path must be a finite (N, 3) array with N >= 2, got shape {p.shape}")
+    return _metrics(scenario, [p], t, manoeuvre_threshold_deg, energy_model or EnergyModel(), tol)[0]
+
+
+def path_metrics_many(
+    scenario: Scenario,
+    paths: Sequence[np.ndarray],
+    t: float = 0.0,
+    manoeuvre_threshold_deg: float = 1.0,
+    energy_model: EnergyModel | None = None,
+    tol: float = 1e-6,
+) -> list[PathMetrics]:
+    """:func:`path_metrics` of each (N_i, 3) path (metres), computed at once: the dense samples of all paths are
+    checked by one call of the scenario's feasibility code. Each result equals ``path_metrics`` of that path
+    alone, to the bit."""
+    pts = [as_points(p) for p in paths]
+    for i, p in enumerate(pts):
+        if len(p) < 2 or not np.all(np.isfinite(p)):
+            raise ValueError(f"paths[{i}] must be a finite (N, 3) array with N >= 2, got shape {p.shape}")
+    return _metrics(scenario, pts, t, manoeuvre_threshold_deg, energy_model or EnergyModel(), tol)
+
+
+def _group_max(values: np.ndarray, group: np.ndarray, n: int) -> np.ndarray:
+    """(n,) max of values >= 0 per group id (0 for a group without values)."""
+    out = np.zeros(n)
+    np.maximum.at(out, group, values)
+    return out
+
+
+def _metrics(
+    scenario: Scenario, pts: list[np.ndarray], t: float, threshold_deg: float, energy: EnergyModel, tol: float
+) -> list[PathMetrics]:
+    """The metrics of validated (N_i >= 2, 3) paths: every per-leg, per-vertex and per-sample quantity is
+    evaluated once over the paths laid end to end (the joints between paths are dropped), sums are taken per
+    path, so each path gets the numbers it gets alone."""
+    n = len(pts)
+    if n == 0:
+        return []
     lim = scenario.limits
-    legs = np.linalg.norm(np.diff(p, axis=0), axis=1)
-    _heading, gamma, _horiz = leg_angles(p)
-    turns = turn_angles(p)
-    kappa = curvatures(p)
-    dense, _ = scenario.densify(p)
-    clearance = scenario.clearance_at(dense)
+    sizes = np.array([len(p) for p in pts], dtype=np.int64)
+    first = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    allp = np.concatenate(pts)
+    own = np.ones(len(allp) - 1, dtype=bool)  # leg j runs from vertex j to j + 1; the joints are not legs
+    own[(first + sizes - 1)[:-1]] = False
+    leg_path = np.repeat(np.arange(n), sizes)[:-1]
+    legs = np.linalg.norm(np.diff(allp, axis=0), axis=1)
+    heading, gamma, horiz = leg_angles(allp)
+    turns, turn_path = _turns(heading[own], horiz[own], leg_path[own])
+    max_turn = _group_max(turns, turn_path, n)
+    n_lat = np.bincount(turn_path[turns > threshold_deg], minlength=n)
+    steady = own & (legs > tol)
+    dgamma, dgamma_path = _within(gamma[steady], leg_path[steady])
+    n_lon = np.bincount(dgamma_path[np.abs(dgamma) > threshold_deg], minlength=n)
+    leg_first = first - np.arange(n)  # each path's first leg among the own legs
+    gamma_hi = np.maximum.reduceat(gamma[own], leg_first)
+    gamma_lo = np.minimum.reduceat(gamma[own], leg_first)
+    interior = own[:-1] & own[1:]  # vertex j + 1 between legs j and j + 1 of one path
+    kappa = _group_max(curvatures(allp)[interior], leg_path[:-1][interior], n)
+    cost = move_cost(scenario, allp[:-1], allp[1:], t)
+    leg_energy = energy.leg_energies(allp)
+    dense, _, offsets = scenario.densify_many(pts)
+    clearance = np.minimum.reduceat(scenario.clearance_at(dense), offsets[:-1])
     seg = np.linalg.norm(np.diff(dense, axis=0), axis=1)
     w = scenario.threat_at(dense, t)
-    exposure = float(np.sum(0.5 * (w[1:] + w[:-1]) * seg))
+    w_ds = 0.5 * (w[1:] + w[:-1]) * seg  # trapezoids of integral W ds (the last of each path is a joint)
     codes = scenario.violations(dense, t)
-    metrics = dict(
-        n_waypoints=len(p),
-        length_m=float(legs.sum()),
-        cost=path_cost(scenario, p, t),
-        max_turn_deg=float(turns.max(initial=0.0)),
-        max_climb_deg=float(max(0.0, gamma.max())),
-        max_dive_deg=float(max(0.0, -gamma.min())),
-        min_clearance_m=float(clearance.min()),
-        threat_exposure=exposure,
-        n_manoeuvres_lon=int(np.count_nonzero(np.abs(np.diff(gamma[legs > tol])) > manoeuvre_threshold_deg)),
-        n_manoeuvres_lat=int(np.count_nonzero(turns > manoeuvre_threshold_deg)),
-        max_curvature=float(kappa.max(initial=0.0)),
-        energy_j=(energy_model or EnergyModel()).path_energy(p),
-    )
-    problems: list[str] = []
-    bad = np.flatnonzero(codes)
-    if bad.size:
-        kinds = sorted({Violation(int(c)).name.lower() for c in codes[bad]})
-        x, y, z = dense[bad[0]]
-        problems.append(f"collision ({', '.join(kinds)}) first at x={x:.1f}, y={y:.1f}, z={z:.1f} m")
-    checks = (
-        ("max_turn_deg", metrics["max_turn_deg"], lim.max_turn_deg),
-        ("max_climb_deg", metrics["max_climb_deg"], lim.max_climb_deg),
-        ("max_dive_deg", metrics["max_dive_deg"], lim.max_dive_deg),
-    )
-    for name, value, limit in checks:
-        if value > limit + tol:
-            problems.append(f"{name}={value:.3f} exceeds the limit {limit:.3f}")
-    if lim.min_turn_radius_m > 0 and metrics["max_curvature"] > 1.0 / lim.min_turn_radius_m + tol:
-        problems.append(
-            f"turn radius {1.0 / metrics['max_curvature']:.1f} m is below min_turn_radius_m={lim.min_turn_radius_m:.1f}"
+    out = []
+    for i in range(n):
+        legs_i = slice(first[i], first[i] + sizes[i] - 1)
+        metrics = dict(
+            n_waypoints=int(sizes[i]),
+            length_m=float(legs[legs_i].sum()),
+            cost=float(np.sum(cost[legs_i])),
+            max_turn_deg=float(max_turn[i]),
+            max_climb_deg=float(max(0.0, gamma_hi[i])),
+            max_dive_deg=float(max(0.0, -gamma_lo[i])),
+            min_clearance_m=float(clearance[i]),
+            threat_exposure=float(np.sum(w_ds[offsets[i] : offsets[i + 1] - 1])),
+            n_manoeuvres_lon=int(n_lon[i]),
+            n_manoeuvres_lat=int(n_lat[i]),
+            max_curvature=float(kappa[i]),
+            energy_j=float(leg_energy[legs_i].sum()),
         )
-    return PathMetrics(**metrics, feasible=not problems, violations=tuple(problems))
+        problems = _collisions(dense[offsets[i] : offsets[i + 1]], codes[offsets[i] : offsets[i + 1]])
+        checks = (
+            ("max_turn_deg", metrics["max_turn_deg"], lim.max_turn_deg),
+            ("max_climb_deg", metrics["max_climb_deg"], lim.max_climb_deg),
+            ("max_dive_deg", metrics["max_dive_deg"], lim.max_dive_deg),
+        )
+        for name, value, limit in checks:
+            if value > limit + tol:
+                problems.append(f"{name}={value:.3f} exceeds the limit {limit:.3f}")
+        if lim.min_turn_radius_m > 0 and metrics["max_curvature"] > 1.0 / lim.min_turn_radius_m + tol:
+            problems.append(
+                f"turn radius {1.0 / metrics['max_curvature']:.1f} m is below "
+                f"min_turn_radius_m={lim.min_turn_radius_m:.1f}"
+            )
+        out.append(PathMetrics(**metrics, feasible=not problems, violations=tuple(problems)))
+    return out
+
+
+def _collisions(dense: np.ndarray, codes: np.ndarray) -> list[str]:
+    """The collision message of one path's dense samples and violation codes ([] when clear)."""
+    bad = np.flatnonzero(codes)
+    if not bad.size:
+        return []
+    kinds = sorted({Violation(int(c)).name.lower() for c in codes[bad]})
+    x, y, z = dense[bad[0]]
+    return [f"collision ({', '.join(kinds)}) first at x={x:.1f}, y={y:.1f}, z={z:.1f} m"]

@@ -226,17 +226,41 @@ class Scenario:
 
     def densify(self, path: np.ndarray, spacing: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Dense samples along a polyline: ((M, 3) points, (M,) index of the leg each sample lies on)."""
-        p = as_points(path)
+        pts, leg, _ = self.densify_many([path], spacing)
+        return pts, leg
+
+    def densify_many(
+        self, paths: Sequence[np.ndarray], spacing: float | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Dense samples of several polylines at once, each exactly as :meth:`densify` samples it alone: ((M, 3)
+        points, (M,) index of the leg each sample lies on in its own path, (n + 1,) offsets: the samples of
+        ``paths[i]`` are ``points[offsets[i]:offsets[i + 1]]``). Every leg of ``spacing`` m (default
+        :attr:`sample_spacing`) or less gets ceil(length / spacing) samples from its start, then the last vertex."""
+        ps = [as_points(q) for q in paths]
+        for i, q in enumerate(ps):
+            if len(q) == 0:
+                raise ValueError(f"paths[{i}] has no points; a polyline needs at least one (N, 3) point")
+        if not ps:
+            return np.zeros((0, 3)), np.zeros(0, dtype=np.int64), np.zeros(1, dtype=np.int64)
         ds = self.sample_spacing if spacing is None else float(spacing)
-        if len(p) == 1:
-            return p.copy(), np.zeros(1, dtype=np.int64)
+        p = np.concatenate(ps)
+        sizes = np.array([len(q) for q in ps], dtype=np.int64)
+        first = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+        last = first + sizes - 1
         lengths = np.linalg.norm(np.diff(p, axis=0), axis=1)
-        counts = np.maximum(1, np.ceil(lengths / ds).astype(np.int64))
-        leg = np.repeat(np.arange(len(lengths)), counts)
+        counts = np.append(np.maximum(1, np.ceil(lengths / ds).astype(np.int64)), 1)
+        counts[last] = 1  # a path's last vertex is one sample (a joint to the next path is not a leg)
+        leg = np.repeat(np.arange(len(p)), counts)
         starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
         frac = (np.arange(counts.sum()) - np.repeat(starts, counts)) / np.repeat(counts, counts)
-        pts = p[leg] + frac[:, None] * (p[leg + 1] - p[leg])
-        return np.vstack([pts, p[-1:]]), np.concatenate([leg, [len(lengths) - 1]])
+        nxt = np.minimum(leg + 1, len(p) - 1)
+        pts = p[leg] + frac[:, None] * (p[nxt] - p[leg])
+        offsets = np.concatenate([[0], np.cumsum(np.add.reduceat(counts, first))])
+        ends = offsets[1:] - 1
+        pts[ends] = p[last]
+        local = leg - np.repeat(first, sizes)[leg]
+        local[ends] = np.maximum(sizes - 2, 0)
+        return pts, local, offsets
 
     def first_violation(
         self, path: np.ndarray, t: float = 0.0, spacing: float | None = None
