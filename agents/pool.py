@@ -121,6 +121,15 @@ def draw_entry(cfg: PoolConfig, k: int) -> PoolEntry:
     return PoolEntry(k, s, potential)
 
 
+def draw_packed(cfg: PoolConfig, k: int) -> tuple[PoolEntry, World]:
+    """:func:`draw_entry` and its packed world, built where it is drawn (the background worker), so that a refresh
+    costs the main process no grid or potential work."""
+    entry = draw_entry(cfg, k)
+    world = pack(entry, cfg.discrete)
+    entry.scenario.clear_cache()
+    return entry, world
+
+
 def default_cache_dir() -> Path:
     """``$UAV_POOL_CACHE``, else ``$XDG_CACHE_HOME/uav-terrain-gym/pools`` (``~/.cache/...``)."""
     env = os.environ.get(CACHE_DIR_VAR)
@@ -161,7 +170,7 @@ class ScenarioPool:
         if workers:
             ctx = multiprocessing.get_context("spawn")  # no fork of a process that holds torch's threads
             self._executor = cf.ProcessPoolExecutor(workers, mp_context=ctx)
-        self._ahead: deque[cf.Future[PoolEntry]] = deque()
+        self._ahead: deque[cf.Future[tuple[PoolEntry, World]]] = deque()
         self._next_k = cfg.size
         self.loaded_from_cache = False
         entries = self._load_cache()
@@ -220,21 +229,21 @@ class ScenarioPool:
         if self._executor is None or self.cfg.refresh == 0:
             return
         while len(self._ahead) < 2 * self.cfg.refresh:
-            self._ahead.append(self._executor.submit(draw_entry, self.cfg, self._next_k + len(self._ahead)))
+            self._ahead.append(self._executor.submit(draw_packed, self.cfg, self._next_k + len(self._ahead)))
 
     def refresh(self) -> int:
         """Replace the next ``cfg.refresh`` slots (round robin) with the next scenarios; returns how many."""
         n = self.cfg.refresh
         if n == 0:
             return 0
-        new: list[PoolEntry] = []
+        new: list[tuple[PoolEntry, World]] = []
         for _ in range(n):
-            new.append(self._ahead.popleft().result() if self._ahead else draw_entry(self.cfg, self._next_k))
+            new.append(self._ahead.popleft().result() if self._ahead else draw_packed(self.cfg, self._next_k))
             self._next_k += 1
-        slots = [e.k % self.cfg.size for e in new]
-        for slot, e in zip(slots, new, strict=True):
+        slots = [e.k % self.cfg.size for e, _ in new]
+        for slot, (e, _) in zip(slots, new, strict=True):
             self.entries[slot] = e
-        self.world_pool.replace(slots, [pack(e, self.cfg.discrete) for e in new])
+        self.world_pool.replace(slots, [w for _, w in new])
         self.refreshes += 1
         self._prefetch()
         return n

@@ -22,8 +22,9 @@ class Throughput:
 
 
 def training_throughput(cfg: TrainConfig, steps: int, warmup: int, out_dir: str | Path) -> Throughput:
-    """Run ``warmup`` then ``steps`` more env steps of ``cfg`` (one torch thread, as ``uav-train``) and time the
-    second part. ``out_dir`` receives the callback's checkpoints (none with the default frequencies)."""
+    """Run ``warmup`` then ``steps`` more env steps of ``cfg`` (as ``uav-train``: one torch thread, the update on
+    the config's ``torch_threads``) and time the second part. ``out_dir`` receives the callback's checkpoints
+    (none with the default frequencies)."""
     from agents.parallel import single_threaded
 
     t0 = time.perf_counter()
@@ -47,9 +48,10 @@ def training_throughput(cfg: TrainConfig, steps: int, warmup: int, out_dir: str 
     return Throughput(done / dt, done, pool_s)
 
 
-def cartpole_throughput(steps: int, warmup: int) -> float:
-    """SB3's PPO on CartPole-v1, 8 DummyVecEnv envs, n_steps 256, batch 256, 10 epochs: env-steps/s (the
-    reference row of the training benchmark)."""
+def cartpole_throughput(steps: int, warmup: int, threads: int = 1) -> float:
+    """SB3's PPO on CartPole-v1, 8 DummyVecEnv envs, n_steps 256, batch 256, 10 epochs, on ``threads`` torch
+    threads: env-steps/s (the reference row of the training benchmark)."""
+    import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
 
@@ -57,6 +59,7 @@ def cartpole_throughput(steps: int, warmup: int) -> float:
 
     env: Any = make_vec_env("CartPole-v1", n_envs=8, seed=0)
     with single_threaded():
+        torch.set_num_threads(threads)
         model = PPO("MlpPolicy", env, n_steps=256, batch_size=256, n_epochs=10, seed=0, device="cpu")
         model.learn(warmup)
         start = model.num_timesteps

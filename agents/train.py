@@ -26,6 +26,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+import torch
 import yaml
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
@@ -293,18 +294,30 @@ class ValidationCallback(BaseCallback):
         self._entries: list | None = None  # the validation scenarios, drawn once per run
         self._t0 = time.perf_counter() - wall0  # wall clock of the run (resumed runs continue theirs)
         self._rollouts = 0
+        self._threads = int(cfg.resolved().get("torch_threads", 1))
+        self._ambient_threads = torch.get_num_threads()
 
     def wall_s(self) -> float:
         return time.perf_counter() - self._t0
 
     def _on_training_start(self) -> None:
+        self._ambient_threads = torch.get_num_threads()
         done = self.model.num_timesteps
         while self._next_eval <= done:
             self._next_eval += self.cfg.eval_freq
         while self._next_ckpt <= done:
             self._next_ckpt += self.cfg.checkpoint_freq
 
+    # Threads: the rollout's small batches on one torch thread, the update's big ones on torch_threads; the
+    # count the caller had is restored at the end, so a run's numbers do not depend on it.
+    def _on_rollout_end(self) -> None:
+        torch.set_num_threads(self._threads)
+
+    def _on_training_end(self) -> None:
+        torch.set_num_threads(self._ambient_threads)
+
     def _on_rollout_start(self) -> None:
+        torch.set_num_threads(1)
         self._rollouts += 1
         if self._rollouts == 1:
             return  # the first rollout of learn(): nothing was updated since the last boundary

@@ -85,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"training {cfg.algo} on {cfg.env_id}, seed {cfg.seed}, {cfg.timesteps} timesteps -> {args.out}")
         from agents.parallel import single_threaded
 
-        with single_threaded():  # one torch thread, as in --seeds runs: the same seed gives the same weights
+        with single_threaded():  # one torch thread (the update's: the config's torch_threads), as --seeds runs
             final = train(cfg, args.out, resume=args.resume, progress_bar=not args.no_progress)
         if args.export:
             export_run(args.out, args.export)

@@ -2,10 +2,12 @@
 
 Rows: steps/s of ``gym.make(id, scenario=...)`` for CartPole-v1, UAVTerrain-v0 and UAVTerrainDiscrete-v0
 (``gymnasium.utils.performance.benchmark_step``: random actions, resets included); env-steps/s of the native vector
-envs at each ``--envs`` count (``benchmark_vector_step``); and the median time of a reset that draws a new random
-scenario. Each steps/s case is the best of ``--rounds`` runs (the CartPole runs interleaved with the others),
-so that a busy shared machine disturbs the ratio less. Targets (issue 6): single env >= 0.25 x CartPole,
-vector env at 1024 envs >= 1,000,000 env-steps/s, random reset < 50 ms. Example:
+envs at each ``--envs`` count (``benchmark_vector_step``); the median time of a reset that draws a new random
+scenario; and, per env, of a vector-env reset from a pool of ``--pool-size`` scenarios (with the first reset after
+8 of them are replaced). Each steps/s case is the best of ``--rounds`` runs (the CartPole runs interleaved with the
+others), so that a busy shared machine disturbs the ratio less. Targets (issue 6): single env >= 0.25 x CartPole,
+vector env at 1024 envs >= 1,000,000 env-steps/s, random reset < 50 ms; (issue 16) reset from a pool < 20 us per
+env. Example:
 
     python scripts/bench_env.py --duration 3 --rounds 3 --envs 1 64 256 1024
 """
@@ -17,6 +19,7 @@ import statistics
 import time
 
 import gymnasium as gym
+import numpy as np
 from gymnasium.utils.performance import benchmark_step, benchmark_vector_step
 
 import uav_env  # noqa: F401  (registers the ids)
@@ -36,12 +39,44 @@ def reset_times(env_id: str, n: int, seed: int) -> float:
     return statistics.median(times)
 
 
+def pool_reset_times(env_id: str, pool_size: int, n_envs: int, rounds: int, seed: int) -> tuple[float, float]:
+    """Seconds per env of a reset that draws from a pool of ``pool_size`` random scenarios (all ``n_envs`` envs
+    reset at once, median of ``rounds``), and the median seconds of the first reset after a refresh of 8 slots
+    (the world table taking the new worlds in)."""
+    from uav_env.envs.env import EnvConfig, draw_scenario
+    from uav_env.envs.pool import WorldPool
+    from uav_env.envs.world_table import world_of
+
+    discrete = env_id == "UAVTerrainDiscrete-v0"
+    rng = np.random.default_rng(seed)
+
+    def worlds(n: int) -> list:
+        return [world_of(draw_scenario(EnvConfig(), None, rng), discrete) for _ in range(n)]
+
+    pool = WorldPool(worlds(pool_size), discrete)
+    venv = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", pool=pool)
+    venv.reset(seed=seed)
+    per_env, refresh = [], []
+    for r in range(rounds):
+        t0 = time.perf_counter()
+        venv.reset()
+        per_env.append((time.perf_counter() - t0) / n_envs)
+        new = worlds(8)
+        pool.replace([(8 * r + i) % pool_size for i in range(8)], new)
+        t0 = time.perf_counter()
+        venv.reset()
+        refresh.append(time.perf_counter() - t0)
+    venv.close()
+    return statistics.median(per_env), statistics.median(refresh)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--duration", type=float, default=3.0, help="seconds per steps/s measurement")
     parser.add_argument("--envs", type=int, nargs="+", default=[1, 64, 256, 1024], help="vector env sizes")
     parser.add_argument("--scenario", default="jacksboro", help="fixed scenario of the step benchmarks")
     parser.add_argument("--resets", type=int, default=30, help="random-scenario resets timed per id")
+    parser.add_argument("--pool-size", type=int, default=64, help="random scenarios of the pool-reset case")
     parser.add_argument("--threads", action="store_true", help="vector envs spread over numba threads")
     parser.add_argument("--rounds", type=int, default=3, help="repeats of each case; the best is reported")
     parser.add_argument("--seed", type=int, default=0)
@@ -75,6 +110,10 @@ def main(argv: list[str] | None = None) -> int:
     for env_id in IDS:
         t = reset_times(env_id, args.resets, args.seed)
         rows.append(("random reset", env_id, f"{1e3 * t:.1f} ms", "median"))
+    for env_id in IDS:
+        per_env, refresh = pool_reset_times(env_id, args.pool_size, 1024, args.resets, args.seed)
+        rows.append(("pool reset", f"{env_id} x 1024", f"{1e6 * per_env:.1f} us per env", "median, all envs at once"))
+        rows.append(("pool refresh", f"{env_id}, 8 of {args.pool_size}", f"{1e3 * refresh:.1f} ms", "next reset"))
 
     head = ("what", "case", "speed", "note")
     widths = [max(len(r[c]) for r in [*rows, head]) for c in range(4)]

@@ -35,17 +35,18 @@ CASES = (  # (algo, env id, layout, shaping)
 )
 # The old layout keeps the hyperparameters it was tuned with (8 envs, n_steps 256, batch 256, 10 epochs).
 OLD = {"n_envs": 8, "n_steps": 256, "batch_size": 256, "n_epochs": 10}
-# --sweep: the layouts tried for the native PPO config (n_envs, n_steps, batch_size, n_epochs)
+# --sweep: the layouts tried for the native PPO config (n_envs, n_steps, batch_size, n_epochs, torch_threads)
 SWEEP = (
-    (64, 128, 2048, 4),
-    (128, 64, 2048, 4),
-    (256, 32, 2048, 4),
-    (256, 64, 4096, 4),
-    (256, 64, 4096, 10),
-    (512, 32, 4096, 4),
-    (256, 64, 4096, 2),
-    (512, 64, 8192, 2),
-    (1024, 32, 8192, 2),
+    (64, 128, 2048, 4, 1),
+    (128, 64, 2048, 4, 1),
+    (256, 64, 4096, 4, 1),
+    (256, 64, 4096, 10, 1),
+    (256, 64, 4096, 2, 1),
+    (128, 64, 2048, 4, 2),
+    (256, 32, 2048, 4, 2),
+    (256, 64, 4096, 4, 2),
+    (512, 64, 8192, 4, 2),
+    (256, 64, 4096, 10, 2),
 )
 
 
@@ -60,13 +61,17 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
 
     rows = []
-    cart = cartpole_throughput(args.steps, args.warmup)
-    rows.append(("CartPole-v1 (SB3 PPO, 8 DummyVecEnv)", "-", "-", f"{cart:,.0f}", "1.00"))
+    # the reference: CartPole on 1 and on 2 torch threads (the update's count in the UAV configs); the faster
+    carts = {n: cartpole_throughput(args.steps, args.warmup, threads=n) for n in (1, 2)}
+    cart = max(carts.values())
+    for n, v in carts.items():
+        label = f"CartPole-v1 (SB3 PPO, 8 DummyVecEnv, {n} torch thread{'s' * (n > 1)})"
+        rows.append((label, "-", "-", f"{v:,.0f}", f"{v / cart:.2f}"))
     cases = [(None, *c) for c in CASES]
     if args.sweep:
         cases = [
             (
-                dict(zip(("n_envs", "n_steps", "batch_size", "n_epochs"), s, strict=True)),
+                dict(zip(("n_envs", "n_steps", "batch_size", "n_epochs", "torch_threads"), s, strict=True)),
                 "ppo",
                 "UAVTerrain-v0",
                 "native",
@@ -104,10 +109,9 @@ def main(argv: list[str] | None = None) -> int:
     when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     machine = f"{platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}"
     text = (
-        f"# Training throughput\n\nMeasured by `{cmd.strip()}` on {when} ({machine}); steady state, one torch "
-        "thread, evaluation off, random jacksboro scenarios (the native layout draws them from a cached pool).\n\n"
-        + "\n".join(lines)
-        + "\n"
+        f"# Training throughput\n\nMeasured by `{cmd.strip()}` on {when} ({machine}); steady state, the update on "
+        "the config's torch_threads, the rollout on one thread, evaluation off, random jacksboro scenarios (the "
+        "native layout draws them from a cached pool).\n\n" + "\n".join(lines) + "\n"
     )
     out = args.out.with_name(args.out.stem + "_sweep.md") if args.sweep else args.out
     with atomic_path(out) as tmp_out:

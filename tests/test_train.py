@@ -71,6 +71,30 @@ def test_training_is_deterministic_with_a_seed(tmp_path):
     assert not np.array_equal(_params(a), _params(c))
 
 
+def test_torch_threads_run_the_update_and_one_thread_the_rollout(tmp_path):
+    """The config's torch_threads are set for the update (rollout end) and one thread for the rollout, and the
+    thread count does not change the weights."""
+    import torch
+
+    from agents.parallel import single_threaded
+    from agents.train import ValidationCallback
+
+    cb = ValidationCallback(tiny("ppo", "UAVTerrain-v0", hyperparams={"torch_threads": 2}), tmp_path, [])
+    with single_threaded():
+        cb._ambient_threads = 1
+        cb._on_rollout_end()
+        assert torch.get_num_threads() == 2
+        cb._on_rollout_start()
+        assert torch.get_num_threads() == 1
+        cb._on_rollout_end()
+        cb._on_training_end()
+        assert torch.get_num_threads() == 1
+        one, two = ({"torch_threads": n, "batch_size": 128, "n_steps": 128} for n in (1, 2))
+        a = algorithms()["ppo"].load(train(tiny("ppo", "UAVTerrain-v0", hyperparams=one), tmp_path / "a"))
+        b = algorithms()["ppo"].load(train(tiny("ppo", "UAVTerrain-v0", hyperparams=two), tmp_path / "b"))
+    np.testing.assert_array_equal(_params(a), _params(b))
+
+
 def test_resume_continues_from_the_last_checkpoint(tmp_path):
     cfg = tiny("ppo", "UAVTerrain-v0")
     train(cfg, tmp_path)

@@ -3,6 +3,7 @@ UAVTerrainDiscrete-v0:
   n_envs: 256
   pool_size: 256
   pool_refresh: 8
+  torch_threads: 2
   policy: MlpPolicy
   n_steps: 64
   batch_size: 4096

@@ -1,12 +1,14 @@
 # PPO hyperparameters per env id (rl-baselines3-zoo style). Keys other than the run keys (n_envs, policy,
 # pool_size, pool_refresh, torch_threads) and policy_kwargs are PPO's constructor arguments. The layout is for the
 # native vector env (uav-train --vec native): 256 envs stepped in one kernel call, rollouts of 64 steps (16,384
-# samples), 4 epochs of 4 minibatches, chosen by `python scripts/bench_train.py --sweep` (docs/results/
-# training_sweep.md); resets draw from a pool of 256 scenarios, 8 of them replaced between rollouts.
+# samples), 4 epochs of 4 minibatches, the update on 2 torch threads (the rollout's batches stay on one), chosen by
+# `python scripts/bench_train.py --sweep` (docs/results/training_sweep.md); resets draw from a pool of 256
+# scenarios, 8 of them replaced between rollouts.
 UAVTerrain-v0:
   n_envs: 256
   pool_size: 256
   pool_refresh: 8
+  torch_threads: 2
   policy: MlpPolicy
   n_steps: 64
   batch_size: 4096
@@ -21,6 +23,7 @@ UAVTerrainDiscrete-v0:
   n_envs: 256
   pool_size: 256
   pool_refresh: 8
+  torch_threads: 2
   policy: MlpPolicy
   n_steps: 64
   batch_size: 4096

@@ -194,7 +194,8 @@ class UAVTerrainVectorEnv(VectorEnv):
             resetting[envs] = True
             flying = [] if self._table is None else [self._table.worlds[w] for w in self._world_ids]
             kept = [w for i, w in enumerate(flying) if not resetting[i]]
-            self._table = WorldTable(pool.worlds + kept)
+            worlds = pool.worlds + kept  # the new table copies only the worlds it does not hold yet
+            self._table = WorldTable(worlds, spare=1.0) if self._table is None else self._table.updated(worlds)
             if flying:  # the envs that go on flying keep their worlds, under their new ids
                 ids = [0 if resetting[i] else self._table.index[id(w)] for i, w in enumerate(flying)]
                 self._world_ids = np.array(ids, dtype=np.int64)

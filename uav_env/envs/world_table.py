@@ -171,43 +171,90 @@ def _build_world(s: Scenario, discrete: bool) -> World:
     return World(s, grid, fpar, ipar, heights, objs, gbits, reset_f, reset_fd, reset_i)
 
 
-class WorldTable:
-    """Several worlds concatenated into the kernels' arrays; ``index[id(world)]`` is a world's row."""
+class _Arena:
+    """The big per-world arrays of a table (heights, objects, grid bits, potentials), with room to append worlds
+    so that a table of mostly the same worlds is built without copying them again (:meth:`WorldTable.updated`).
+    Appends only: a row written for a world stays as it is while any table built on the arena uses it."""
 
-    def __init__(self, worlds: list[World]) -> None:
-        unique: list[World] = []
-        self.index: dict[int, int] = {}
-        for w in worlds:
-            if id(w) not in self.index:
-                self.index[id(w)] = len(unique)
-                unique.append(w)
+    def __init__(self, need: np.ndarray) -> None:
+        self.cap = need.copy()
+        self.heights = np.zeros(need[0])
+        self.objs = np.zeros((need[1], 7))
+        self.gbits = np.zeros(need[2], dtype=np.uint8)
+        self.phi = np.zeros(need[3])
+        self.used = np.zeros(4, dtype=np.int64)
+
+    def place(self, w: World) -> np.ndarray:
+        """Append ``w``'s arrays; their offsets (heights, objects, grid bits, potential)."""
+        at = self.used.copy()
+        self.heights[at[0] : at[0] + w.heights.size] = w.heights
+        self.objs[at[1] : at[1] + len(w.objs)] = w.objs
+        self.gbits[at[2] : at[2] + w.gbits.size] = w.gbits
+        self.phi[at[3] : at[3] + w.phi.size] = w.phi
+        self.used += _sizes(w)
+        return at
+
+
+def _sizes(w: World) -> np.ndarray:
+    return np.array([w.heights.size, len(w.objs), w.gbits.size, w.phi.size], dtype=np.int64)
+
+
+class WorldTable:
+    """Several worlds concatenated into the kernels' arrays; ``index[id(world)]`` is a world's row.
+
+    Args:
+        worlds: the worlds (repeats are packed once).
+        spare: room left in the big arrays for appended worlds, as a fraction of their size (see :meth:`updated`).
+    """
+
+    def __init__(self, worlds: list[World], spare: float = 0.0) -> None:
+        unique = _unique(worlds)
+        need = sum((_sizes(w) for w in unique), np.zeros(4, dtype=np.int64))
+        arena = _Arena((need * (1.0 + spare)).astype(np.int64) + 1)  # +1: a zero sentinel row in each array
+        self._build(unique, arena, {id(w): arena.place(w) for w in unique})
+
+    def updated(self, worlds: list[World]) -> WorldTable:
+        """The table of ``worlds``, sharing this table's big arrays: only the worlds that are not in it yet are
+        copied, appended after the rows in use (this table stays valid). When they do not fit, a new table with
+        room for as many again (``spare=1``) is built, which also drops the rows of worlds no longer used."""
+        unique = _unique(worlds)
+        arena = self._arena
+        new = [w for w in unique if id(w) not in self._offsets]
+        add = sum((_sizes(w) for w in new), np.zeros(4, dtype=np.int64))
+        if (arena.used + add + 1 > arena.cap).any():
+            return WorldTable(unique, spare=1.0)
+        offsets = {id(w): self._offsets[id(w)] for w in unique if id(w) in self._offsets}
+        offsets.update({id(w): arena.place(w) for w in new})
+        table = object.__new__(WorldTable)
+        table._build(unique, arena, offsets)
+        return table
+
+    def _build(self, unique: list[World], arena: _Arena, offsets: dict[int, np.ndarray]) -> None:
         self.worlds = unique
+        self.index = {id(w): i for i, w in enumerate(unique)}
+        self._arena, self._offsets = arena, offsets
+        off = np.array([offsets[id(w)] for w in unique], dtype=np.int64).reshape(-1, 4)
         self.fpar = np.stack([w.fpar for w in unique])
         self.ipar = np.stack([w.ipar for w in unique])
-        h_off = np.cumsum([0] + [w.heights.size for w in unique[:-1]])
-        o_off = np.cumsum([0] + [len(w.objs) for w in unique[:-1]])
-        g_off = np.cumsum([0] + [w.gbits.size for w in unique[:-1]])
-        self.ipar[:, K.I_HOFF] = h_off
-        self.ipar[:, K.I_GOFF] = g_off
+        self.ipar[:, K.I_HOFF] = off[:, 0]
         for col in (K.I_COFF, K.I_SOFF, K.I_NOFF):
-            self.ipar[:, col] += o_off
-        self.heights = np.concatenate([w.heights for w in unique])
-        self.objs = np.concatenate([w.objs for w in unique]).reshape(-1, 7)
-        if len(self.objs) == 0:
-            self.objs = np.zeros((1, 7))
-        self.gbits = np.concatenate([w.gbits for w in unique] + [np.zeros(1, dtype=np.uint8)])
-        p_off = np.cumsum([0] + [w.phi.size for w in unique[:-1]])
-        self.ipar[:, K.I_PHIOFF] = p_off
-        self.phi = np.concatenate([w.phi for w in unique] + [np.zeros(1)])
+            self.ipar[:, col] += off[:, 1]
+        self.ipar[:, K.I_GOFF] = off[:, 2]
+        self.ipar[:, K.I_PHIOFF] = off[:, 3]
+        self.heights, self.objs, self.gbits, self.phi = arena.heights, arena.objs, arena.gbits, arena.phi
         self.reset_f = np.stack([w.reset_f for w in unique])
         self.reset_fd = np.stack([w.reset_fd for w in unique])
         self.reset_i = np.stack([w.reset_i for w in unique])
-
         self.tables = Tables(self.fpar, self.ipar, self.heights, self.objs, self.gbits, self.phi)
 
     def args(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(fpar, ipar, heights, objs, gbits), the leaf kernels' arrays."""
         return self.fpar, self.ipar, self.heights, self.objs, self.gbits
+
+
+def _unique(worlds: list[World]) -> list[World]:
+    seen: set[int] = set()
+    return [w for w in worlds if not (id(w) in seen or seen.add(id(w)))]  # type: ignore[func-returns-value]
 
 
 def with_potential(world: World, values: np.ndarray, palt_legs: float = 0.0) -> World:
