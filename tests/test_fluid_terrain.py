@@ -111,3 +111,28 @@ def test_real_windows_where_the_band_finds_nothing(tile: str, k: int) -> None:
 
     s = suite("test", dem=DEM / tile, n=k + 1)[k].scenario
     _assert_no_streamline_enters_terrain(s, FluidParams(terrain="ifds", evaluator="labeller"), feasible=False)
+
+
+def test_auto_retries_the_ifds_bundle_at_steeper_climb_shares() -> None:
+    tile = DEM / "N46E008.tif"
+    if not tile.is_file():
+        pytest.skip(f"{tile} not present")
+    from agents.suites import suite
+
+    # test/012 with the reference policy's 20 m margin: a ridge the band and the IFDS bundle at 0.8 of the climb
+    # limit (16 deg) cannot cross; the retry at 0.95 (19 deg) can
+    s = suite("test", dem=tile, n=13)[12].scenario.replace(limits={"min_clearance_m": 70.0})
+    none = plan("fluid", s, seed=0, ifds_retry_climb_fracs=())
+    assert not none.success and "no feasible streamline" in none.reason
+    r = plan("fluid", s, seed=0)
+    assert r.success and r.stats["world"][-1].endswith("(climb_frac 0.95)")
+    m = path_metrics(s, r.path)
+    assert m.feasible and m.min_clearance_m >= 70.0
+    assert 0.8 * 20.0 < m.max_climb_deg <= 0.95 * 20.0 + 0.5  # steeper than the first try allows, within 0.95
+
+
+def test_retry_climb_shares_are_validated() -> None:
+    for bad in ((0.0,), (1.2,), [0.9], (1,)):
+        with pytest.raises(ValueError, match=r"ifds_retry_climb_fracs=.* must be a tuple of floats in \(0, 1\]"):
+            FluidParams(ifds_retry_climb_fracs=bad)  # type: ignore[arg-type]
+    assert FluidParams(ifds_retry_climb_fracs=()).ifds_retry_climb_fracs == ()

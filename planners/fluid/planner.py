@@ -50,7 +50,9 @@ class FluidParams:
     coefficient rho and tangential gain. climb_frac: the flight-path angle saturates at this share of the climb
     and dive limits; turn_frac: the heading turns at most this share of max_turn per step_m; spread_deg: initial
     heading offsets of the bundle (ifds); ifds_both_ways: half the bundle runs from the goal to the start
-    (reversed), so that a goal deep in a valley is reached as a start is left.
+    (reversed), so that a goal deep in a valley is reached as a start is left. ifds_retry_climb_fracs: with
+    terrain "auto", when the IFDS bundle at climb_frac has no feasible streamline, new IFDS bundles at these
+    shares of the climb and dive limits, in turn, until one has (a ridge steeper than the saturated climb).
     """
 
     n_streamlines: int = 34
@@ -79,6 +81,7 @@ class FluidParams:
     turn_frac: float = 0.7
     spread_deg: float = 45.0
     ifds_both_ways: bool = True
+    ifds_retry_climb_fracs: tuple[float, ...] = (0.9, 0.95)
 
     def __post_init__(self) -> None:
         if not isinstance(self.n_streamlines, int) or self.n_streamlines < 1:
@@ -114,6 +117,9 @@ class FluidParams:
         for name in ("climb_frac", "turn_frac"):
             if not 0.0 < getattr(self, name) <= 1.0:
                 raise ValueError(f"{name}={getattr(self, name)!r} must lie in (0, 1]")
+        fracs = self.ifds_retry_climb_fracs
+        if not (isinstance(fracs, tuple) and all(isinstance(v, float) and 0.0 < v <= 1.0 for v in fracs)):
+            raise ValueError(f"ifds_retry_climb_fracs={fracs!r} must be a tuple of floats in (0, 1]")
         if not (self.ifds_tangent >= 0 and 0 <= self.spread_deg <= 180):
             raise ValueError(
                 f"ifds_tangent={self.ifds_tangent!r} must be >= 0 and spread_deg={self.spread_deg!r} in [0, 180]"
@@ -175,9 +181,13 @@ def compute_bundle(scenario: Scenario, params: FluidParams, rng: np.random.Gener
     p = params.resolved(scenario)
     if p.terrain == "auto":  # the band first (today's paths where it works), the IFDS obstacle where it does not
         world, bundle = compute_bundle(scenario, replace(p, terrain="band"), rng)
-        if not bundle.feasible.any():
-            world, bundle = compute_bundle(scenario, replace(p, terrain="ifds"), rng)
-            world = replace(world, notes=(*world.notes, "auto: no feasible band streamline, IFDS terrain obstacle"))
+        if not bundle.feasible.any():  # then IFDS bundles at climb_frac and at each retry share, until one works
+            for frac in (p.climb_frac, *p.ifds_retry_climb_fracs):
+                world, bundle = compute_bundle(scenario, replace(p, terrain="ifds", climb_frac=frac), rng)
+                if bundle.feasible.any():
+                    break
+            note = f"auto: no feasible band streamline, IFDS terrain obstacle (climb_frac {frac})"
+            world = replace(world, notes=(*world.notes, note))
         return world, bundle
     world = build_flow_world(scenario, p)
     r_acc = scenario.limits.speed_mps**2 / p.lat_accel_mps2 if p.lat_accel_mps2 else 0.0
