@@ -176,20 +176,25 @@ def flow_velocity(world: FlowWorld, p: np.ndarray) -> np.ndarray:
     return out
 
 
-def compute_bundle(scenario: Scenario, params: FluidParams, rng: np.random.Generator) -> tuple[FlowWorld, Bundle]:
-    """The virtual obstacles and the checked, scored bundle of a scenario (``params`` resolved here)."""
+def compute_bundle(
+    scenario: Scenario, params: FluidParams, rng: np.random.Generator, world: FlowWorld | None = None
+) -> tuple[FlowWorld, Bundle]:
+    """The virtual obstacles and the checked, scored bundle of a scenario (``params`` resolved here); ``world``,
+    when given, is ``build_flow_world(scenario, params)`` already built."""
     p = params.resolved(scenario)
     if p.terrain == "auto":  # the band first (today's paths where it works), the IFDS obstacle where it does not
         world, bundle = compute_bundle(scenario, replace(p, terrain="band"), rng)
         if not bundle.feasible.any():  # then IFDS bundles at climb_frac and at each retry share, until one works
+            ifds_world = None  # the IFDS world does not depend on climb_frac: built once
             for frac in (p.climb_frac, *p.ifds_retry_climb_fracs):
-                world, bundle = compute_bundle(scenario, replace(p, terrain="ifds", climb_frac=frac), rng)
+                q = replace(p, terrain="ifds", climb_frac=frac)
+                ifds_world, bundle = compute_bundle(scenario, q, rng, ifds_world)
                 if bundle.feasible.any():
                     break
             note = f"auto: no feasible band streamline, IFDS terrain obstacle (climb_frac {frac})"
-            world = replace(world, notes=(*world.notes, note))
+            world = replace(ifds_world, notes=(*ifds_world.notes, note))
         return world, bundle
-    world = build_flow_world(scenario, p)
+    world = build_flow_world(scenario, p) if world is None else world
     r_acc = scenario.limits.speed_mps**2 / p.lat_accel_mps2 if p.lat_accel_mps2 else 0.0
     run = None
     if p.terrain == "ifds":

@@ -282,6 +282,6 @@ def _collisions(dense: np.ndarray, codes: np.ndarray) -> list[str]:
     bad = np.flatnonzero(codes)
     if not bad.size:
         return []
-    kinds = sorted({Violation(int(c)).name.lower() for c in codes[bad]})
+    kinds = sorted(Violation(int(c)).name.lower() for c in np.unique(codes[bad]))
     x, y, z = dense[bad[0]]
     return [f"collision ({', '.join(kinds)}) first at x={x:.1f}, y={y:.1f}, z={z:.1f} m"]
