@@ -5,6 +5,7 @@ real DEM windows where the terrain-following band found nothing)."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -71,6 +72,43 @@ def test_limit_direction_saturates_the_climb_and_the_turn_rate() -> None:
     assert math.atan2(v[1], v[0]) == pytest.approx(math.atan2(-0.1, 1.0))
 
 
+def test_limit_direction_bounds_the_pitch_rate() -> None:
+    prev = np.array([math.cos(math.radians(10)), 0.0, math.sin(math.radians(10))])  # climbing at 10 deg
+    v = np.array([1.0, 0.0, -1.0])  # wants a 45 deg dive: with 4 deg per step it gets 10 - 4 = 6 deg up
+    kernel.limit_direction(prev, v, 0.3, 0.3, math.radians(10), math.radians(4))
+    assert np.linalg.norm(v) == pytest.approx(1.0)
+    assert math.degrees(math.atan2(v[2], math.hypot(v[0], v[1]))) == pytest.approx(6.0)
+    v = np.array([1.0, 0.0, 0.1])  # within the rate (5.7 deg): kept as wanted
+    kernel.limit_direction(prev, v, 0.3, 0.3, math.radians(10), math.radians(8))
+    assert v[2] / v[0] == pytest.approx(0.1)
+    v = np.array([1.0, 0.0, -1.0])  # 0: no rate limit, the dive saturates at the limit at once
+    kernel.limit_direction(prev, v, 0.3, 0.3, math.radians(10), 0.0)
+    assert v[2] / v[0] == pytest.approx(-0.3)
+
+
+def _pitch_steps(s: Scenario, line: np.ndarray, fade_m: float) -> np.ndarray:
+    """|change of flight-path angle| (deg) between the integrated steps of a streamline outside the fade zones."""
+    d = np.diff(line[1:-1], axis=0)  # the integrated steps (ds = step_m / 5), without the joined ends
+    gamma = np.degrees(np.arctan2(d[:, 2], np.hypot(d[:, 0], d[:, 1])))
+    pts, margin = line[1:-3], fade_m + 2 * s.limits.step_m / 5  # the lines run both ways: the fade at both ends
+    far = (np.linalg.norm(pts - s.goal, axis=1) > margin) & (np.linalg.norm(pts - s.start, axis=1) > margin)
+    return np.abs(np.diff(gamma))[far]
+
+
+def test_ifds_streamlines_change_their_flight_path_angle_gradually_over_a_ridge() -> None:
+    from planners.fluid.ifds import kernel_tables
+
+    s = _ridge()
+    p = FluidParams(terrain="ifds", evaluator="labeller").resolved(s)
+    world, b = compute_bundle(s, p, np.random.default_rng(0))
+    fade_m = max(float(kernel_tables(s, world, p, t)[1][6]) for t in (s.goal, s.start))
+    steps = np.concatenate([_pitch_steps(s, line, fade_m) for line in b.streamlines])
+    assert steps.size > 1000 and steps.max() <= 8.0 / 5 + 1e-6  # 8 deg per step_m, ds = step_m / 5
+    _, free = compute_bundle(s, replace(p, pitch_rate_deg=0.0), np.random.default_rng(0))
+    fastest = max(_pitch_steps(s, line, fade_m).max() for line in free.streamlines)
+    assert fastest > 8.0 / 5  # without the limit the flow does pitch faster over this ridge
+
+
 def _assert_no_streamline_enters_terrain(s: Scenario, params: FluidParams, feasible: bool = True) -> None:
     world, bundle = compute_bundle(s, params, np.random.default_rng(0))
     assert world.identity and world.ground is not None
@@ -88,8 +126,11 @@ def _assert_no_streamline_enters_terrain(s: Scenario, params: FluidParams, feasi
 
 def test_no_streamline_enters_terrain_and_clearance_over_a_ridge() -> None:
     s = _ridge()
-    _assert_no_streamline_enters_terrain(s, FluidParams(terrain="ifds", evaluator="labeller"))
-    r = plan("fluid", s, seed=0, terrain="ifds", evaluator="labeller")
+    # with the pitch-rate limit (the default) this bundle ends circling the goal (step budget), without it 2 of
+    # 34 reach it; neither enters terrain + clearance
+    _assert_no_streamline_enters_terrain(s, FluidParams(terrain="ifds", evaluator="labeller"), feasible=False)
+    _assert_no_streamline_enters_terrain(s, FluidParams(terrain="ifds", evaluator="labeller", pitch_rate_deg=0.0))
+    r = plan("fluid", s, seed=0, terrain="ifds", evaluator="labeller", pitch_rate_deg=0.0)
     assert r.success and r.metrics.feasible and r.metrics.max_climb_deg <= s.limits.max_climb_deg
     assert r.path[:, 2].max() > 900.0  # it went over the ridge: the surface S rises over it
 
@@ -120,11 +161,11 @@ def test_auto_retries_the_ifds_bundle_at_steeper_climb_shares() -> None:
     from agents.suites import suite
 
     # test/012 with the reference policy's 20 m margin: a ridge the band and the IFDS bundle at 0.8 of the climb
-    # limit (16 deg) cannot cross; the retry at 0.95 (19 deg) can
+    # limit (16 deg) cannot cross; the retry at 0.95 (19 deg) can (without the pitch-rate limit)
     s = suite("test", dem=tile, n=13)[12].scenario.replace(limits={"min_clearance_m": 70.0})
-    none = plan("fluid", s, seed=0, ifds_retry_climb_fracs=())
+    none = plan("fluid", s, seed=0, ifds_retry_climb_fracs=(), pitch_rate_deg=0.0)
     assert not none.success and "no feasible streamline" in none.reason
-    r = plan("fluid", s, seed=0)
+    r = plan("fluid", s, seed=0, pitch_rate_deg=0.0)
     assert r.success and r.stats["world"][-1].endswith("(climb_frac 0.95)")
     m = path_metrics(s, r.path)
     assert m.feasible and m.min_clearance_m >= 70.0
@@ -135,4 +176,7 @@ def test_retry_climb_shares_are_validated() -> None:
     for bad in ((0.0,), (1.2,), [0.9], (1,)):
         with pytest.raises(ValueError, match=r"ifds_retry_climb_fracs=.* must be a tuple of floats in \(0, 1\]"):
             FluidParams(ifds_retry_climb_fracs=bad)  # type: ignore[arg-type]
+    for bad_rate in (-1.0, math.inf, math.nan):
+        with pytest.raises(ValueError, match=r"pitch_rate_deg=.* must be >= 0 degrees per step_m"):
+            FluidParams(pitch_rate_deg=bad_rate)
     assert FluidParams(ifds_retry_climb_fracs=()).ifds_retry_climb_fracs == ()

@@ -279,7 +279,7 @@ def modulate(
     (1 - Gamma^(-1/rho)) for u_z > 0, Gamma = 1 + (top - z) / scale_m. Two alternating passes, so that between
     the two surfaces the flow follows their intersection (a contour); above S the terrain term thus removes
     1 - (1 - k)^2 of the normal part (all of it on S). grid = (x0, y0, dx, dy); shape =
-    (scale_m, rho, tangent, tan_climb, tan_dive, max_dpsi, fade_m)."""
+    (scale_m, rho, tangent, tan_climb, tan_dive, max_dpsi, fade_m, max_dgam) (max_dgam: the integrator's)."""
     x0, y0, dx, dy = grid[0], grid[1], grid[2], grid[3]
     scale_m, rho, tangent, fade_m = shape[0], shape[1], shape[2], shape[6]
     dg = np.sqrt((p[0] - goal[0]) ** 2 + (p[1] - goal[1]) ** 2 + (p[2] - goal[2]) ** 2)
@@ -373,10 +373,13 @@ def modulate_obstacles(
 
 
 @nb.njit(cache=True)
-def limit_direction(prev: np.ndarray, v: np.ndarray, tan_climb: float, tan_dive: float, max_dpsi: float) -> None:
+def limit_direction(
+    prev: np.ndarray, v: np.ndarray, tan_climb: float, tan_dive: float, max_dpsi: float, max_dgam: float = 0.0
+) -> None:
     """Bend the wanted direction v (3,) in place into the limits, from the previous unit direction prev: the
-    heading turns by at most max_dpsi (radians per step) and the flight-path angle is saturated at
-    atan(tan_climb) up and atan(tan_dive) down; v comes back unit. A vertical or zero v keeps prev's heading."""
+    heading turns by at most max_dpsi (radians per step), the flight-path angle changes by at most max_dgam
+    (radians per step; 0: any change) and is saturated at atan(tan_climb) up and atan(tan_dive) down; v comes
+    back unit. A vertical or zero v keeps prev's heading."""
     hp = np.sqrt(prev[0] ** 2 + prev[1] ** 2)
     hv = np.sqrt(v[0] ** 2 + v[1] ** 2)
     psi_p = np.arctan2(prev[1], prev[0])
@@ -385,6 +388,9 @@ def limit_direction(prev: np.ndarray, v: np.ndarray, tan_climb: float, tan_dive:
         dpsi = (psi - psi_p + np.pi) % (2.0 * np.pi) - np.pi
         psi = psi_p + min(max(dpsi, -max_dpsi), max_dpsi)
     slope = v[2] / hv if hv > 1e-9 else (tan_climb if v[2] > 0 else -tan_dive)
+    if max_dgam > 0.0:  # the pitch rate: within max_dgam of prev's flight-path angle
+        gam_p = np.arctan2(prev[2], hp)
+        slope = np.tan(min(max(np.arctan(slope), gam_p - max_dgam), gam_p + max_dgam))
     slope = min(max(slope, -tan_dive), tan_climb)
     c = 1.0 / np.sqrt(1.0 + slope * slope)
     v[0], v[1], v[2] = c * np.cos(psi), c * np.sin(psi), c * slope
@@ -424,7 +430,7 @@ def integrate_bundle_ifds(
     n_obs = sr.shape[0] + cr.shape[0]
     b, alpha = np.empty(n_obs), np.empty(n_obs)
     x0, y0, dx, dy = grid[0], grid[1], grid[2], grid[3]
-    tan_climb, tan_dive, max_dpsi = shape[3], shape[4], shape[5]
+    tan_climb, tan_dive, max_dpsi, max_dgam = shape[3], shape[4], shape[5], shape[7]
     v, q, prev, tmp = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
     total = 0
     for s in range(starts.shape[0]):
@@ -441,10 +447,11 @@ def integrate_bundle_ifds(
                 status[s] = REACHED
                 break
             _ifds_field(p, goal, sc, sr, cc, cr, surf, ground, grid, top, shape, sides[s], b, alpha, tmp, v)
-            limit_direction(prev, v, tan_climb, tan_dive, 0.5 * max_dpsi)
+            dgam = max_dgam if gap > shape[6] else 0.0  # no pitch-rate limit in the goal's fade zone
+            limit_direction(prev, v, tan_climb, tan_dive, 0.5 * max_dpsi, 0.5 * dgam)
             q[:] = p + 0.5 * ds * v
             _ifds_field(q, goal, sc, sr, cc, cr, surf, ground, grid, top, shape, sides[s], b, alpha, tmp, v)
-            limit_direction(prev, v, tan_climb, tan_dive, max_dpsi)
+            limit_direction(prev, v, tan_climb, tan_dive, max_dpsi, dgam)
             p += ds * v
             prev[:] = v
             total += 1

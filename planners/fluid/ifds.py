@@ -17,8 +17,9 @@ above the ceiling, the terrain and ceiling terms together leave only the contour
 the ridge (each streamline to its ``side``, +1 left or -1 right, half the bundle each way).
 
 The limits are in the flow: each step's direction is bent by ``_kernel.limit_direction`` (heading rate at most
-``turn_frac * max_turn`` per ``step_m``, flight-path angle saturated at ``climb_frac`` of the climb and dive
-limits), and a streamline that still goes below the ground or above the ceiling stops there (rejected).
+``turn_frac * max_turn`` per ``step_m``, flight-path angle rate at most ``pitch_rate_deg`` per ``step_m``,
+flight-path angle saturated at ``climb_frac`` of the climb and dive limits), and a streamline that still goes
+below the ground or above the ceiling stops there (rejected).
 Everything is in the world frame (metres AMSL): no terrain-following map.
 """
 
@@ -161,9 +162,9 @@ def integrate_ifds(
 def kernel_tables(
     scenario: Scenario, world: FlowWorld, params: FluidParams, target: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(grid (4,), shape (7,)) of the kernel: (x0, y0, dx, dy) of the surface grids and (scale_m, rho, tangent,
-    tan_climb, tan_dive, max_dpsi per step, fade_m) (see ``_kernel.modulate``), for streamlines ending at
-    ``target`` (default the goal)."""
+    """(grid (4,), shape (8,)) of the kernel: (x0, y0, dx, dy) of the surface grids and (scale_m, rho, tangent,
+    tan_climb, tan_dive, max_dpsi per step, fade_m, max_dgam per step) (see ``_kernel.modulate``), for
+    streamlines ending at ``target`` (default the goal)."""
     lim = scenario.limits
     dx, dy = world.floor.cell_size
     tan_dive = math.tan(params.climb_frac * lim.max_dive)
@@ -179,6 +180,7 @@ def kernel_tables(
             tan_dive,
             params.turn_frac * lim.max_turn * params.ds_m / lim.step_m,
             fade_m,
+            math.radians(params.pitch_rate_deg) * params.ds_m / lim.step_m,
         ]
     )
     return np.array([0.0, 0.0, dx, dy]), shape

@@ -53,6 +53,9 @@ class FluidParams:
     (reversed), so that a goal deep in a valley is reached as a start is left. ifds_retry_climb_fracs: with
     terrain "auto", when the IFDS bundle at climb_frac has no feasible streamline, new IFDS bundles at these
     shares of the climb and dive limits, in turn, until one has (a ridge steeper than the saturated climb).
+    pitch_rate_deg: the IFDS flight-path angle changes by at most this many degrees per step_m (0: any change;
+    not within the goal's fade zone), so that a crest is rounded as a tracker flies it, not cut (pure pursuit of a
+    sharp crest flies below it).
     """
 
     n_streamlines: int = 34
@@ -82,6 +85,7 @@ class FluidParams:
     spread_deg: float = 45.0
     ifds_both_ways: bool = True
     ifds_retry_climb_fracs: tuple[float, ...] = (0.9, 0.95)
+    pitch_rate_deg: float = 8.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.n_streamlines, int) or self.n_streamlines < 1:
@@ -117,6 +121,8 @@ class FluidParams:
         for name in ("climb_frac", "turn_frac"):
             if not 0.0 < getattr(self, name) <= 1.0:
                 raise ValueError(f"{name}={getattr(self, name)!r} must lie in (0, 1]")
+        if not (math.isfinite(self.pitch_rate_deg) and self.pitch_rate_deg >= 0):
+            raise ValueError(f"pitch_rate_deg={self.pitch_rate_deg!r} must be >= 0 degrees per step_m (0: no limit)")
         fracs = self.ifds_retry_climb_fracs
         if not (isinstance(fracs, tuple) and all(isinstance(v, float) and 0.0 < v <= 1.0 for v in fracs)):
             raise ValueError(f"ifds_retry_climb_fracs={fracs!r} must be a tuple of floats in (0, 1]")
