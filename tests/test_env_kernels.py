@@ -190,3 +190,33 @@ def test_masks_follow_drifting_weather() -> None:
             h2 = (ist[e, 3] + m // 3 - 1) % 8
             b = np.column_stack([pick[e, :2] + HEADINGS[h2], pick[e, 2] + m % 3 - 1])
             np.testing.assert_array_equal(out[e], grid_t.move_ok(np.broadcast_to(pick[e], b.shape), b))
+
+
+@pytest.mark.parametrize("psi", [np.pi / 2, np.pi, -np.pi / 2])
+def test_patch_samples_on_the_edge_count_as_inside(busy: Scenario, psi: float) -> None:
+    """A lattice UAV whose patch samples fall on the area's edge up to rounding (cos(pi/2) = 6e-17) sees them
+    inside: the terrain and threat there, never the beyond-the-edge values (which side a sample at -1e-14 m landed
+    on depended on the compiled code's arithmetic order: a cold and a cached numba compile disagreed)."""
+    from uav_env.envs.observation import EgocentricObservation
+
+    k, step = 11, busy.limits.step_m
+    x = y = (k // 2) * step  # 5 legs from the corner: the patch's edge row or column lies on x = 0 or y = 0
+    z = float(busy.terrain.height_at(np.array([x]), np.array([y]))[0]) + 300.0
+    cell = busy.replace(weather=(WeatherCell((0.0, 0.0), 100.0, 2500.0),))
+    fst = np.zeros((1, K.N_FST))
+    fst[0, :4] = x, y, z, psi
+    ist = np.zeros((1, 6), dtype=np.int64)
+    ist[0, 5] = 1
+    obs_type = EgocentricObservation(k, 1000.0, 10_000.0)
+    obs = np.zeros((1, obs_type.size), dtype=np.float32)
+    S.observe(_table(cell).tables, obs_type.cfg(0.0, 0.0), State(fst, ist), np.ones(1, dtype=np.bool_), obs)
+    px, py, _ = _patch_points(cell, fst[:, :3], np.array([psi]), k, step)
+    edge = (np.abs(px) < 1e-6) | (np.abs(py) < 1e-6)
+    on = edge & (px > -1e-6) & (py > -1e-6)
+    assert on.sum() >= k
+    threat = cell.threat_at(np.column_stack([px[on], py[on], np.full(on.sum(), z)]), 0.0)
+    terrain = (cell.terrain.height_at(np.clip(px[on], 0, None), np.clip(py[on], 0, None)) - z) / 1000.0
+    kk = k * k
+    np.testing.assert_allclose(obs[0, K.N_OWN + kk : K.N_OWN + 2 * kk][on.ravel()], threat, atol=1e-6)
+    np.testing.assert_allclose(obs[0, K.N_OWN : K.N_OWN + kk][on.ravel()], terrain, atol=1e-5)
+    assert (threat > 0).all()

@@ -91,6 +91,13 @@ _FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
 CHUNK = 64  # envs per task of the threaded kernels (each task allocates its scratch once)
 
 
+# A patch sample counts as inside the area up to this far beyond its edge (metres). Lattice UAVs sit on multiples
+# of the cell, so their samples often fall on the edge up to rounding (cos(pi / 2) = 6e-17); without a tolerance,
+# which side they land on would depend on how the compiler orders the arithmetic (seen: a cold numba compile and a
+# cached one disagreed on 27 of 1.2 M observation values).
+EDGE_TOL_M = 1e-6
+
+
 @nb.njit(cache=True, error_model="numpy")
 def _clip(v, lo, hi):  # pragma: no cover - compiled
     return min(max(v, lo), hi)
@@ -139,10 +146,12 @@ def _terrain_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, out, wf, wi, k,
     imax = nx - 2.0
     jmax = ny - 2.0
     bmax = (nx - 2) * ny + ny - 2  # the last cell's base: every gather stays inside this world's heights
+    tu = EDGE_TOL_M * inv_dx  # the edge tolerance in samples
+    tv = EDGE_TOL_M * inv_dy
     for q in range(kk):
         u = u0 + wf[r0, q] * ur + wf[r0 + 1, q] * uc
         v = v0 + wf[r0, q] * vr + wf[r0 + 1, q] * vc
-        inside = u >= 0.0 and u <= umax and v >= 0.0 and v <= vmax
+        inside = u >= -tu and u <= umax + tu and v >= -tv and v <= vmax + tv
         uu = min(max(u, 0.0), umax)
         vv = min(max(v, 0.0), vmax)
         fi = min(math.floor(uu), imax)
@@ -201,7 +210,7 @@ def _threat_patch(fpar, ipar, objs, cfg, w, x, y, z, cf, sf, t, reach, out, wf):
     for q in range(kk):
         px = wf[2, q]
         py = wf[3, q]
-        inside = px >= 0.0 and px <= width and py >= 0.0 and py <= height
+        inside = px >= -EDGE_TOL_M and px <= width + EDGE_TOL_M and py >= -EDGE_TOL_M and py <= height + EDGE_TOL_M
         out[N_OWN + kk + q] = wf[5, q] if inside else 0.0
 
 
@@ -271,7 +280,16 @@ def observe_one(
     else:
         for q in range(kk):
             out[N_OWN + kk + q] = 0.0
-    end = N_OWN + 2 * kk
+    if cfg[C_CK] > 0.0 or cfg[C_LAST] != 0.0 or cfg[C_SENSOR] != 0.0:
+        _observe_options(fpar, ipar, heights, phi, cfg, w, x, y, z, psi, cf, sf, a0, a1, out, wf, wi, N_OWN + 2 * kk)
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=_FAST)
+def _observe_options(
+    fpar, ipar, heights, phi, cfg, w, x, y, z, psi, cf, sf, a0, a1, out, wf, wi, end
+):  # pragma: no cover - compiled
+    """The optional observation slots from ``out[end]`` on: the coarse patch, the last action, the field sensor
+    (out of line, so that the default observation's code stays as lean as before the options)."""
     c = int(cfg[C_CK])
     if c > 0:  # the coarse patch: c x c samples C_CSTRIDE legs apart (a minimap of the relief further out)
         _terrain_patch(
