@@ -2,7 +2,7 @@
 atomically; ``--no-write`` only prints).
 
 Rows: the 34-streamline bundle on fluid-paper, its integration alone (compiled RK4, after warm-up) and the whole
-``compute_bundle`` (virtual obstacles, integration, the checks by ``path_metrics``, f1-f4); the IFDS bundle's
+``compute_bundle`` (virtual obstacles, integration, the checks by ``path_metrics_many``, f1-f4); the IFDS bundle's
 integration on a mountain window where the band finds nothing; whole ``plan("fluid", ...)`` calls on fluid-paper
 and jacksboro; and the median and largest plan time over the first ``--windows`` 10 km windows of the test suite
 on jacksboro and on each DEM of ``--dem`` that exists. Median seconds of ``--repeat`` runs after one warm-up run.
