@@ -234,8 +234,9 @@ class Scenario:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Dense samples of several polylines at once, each exactly as :meth:`densify` samples it alone: ((M, 3)
         points, (M,) index of the leg each sample lies on in its own path, (n + 1,) offsets: the samples of
-        ``paths[i]`` are ``points[offsets[i]:offsets[i + 1]]``). Every leg of ``spacing`` m (default
-        :attr:`sample_spacing`) or less gets ceil(length / spacing) samples from its start, then the last vertex."""
+        ``paths[i]`` are ``points[offsets[i]:offsets[i + 1]]``). Each leg gets max(1, ceil(length / spacing))
+        equally spaced samples from its start (``spacing`` metres, default :attr:`sample_spacing`), each path then
+        its last vertex. An empty path is an error naming its index."""
         ps = [as_points(q) for q in paths]
         for i, q in enumerate(ps):
             if len(q) == 0:
