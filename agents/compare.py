@@ -36,6 +36,7 @@ from agents.records import EpisodeRecord, append_record, read_records, run_lock,
 from agents.reference import PlannerPolicy
 from agents.report import PolicySummary, aggregate, write_tables
 from agents.suites import SuiteEntry
+from uav_env.envs.env import MAX_SHIELD_LEGS
 from uav_env.io.atomic import atomic_path
 
 DISCRETE, CONTINUOUS = "UAVTerrainDiscrete-v0", "UAVTerrain-v0"
@@ -186,11 +187,15 @@ def shipped_model(model_dir: str, fingerprint: str) -> Any:
     return load_model(Path(model_dir))[0]
 
 
-def model_specs(models_dir: Path = MODELS_DIR) -> list[PolicySpec]:
+def model_specs(models_dir: Path = MODELS_DIR, shield_legs: int = 0) -> list[PolicySpec]:
     """One spec per shipped model directory (sorted by name); each model is loaded here once, so that a missing
     or corrupt file fails before anything runs, and again in each worker process that flies it. A missing
     ``models_dir``, or one that holds no model directory, raises ValueError naming it (an agent is never left
-    out without a word). The fingerprint is the model file's hash with the harness code's."""
+    out without a word). The fingerprint is the model file's hash with the harness code's. ``shield_legs`` > 0
+    adds ``<name>+shield`` for each continuous agent: the same model flown with the env's safety shield
+    (``EnvConfig.shield_legs``)."""
+    if not (isinstance(shield_legs, int) and 0 <= shield_legs <= MAX_SHIELD_LEGS):
+        raise ValueError(f"shield_legs={shield_legs!r} must be an integer in [0, {MAX_SHIELD_LEGS}] (0: no shield)")
     models_dir = Path(models_dir)
     if not models_dir.is_dir():
         raise ValueError(f"models directory {str(models_dir)!r} does not exist (use --no-agents for planners only)")
@@ -208,6 +213,11 @@ def model_specs(models_dir: Path = MODELS_DIR) -> list[PolicySpec]:
         kw = observation_kwargs(cfg)
         fingerprint = f"{fp} {sorted(kw.items())!r} code {files_fingerprint(HARNESS_CODE)}"
         specs.append(PolicySpec(d.name, cfg["env_id"], partial(shipped_model, str(d), fp), fingerprint, kw))
+        if shield_legs and cfg["env_id"] == CONTINUOUS:
+            shielded = {**kw, "shield_legs": shield_legs}
+            fingerprint = f"{fp} {sorted(shielded.items())!r} code {files_fingerprint(HARNESS_CODE)}"
+            build = partial(shipped_model, str(d), fp)
+            specs.append(PolicySpec(f"{d.name}+shield", cfg["env_id"], build, fingerprint, shielded))
     return specs
 
 

@@ -36,6 +36,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, help="output directory (default: compare-<suite>)")
     p.add_argument("--models", type=Path, default=MODELS_DIR, help="directory of shipped agents")
     p.add_argument("--no-agents", action="store_true", help="planners and random only")
+    p.add_argument(
+        "--shield",
+        type=int,
+        default=0,
+        metavar="LEGS",
+        help="also fly each continuous agent with the env's safety shield of LEGS legs of look-ahead (<name>+shield)",
+    )
     p.add_argument("--policies", nargs="+", help="only these policies (names as in the table)")
     p.add_argument("--fresh", action="store_true", help="recompute the cached records of the policies run")
     p.add_argument("--html", type=Path, metavar="FILE", help="also write an interactive 3D page (extra html)")
@@ -66,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
     dem = args.dem if args.dem is not None else DEFAULT_DEM
     entries = suite(name, dem=None if name == "presets" else dem, n=args.n)
     drifting = name in SUITES and SUITES[name].drift_speed_mps[1] > 0
-    specs = planner_specs(drifting) + ([] if args.no_agents else model_specs(args.models))
+    specs = planner_specs(drifting) + ([] if args.no_agents else model_specs(args.models, args.shield))
     if not args.no_agents:  # the agents' learning curves are drawn at the end: read them now
         from agents.plots import read_learning_curve
 

@@ -62,3 +62,16 @@ def test_shipped_agents_load_and_act():
         obs, _ = env.reset(seed=0)
         action, _ = model.predict(obs, deterministic=True)
         assert env.action_space.contains(action if action.ndim else int(action))
+
+
+def test_shielded_rows_fly_the_same_model_with_the_shield():
+    plain = {s.name: s for s in model_specs()}
+    specs = {s.name: s for s in model_specs(shield_legs=3)}
+    continuous = sorted(n for n, s in plain.items() if s.env_id == "UAVTerrain-v0")
+    assert continuous and set(specs) == set(plain) | {f"{n}+shield" for n in continuous}
+    for n in continuous:
+        shielded = specs[f"{n}+shield"]
+        assert shielded.env_kwargs == {**plain[n].env_kwargs, "shield_legs": 3}
+        assert shielded.build() is plain[n].build() and shielded.fingerprint != plain[n].fingerprint
+    with pytest.raises(ValueError, match=r"shield_legs=-1 must be an integer in \[0, 20\]"):
+        model_specs(shield_legs=-1)

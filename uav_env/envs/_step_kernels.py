@@ -23,6 +23,7 @@ from uav_env.envs._env_kernels import (
     C_PENALTY,
     C_SENSOR,
     C_SHAPE,
+    C_SHIELD,
     F_CEIL,
     F_CLIMB,
     F_DIVE,
@@ -81,6 +82,7 @@ from uav_env.envs._env_kernels import (
     point_code,
     threat,
 )
+from uav_env.envs._shield_kernel import shield_action
 from uav_env.world.move_rule import isaa_move, layer_rule
 
 # Every kernel (here and in _env_kernels) uses numpy's error model: no zero-division checks, no divisor is zero. The
@@ -438,7 +440,9 @@ def _step_env(
         ni = nj = nk = nh = 0
         a0 = act_f[e, 0]
         a1 = act_f[e, 1]
-        psi = fst[e, 3] + act_f[e, 0] * fpar[w, F_TURN]  # wrapped into (-pi, pi]
+        if cfg[C_SHIELD] > 0.0:  # the safety shield may replace the action (uav_env.envs._shield_kernel)
+            a0, a1 = shield_action(fpar, ipar, heights, objs, w, px, py, pz, fst[e, 3], t, a0, a1, int(cfg[C_SHIELD]))
+        psi = fst[e, 3] + a0 * fpar[w, F_TURN]  # wrapped into (-pi, pi]
         if psi > math.pi:
             psi -= 2.0 * math.pi
         elif psi <= -math.pi:

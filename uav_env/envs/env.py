@@ -73,6 +73,9 @@ class LazyPathMetrics(Mapping[str, Any]):
         return dict, (self._get(),)
 
 
+MAX_SHIELD_LEGS = 20
+
+
 @dataclass(frozen=True)
 class EnvConfig:
     """Options of the envs (``gym.make(id, **config)``).
@@ -88,6 +91,9 @@ class EnvConfig:
             (:class:`EgocentricObservation`).
         field_sensor: None, or the name of a registered potential (``uav_env.envs.potentials``; ``import
             agents.shaping`` registers ``"bestcost-field"`` and ``"isaa-field"``) whose slope the observation adds.
+        shield_legs: the continuous action's safety shield (``uav_env.envs._shield_kernel``): an action whose leg
+            is infeasible, or after which no escape of this many legs exists, is replaced by the nearest safe one
+            (0: off; the discrete env has its action masks instead).
         goal_bonus: reward added on reaching the goal.
         crash_penalty: reward subtracted on a collision (terrain, outside, ceiling, weather core, no-fly, sphere).
         max_steps: the env truncates after this many steps (equal to the registered ``max_episode_steps``).
@@ -105,6 +111,7 @@ class EnvConfig:
     coarse_stride: float = 4.0
     last_action: bool = False
     field_sensor: str | None = None
+    shield_legs: int = 0
     goal_bonus: float = 100.0
     crash_penalty: float = 100.0
     max_steps: int = 1000
@@ -117,6 +124,9 @@ class EnvConfig:
             v = getattr(self, name)
             if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name}={v!r} must be a finite number >= 0")
+        v = self.shield_legs
+        if not (isinstance(v, int | np.integer) and not isinstance(v, bool) and 0 <= v <= MAX_SHIELD_LEGS):
+            raise ValueError(f"shield_legs={v!r} must be an integer in [0, {MAX_SHIELD_LEGS}] (0: no shield)")
         if not (isinstance(self.max_steps, int | np.integer) and self.max_steps >= 1):
             raise ValueError(f"max_steps={self.max_steps!r} must be an integer >= 1")
         if len(self.render_size) != 2 or min(self.render_size) < 64:
@@ -286,6 +296,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._fixed is not None:
             self.config.sensed_world(self._fixed, self.discrete)  # validate (and cache) now, not at the first reset
         self._cfg = self.obs_type.cfg(self.config.goal_bonus, self.config.crash_penalty)
+        self._cfg[K.C_SHIELD] = self.config.shield_legs
         self._state = State.zeros(1)
         self._out = StepOut.zeros(1, self.obs_type.size)
         self._act_f = np.zeros((1, 2))

@@ -127,6 +127,7 @@ class UAVTerrainVectorEnv(VectorEnv):
         self._cfg = self.obs_type.cfg(
             self.config.goal_bonus, self.config.crash_penalty, float(shaping_gamma), shape=self._shape
         )
+        self._cfg[K.C_SHIELD] = self.config.shield_legs
         n = self.num_envs
         self._rngs: list[np.random.Generator] = [seeding.np_random(None)[0] for _ in range(n)]
         self._state = State.zeros(n)

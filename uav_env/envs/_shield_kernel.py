@@ -1,0 +1,86 @@
+"""A safety shield for the continuous env's actions (``EnvConfig.shield_legs``): before a leg is flown, the action
+is kept when the leg is feasible and an escape exists after it, else replaced by the nearest action of a 5 x 5 grid
+that has both (Alshiekh et al., "Safe reinforcement learning via shielding", AAAI 2018, as a post-posed shield).
+
+An escape is one of six manoeuvres flown for ``legs`` legs from the end of the leg: a steady turn (left, none,
+right, at the turn limit) at the climb limit or level, every leg of it feasible by the env's own leg check
+(:func:`uav_env.envs._env_kernels.leg_code`, the world model's twin), with the weather at its time; reaching the
+goal ends a manoeuvre as safe. When no action of the grid is safe, the proposed one is flown.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from uav_env.envs._env_kernels import F_CLIMB, F_DIVE, F_GX, F_GY, F_GZ, F_SPEED, F_STEP, F_TURN, leg_code
+
+GRID = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _leg_end(fpar, w, px, py, pz, psi, a0, a1):  # pragma: no cover - compiled
+    """(qx, qy, qz, psi') of a leg from (px, py, pz) with heading psi and action (a0, a1), as the step flies it."""
+    psi1 = psi + a0 * fpar[w, F_TURN]
+    if psi1 > math.pi:
+        psi1 -= 2.0 * math.pi
+    elif psi1 <= -math.pi:
+        psi1 += 2.0 * math.pi
+    gamma = a1 * fpar[w, F_CLIMB] if a1 >= 0.0 else a1 * fpar[w, F_DIVE]
+    sp = fpar[w, F_STEP]
+    c = math.cos(gamma)
+    return px + sp * c * math.cos(psi1), py + sp * c * math.sin(psi1), pz + sp * math.sin(gamma), psi1
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _at_goal(fpar, w, x, y, z):  # pragma: no cover - compiled
+    ex, ey, ez = x - fpar[w, F_GX], y - fpar[w, F_GY], z - fpar[w, F_GZ]
+    return math.sqrt(ex * ex + ey * ey + ez * ez) <= fpar[w, F_STEP]
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _safe(fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs):  # pragma: no cover - compiled
+    """Whether the leg of (a0, a1) is feasible and, unless it reaches the goal, an escape follows it."""
+    qx, qy, qz, psi1 = _leg_end(fpar, w, px, py, pz, psi, a0, a1)
+    if leg_code(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t) != 0:
+        return False
+    if _at_goal(fpar, w, qx, qy, qz):
+        return True
+    dt = fpar[w, F_STEP] / fpar[w, F_SPEED]
+    for climb in (1.0, 0.0):
+        for turn in (0.0, -1.0, 1.0):
+            x, y, z, h = qx, qy, qz, psi1
+            ok = True
+            for d in range(legs):
+                nx, ny, nz, nh = _leg_end(fpar, w, x, y, z, h, turn, climb)
+                if leg_code(fpar, ipar, heights, objs, w, x, y, z, nx, ny, nz, t + (d + 1) * dt) != 0:
+                    ok = False
+                    break
+                if _at_goal(fpar, w, nx, ny, nz):
+                    break
+                x, y, z, h = nx, ny, nz, nh
+            if ok:
+                return True
+    return False
+
+
+@nb.njit(cache=True, error_model="numpy")
+def shield_action(fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs):  # pragma: no cover - compiled
+    """The action (a0, a1) in [-1, 1]^2 to fly from (px, py, pz) with heading psi at time t (see the module
+    docstring): the proposed one when it is safe, else the safe grid action nearest it."""
+    a0 = min(max(a0, -1.0), 1.0)
+    a1 = min(max(a1, -1.0), 1.0)
+    if _safe(fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs):
+        return a0, a1
+    n = GRID.size
+    dist = np.empty(n * n)
+    for i in range(n):
+        for j in range(n):
+            dist[i * n + j] = (GRID[i] - a0) ** 2 + (GRID[j] - a1) ** 2
+    for q in np.argsort(dist, kind="mergesort"):  # stable: ties in the grid's order
+        b0, b1 = GRID[q // n], GRID[q % n]
+        if _safe(fpar, ipar, heights, objs, w, px, py, pz, psi, t, b0, b1, legs):
+            return b0, b1
+    return a0, a1
