@@ -239,11 +239,9 @@ def potential(fpar, ipar, phi, w, discrete, x, y, z, psi, i, j, k, h):  # pragma
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=_FAST)
-def observe_one(
-    fpar, ipar, heights, objs, phi, cfg, w, x, y, z, psi, gamma, t, a0, a1, out, wf, wi
-):  # pragma: no cover
-    """Write one observation (see uav_env.envs.observation) into the float32 row ``out`` (``a0``, ``a1``: the last
-    action; ``wf``, ``wi``: see :func:`scratch`)."""
+def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, out, wf, wi):  # pragma: no cover
+    """Write the default observation slots (see uav_env.envs.observation) into the float32 row ``out`` (``wf``,
+    ``wi``: see :func:`scratch`); :func:`observe_options` writes the optional ones after them."""
     alt = cfg[C_ALT]
     inv_alt = 1.0 / alt
     g0 = ground(fpar, ipar, heights, w, x, y)
@@ -282,16 +280,22 @@ def observe_one(
     else:
         for q in range(kk):
             out[N_OWN + kk + q] = 0.0
-    if cfg[C_CK] > 0.0 or cfg[C_LAST] != 0.0 or cfg[C_SENSOR] != 0.0:
-        _observe_options(fpar, ipar, heights, phi, cfg, w, x, y, z, psi, cf, sf, a0, a1, out, wf, wi, N_OWN + 2 * kk)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _has_options(cfg):  # pragma: no cover - compiled
+    return cfg[C_CK] > 0.0 or cfg[C_LAST] != 0.0 or cfg[C_SENSOR] != 0.0
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=_FAST)
-def _observe_options(
-    fpar, ipar, heights, phi, cfg, w, x, y, z, psi, cf, sf, a0, a1, out, wf, wi, end
-):  # pragma: no cover - compiled
-    """The optional observation slots from ``out[end]`` on: the coarse patch, the last action, the field sensor
-    (out of line, so that the default observation's code stays as lean as before the options)."""
+def observe_options(fpar, ipar, heights, phi, cfg, w, x, y, z, psi, a0, a1, out, wf, wi):  # pragma: no cover
+    """The optional observation slots after the two patches: the coarse patch, the last action (``a0``, ``a1``),
+    the field sensor. A call of its own, made only when an option is on: inside :func:`observe_one` it cost the
+    default observation 3-5 % (measured)."""
+    cf = math.cos(psi)
+    sf = math.sin(psi)
+    k = int(cfg[C_K])
+    end = N_OWN + 2 * k * k
     c = int(cfg[C_CK])
     if c > 0:  # the coarse patch: c x c samples C_CSTRIDE legs apart (a minimap of the relief further out)
         _terrain_patch(
@@ -318,7 +322,9 @@ def _observe_env(fpar, ipar, heights, objs, phi, cfg, fst, ist, obs, e, wf, wi):
     w = ist[e, IS_WORLD]
     x, y, z, psi, gamma, t = fst[e, 0], fst[e, 1], fst[e, 2], fst[e, 3], fst[e, 4], fst[e, FS_T]
     a0, a1 = fst[e, FS_A0], fst[e, FS_A1]
-    observe_one(fpar, ipar, heights, objs, phi, cfg, w, x, y, z, psi, gamma, t, a0, a1, obs[e], wf, wi)
+    observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, obs[e], wf, wi)
+    if _has_options(cfg):
+        observe_options(fpar, ipar, heights, phi, cfg, w, x, y, z, psi, a0, a1, obs[e], wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -487,7 +493,9 @@ def _step_env(
     outi[e, O_SUCCESS] = 1 if success else 0
     fst[e, FS_A0] = a0
     fst[e, FS_A1] = a1
-    observe_one(fpar, ipar, heights, objs, phi, cfg, w, qx, qy, qz, psi, gamma, t1, a0, a1, obs[e], wf, wi)
+    observe_one(fpar, ipar, heights, objs, cfg, w, qx, qy, qz, psi, gamma, t1, obs[e], wf, wi)
+    if _has_options(cfg):
+        observe_options(fpar, ipar, heights, phi, cfg, w, qx, qy, qz, psi, a0, a1, obs[e], wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")
