@@ -76,6 +76,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--envs", type=int, nargs="+", default=[1, 64, 256, 1024], help="vector env sizes")
     parser.add_argument("--scenario", default="jacksboro", help="fixed scenario of the step benchmarks")
     parser.add_argument("--resets", type=int, default=30, help="random-scenario resets timed per id")
+    parser.add_argument("--shield", type=int, default=3, help="shield_legs of the shielded single-env case")
     parser.add_argument("--pool-size", type=int, default=64, help="random scenarios of the pool-reset case")
     parser.add_argument("--threads", action="store_true", help="vector envs spread over numba threads")
     parser.add_argument("--rounds", type=int, default=3, help="repeats of each case; the best is reported")
@@ -86,7 +87,9 @@ def main(argv: list[str] | None = None) -> int:
     # The machine may be shared: every case runs --rounds times, interleaved with CartPole, and keeps its best.
     singles = {"CartPole-v1": gym.make("CartPole-v1")}
     singles.update({env_id: gym.make(env_id, scenario=args.scenario) for env_id in IDS})
-    for env_id in IDS:
+    shielded = f"UAVTerrain-v0 shield_legs={args.shield}"  # the safety shield's cost per step, random actions
+    singles[shielded] = gym.make("UAVTerrain-v0", scenario=args.scenario, shield_legs=args.shield)
+    for env_id in (*IDS, shielded):
         benchmark_step(singles[env_id], target_duration=1, seed=args.seed)  # warm-up: numba, caches
     best = dict.fromkeys(singles, 0.0)
     for _ in range(args.rounds):
