@@ -193,6 +193,24 @@ def _leg_surely_clear(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t): 
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
+def leg_end(fpar, w, px, py, pz, psi, a0, a1):  # pragma: no cover - compiled
+    """(qx, qy, qz, psi', gamma) of the continuous leg from (px, py, pz) with heading psi and action (a0, a1):
+    the heading turns by a0 x the turn limit (wrapped into (-pi, pi]), the flight-path angle is a1 x the climb
+    (a1 >= 0) or dive limit, and the leg is step_m long."""
+    psi1 = psi + a0 * fpar[w, F_TURN]
+    if psi1 > math.pi:
+        psi1 -= 2.0 * math.pi
+    elif psi1 <= -math.pi:
+        psi1 += 2.0 * math.pi
+    gamma = a1 * fpar[w, F_CLIMB] if a1 >= 0.0 else a1 * fpar[w, F_DIVE]
+    sp = fpar[w, F_STEP]
+    qx = px + sp * math.cos(gamma) * math.cos(psi1)
+    qy = py + sp * math.cos(gamma) * math.sin(psi1)
+    qz = pz + sp * math.sin(gamma)
+    return qx, qy, qz, psi1, gamma
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def leg_code(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t):  # pragma: no cover - compiled
     """First violation along the leg p -> q at the dense samples of Scenario.densify (0 when clear)."""
     if _leg_surely_clear(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t):

@@ -15,23 +15,9 @@ import math
 import numba as nb
 import numpy as np
 
-from uav_env.envs._env_kernels import F_CLIMB, F_DIVE, F_GX, F_GY, F_GZ, F_SPEED, F_STEP, F_TURN, leg_code
+from uav_env.envs._env_kernels import F_GX, F_GY, F_GZ, F_SPEED, F_STEP, leg_code, leg_end
 
 GRID = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
-
-
-@nb.njit(cache=True, error_model="numpy")
-def _leg_end(fpar, w, px, py, pz, psi, a0, a1):  # pragma: no cover - compiled
-    """(qx, qy, qz, psi') of a leg from (px, py, pz) with heading psi and action (a0, a1), as the step flies it."""
-    psi1 = psi + a0 * fpar[w, F_TURN]
-    if psi1 > math.pi:
-        psi1 -= 2.0 * math.pi
-    elif psi1 <= -math.pi:
-        psi1 += 2.0 * math.pi
-    gamma = a1 * fpar[w, F_CLIMB] if a1 >= 0.0 else a1 * fpar[w, F_DIVE]
-    sp = fpar[w, F_STEP]
-    c = math.cos(gamma)
-    return px + sp * c * math.cos(psi1), py + sp * c * math.sin(psi1), pz + sp * math.sin(gamma), psi1
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -43,7 +29,7 @@ def _at_goal(fpar, w, x, y, z):  # pragma: no cover - compiled
 @nb.njit(cache=True, error_model="numpy")
 def _safe(fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs):  # pragma: no cover - compiled
     """Whether the leg of (a0, a1) is feasible and, unless it reaches the goal, an escape follows it."""
-    qx, qy, qz, psi1 = _leg_end(fpar, w, px, py, pz, psi, a0, a1)
+    qx, qy, qz, psi1, _ = leg_end(fpar, w, px, py, pz, psi, a0, a1)
     if leg_code(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t) != 0:
         return False
     if _at_goal(fpar, w, qx, qy, qz):
@@ -54,7 +40,7 @@ def _safe(fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs):  # pr
             x, y, z, h = qx, qy, qz, psi1
             ok = True
             for d in range(legs):
-                nx, ny, nz, nh = _leg_end(fpar, w, x, y, z, h, turn, climb)
+                nx, ny, nz, nh, _ = leg_end(fpar, w, x, y, z, h, turn, climb)
                 if leg_code(fpar, ipar, heights, objs, w, x, y, z, nx, ny, nz, t + (d + 1) * dt) != 0:
                     ok = False
                     break

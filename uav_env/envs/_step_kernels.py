@@ -25,8 +25,6 @@ from uav_env.envs._env_kernels import (
     C_SHAPE,
     C_SHIELD,
     F_CEIL,
-    F_CLIMB,
-    F_DIVE,
     F_DX,
     F_DY,
     F_GDX,
@@ -41,7 +39,6 @@ from uav_env.envs._env_kernels import (
     F_SCALE,
     F_SPEED,
     F_STEP,
-    F_TURN,
     F_W,
     FS_A0,
     FS_A1,
@@ -79,6 +76,7 @@ from uav_env.envs._env_kernels import (
     ground,
     leg_code,
     leg_cost,
+    leg_end,
     point_code,
     threat,
 )
@@ -448,16 +446,8 @@ def _step_env(
         a1 = act_f[e, 1]
         if cfg[C_SHIELD] > 0.0:  # the safety shield may replace the action (uav_env.envs._shield_kernel)
             a0, a1 = shield_action(fpar, ipar, heights, objs, w, px, py, pz, fst[e, 3], t, a0, a1, int(cfg[C_SHIELD]))
-        psi = fst[e, 3] + a0 * fpar[w, F_TURN]  # wrapped into (-pi, pi]
-        if psi > math.pi:
-            psi -= 2.0 * math.pi
-        elif psi <= -math.pi:
-            psi += 2.0 * math.pi
-        gamma = a1 * fpar[w, F_CLIMB] if a1 >= 0.0 else a1 * fpar[w, F_DIVE]
+        qx, qy, qz, psi, gamma = leg_end(fpar, w, px, py, pz, fst[e, 3], a0, a1)
         sp = fpar[w, F_STEP]
-        qx = px + sp * math.cos(gamma) * math.cos(psi)
-        qy = py + sp * math.cos(gamma) * math.sin(psi)
-        qz = pz + sp * math.sin(gamma)
         code = leg_code(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t)
         if code == 0:
             ex = qx - fpar[w, F_GX]
