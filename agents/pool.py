@@ -18,6 +18,8 @@ import json
 import multiprocessing
 import os
 import pickle
+import threading
+import time
 import warnings
 from collections import deque
 from collections.abc import Callable, Sequence
@@ -130,6 +132,19 @@ def draw_packed(cfg: PoolConfig, k: int) -> tuple[PoolEntry, World]:
     return entry, world
 
 
+def exit_with_parent(parent: int, poll_s: float = 1.0) -> None:
+    """Worker initializer: a daemon thread ends this worker once its parent process is gone. A training run killed
+    with SIGKILL (the OOM killer, a preempted job) otherwise leaves its pool worker behind, blocked for good on a
+    pipe that no one reads (seen after ``tests/test_resume_exact.py``)."""
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(poll_s)
+        os._exit(0)
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
+
+
 def default_cache_dir() -> Path:
     """``$UAV_POOL_CACHE``, else ``$XDG_CACHE_HOME/uav-terrain-gym/pools`` (``~/.cache/...``)."""
     env = os.environ.get(CACHE_DIR_VAR)
@@ -169,7 +184,9 @@ class ScenarioPool:
         self._executor: cf.ProcessPoolExecutor | None = None
         if workers:
             ctx = multiprocessing.get_context("spawn")  # no fork of a process that holds torch's threads
-            self._executor = cf.ProcessPoolExecutor(workers, mp_context=ctx)
+            self._executor = cf.ProcessPoolExecutor(
+                workers, mp_context=ctx, initializer=exit_with_parent, initargs=(os.getpid(),)
+            )
         self._ahead: deque[cf.Future[tuple[PoolEntry, World]]] = deque()
         self._next_k = cfg.size
         self.loaded_from_cache = False

@@ -113,3 +113,36 @@ def test_vector_env_resets_from_the_pool_and_follows_refreshes() -> None:
 def test_pool_entries_pickle_small() -> None:
     e = draw_entry(PoolConfig(size=1, seed=0, generator=SMALL, discrete=True), 0)
     assert len(pickle.dumps(e)) < 400_000  # no cached planning grids travel with it
+
+
+def test_pool_workers_end_with_a_killed_parent(tmp_path) -> None:
+    """SIGKILL the process that owns a pool: its background worker exits too (agents.pool.exit_with_parent)."""
+    import subprocess
+    import sys
+    import time
+
+    code = (
+        "import os, signal\n"
+        "from agents.pool import PoolConfig, ScenarioPool\n"
+        "if __name__ == '__main__':\n"
+        "    p = ScenarioPool(PoolConfig(size=1, refresh=1), cache_dir=None, workers=1)\n"
+        "    print(*p._executor._processes, flush=True)\n"
+        "    os.kill(os.getpid(), signal.SIGKILL)\n"
+    )
+    script = tmp_path / "owner.py"
+    script.write_text(code)
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
+    pids = [int(p) for p in out.stdout.split()]
+    assert out.returncode == -9 and pids, out.stderr
+
+    def alive(pid: int) -> bool:
+        try:
+            with open(f"/proc/{pid}/stat") as f:
+                return f.read().split()[2] != "Z"
+        except FileNotFoundError:
+            return False
+
+    deadline = time.monotonic() + 30
+    while any(alive(p) for p in pids) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not any(alive(p) for p in pids), f"pool workers {pids} outlived their killed parent"
