@@ -273,8 +273,26 @@ def build_model(cfg: TrainConfig, venv: VecEnv) -> BaseAlgorithm:
     if noise:
         dim = venv.action_space.shape[0]
         hp["action_noise"] = NormalActionNoise(np.zeros(dim), float(noise["normal"]) * np.ones(dim))
+    if "policy_kwargs" in hp:
+        hp["policy_kwargs"] = policy_kwargs(hp["policy_kwargs"])
     device = resolve_device(cfg.device)
     return algorithms()[cfg.algo](policy, venv, seed=cfg.seed, verbose=0, device=device, **hp)
+
+
+ACTIVATIONS = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU, "elu": torch.nn.ELU, "leaky_relu": torch.nn.LeakyReLU}
+
+
+def policy_kwargs(kw: dict[str, Any]) -> dict[str, Any]:
+    """SB3 ``policy_kwargs`` from a YAML mapping: ``activation_fn`` given by name (``ACTIVATIONS``, as
+    rl-baselines3-zoo writes ``nn.ReLU``); a name it does not know is a ValueError listing them."""
+    out = dict(kw)
+    act = out.get("activation_fn")
+    if isinstance(act, str):
+        name = act.removeprefix("nn.").lower().replace("leakyrelu", "leaky_relu")
+        if name not in ACTIVATIONS:
+            raise ValueError(f"policy_kwargs activation_fn={act!r} is not one of {sorted(ACTIVATIONS)}")
+        out["activation_fn"] = ACTIVATIONS[name]
+    return out
 
 
 class ValidationCallback(BaseCallback):

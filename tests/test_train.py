@@ -185,3 +185,19 @@ def test_behaviour_cloning_raises_the_likelihood_of_the_demonstrations(algo, env
         actions, _ = model.predict(demos.observations, deterministic=True)
         majority = np.bincount(demos.actions.astype(int)).max() / len(demos)
         assert np.mean(actions == demos.actions) > max(0.8, majority + 0.1)
+
+
+def test_policy_kwargs_name_the_activation():
+    import torch
+
+    from agents.train import policy_kwargs
+
+    assert policy_kwargs({"net_arch": [8], "activation_fn": "nn.ReLU"})["activation_fn"] is torch.nn.ReLU
+    assert policy_kwargs({"activation_fn": "tanh"})["activation_fn"] is torch.nn.Tanh
+    with pytest.raises(
+        ValueError, match=r"activation_fn='sigmoid' is not one of \['elu', 'leaky_relu', 'relu', 'tanh'\]"
+    ):
+        policy_kwargs({"activation_fn": "sigmoid"})
+    cfg = tiny("ppo", "UAVTerrain-v0", hyperparams={"policy_kwargs": {"activation_fn": "relu"}})
+    model = build_model(cfg, build_vec_env(cfg))
+    assert model.policy.activation_fn is torch.nn.ReLU
