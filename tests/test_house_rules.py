@@ -45,3 +45,14 @@ def test_no_new_fmt_skip() -> None:
         for f in (ROOT / pkg).rglob("*.py"):
             count += sum(line.rstrip().endswith("# fmt: skip") for line in f.read_text(encoding="utf-8").splitlines())
     assert count <= FMT_SKIP_LIMIT, f"{count} lines with '# fmt: skip' (at most {FMT_SKIP_LIMIT}): format the new ones"
+
+
+def test_readme_python_example_runs(capsys) -> None:
+    """The README's Python block runs as written (a plan, the env, a shipped agent with the shield)."""
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    [block] = re.findall(r"```python\n(.*?)```", readme, flags=re.S)
+    namespace: dict[str, object] = {}
+    exec(compile(block, "README.md", "exec"), namespace)
+    assert namespace["r"].success and namespace["agent"].env_kwargs["field_sensor"] == "bestcost-field"
+    assert namespace["env"].unwrapped.config.shield_legs == 3
+    assert capsys.readouterr().out.startswith("True ")
