@@ -44,7 +44,8 @@ C_BONUS, C_PENALTY, C_ALT, C_DIST, C_K, C_GAMMA = 0, 1, 2, 3, 4, 5  # C_GAMMA: t
 C_CK, C_CSTRIDE, C_LAST = 6, 7, 8  # coarse patch size (0: none) and its spacing in legs; last-action slots (0/1)
 C_SHAPE, C_SENSOR = 9, 10  # add the potential's shaping to the reward (0/1); field-sensor slots (0/1)
 C_SHIELD = 11  # the continuous action's safety shield: legs of look-ahead (0: off; uav_env.envs._shield_kernel)
-N_CFG = 12
+C_MOVES = 12  # the discrete env's move sensor: the potential's change over each of the 9 moves (0/1)
+N_CFG = 13
 N_OWN = 9  # observation slots before the two patches
 # per-env state columns (see the module docstring)
 FS_X, FS_Y, FS_Z, FS_PSI, FS_GAMMA, FS_T, FS_PHI, FS_A0, FS_A1 = 0, 1, 2, 3, 4, 5, 6, 7, 8

@@ -20,6 +20,7 @@ from uav_env.envs._env_kernels import (
     C_GAMMA,
     C_K,
     C_LAST,
+    C_MOVES,
     C_PENALTY,
     C_SENSOR,
     C_SHAPE,
@@ -282,7 +283,7 @@ def observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, out, 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def _has_options(cfg):  # pragma: no cover - compiled
-    return cfg[C_CK] > 0.0 or cfg[C_LAST] != 0.0 or cfg[C_SENSOR] != 0.0
+    return cfg[C_CK] > 0.0 or cfg[C_LAST] != 0.0 or cfg[C_SENSOR] != 0.0 or cfg[C_MOVES] != 0.0
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=_FAST)
@@ -313,6 +314,28 @@ def observe_options(fpar, ipar, heights, phi, cfg, w, x, y, z, psi, a0, a1, out,
         right = potential(fpar, ipar, phi, w, False, x - lx, y - ly, z, psi, 0, 0, 0, 0)
         out[end] = _clip(0.5 * (ahead - behind), -2.0, 2.0)
         out[end + 1] = _clip(0.5 * (left - right), -2.0, 2.0)
+        end += 2
+    if cfg[C_MOVES] != 0.0:  # the potential's change over each lattice move (the discrete UAV sits on the lattice)
+        _move_sensor(fpar, ipar, phi, w, x, y, z, psi, out, end)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _move_sensor(fpar, ipar, phi, w, x, y, z, psi, out, end):  # pragma: no cover - compiled
+    """out[end + m] = Phi(landing state of ISAA move m) - Phi(current lattice state), legs, clipped to [-2, 2];
+    -2 for a move off the grid."""
+    i = min(max(int(np.rint(x / fpar[w, F_GDX])), 0), ipar[w, I_GNX] - 1)
+    j = min(max(int(np.rint(y / fpar[w, F_GDY])), 0), ipar[w, I_GNY] - 1)
+    k = min(max(int(np.rint((z - fpar[w, F_GZ0]) / fpar[w, F_GDZ])), 0), ipar[w, I_GNZ] - 1)
+    h = int(np.rint(psi / (math.pi / 4))) % 8
+    phi0 = potential(fpar, ipar, phi, w, True, x, y, z, psi, i, j, k, h)
+    for m in range(9):
+        nh, di, dj, dk = isaa_move(h, m, 1)
+        ni, nj, nk = i + di, j + dj, k + dk
+        if ni < 0 or nj < 0 or nk < 0 or ni >= ipar[w, I_GNX] or nj >= ipar[w, I_GNY] or nk >= ipar[w, I_GNZ]:
+            out[end + m] = -2.0
+        else:
+            phi1 = potential(fpar, ipar, phi, w, True, x, y, z, psi, ni, nj, nk, nh)
+            out[end + m] = _clip(phi1 - phi0, -2.0, 2.0)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")

@@ -91,6 +91,8 @@ class EnvConfig:
             (:class:`EgocentricObservation`).
         field_sensor: None, or the name of a registered potential (``uav_env.envs.potentials``; ``import
             agents.shaping`` registers ``"bestcost-field"`` and ``"isaa-field"``) whose slope the observation adds.
+        move_sensor: with ``field_sensor``, in the discrete env: also that potential's change over each of the 9
+            lattice moves (9 slots, :mod:`uav_env.envs.observation`).
         shield_legs: the continuous action's safety shield (``uav_env.envs._shield_kernel``): an action whose leg
             is infeasible, or after which no escape of this many legs exists, is replaced by the nearest safe one
             (0: off; the discrete env has its action masks instead).
@@ -111,6 +113,7 @@ class EnvConfig:
     coarse_stride: float = 4.0
     last_action: bool = False
     field_sensor: str | None = None
+    move_sensor: bool = False
     shield_legs: int = 0
     goal_bonus: float = 100.0
     crash_penalty: float = 100.0
@@ -144,6 +147,8 @@ class EnvConfig:
             )
         if self.field_sensor is not None:
             potential_fn(self.field_sensor)  # registered, or an error naming the registered ones
+        if self.move_sensor is True and self.field_sensor is None:
+            raise ValueError("move_sensor=True needs a field_sensor (the potential whose change it reads)")
         if not isinstance(self.generator, Mapping):
             raise ValueError(f"generator={self.generator!r} must be a mapping of GeneratorConfig overrides")
 
@@ -175,6 +180,7 @@ class EnvConfig:
             self.coarse_stride,
             self.last_action,
             self.field_sensor is not None,
+            self.move_sensor,
         )
 
     def sensed_world(self, scenario: Scenario, discrete: bool) -> World:
@@ -290,6 +296,8 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         self.render_mode = render_mode
         self.config = EnvConfig.from_kwargs(config)
         self.obs_type = self.config.observation_type()
+        if self.config.move_sensor and not self.discrete:
+            raise ValueError("move_sensor=True is for UAVTerrainDiscrete-v0 (its 9 lattice moves), not this env")
         self.observation_space = self.obs_type.space()
         self.action_space = action_space(self.discrete)
         self._fixed = resolve_scenario(self.config.scenario)

@@ -32,6 +32,9 @@ Options that append slots (off by default, so the default observation is the one
 ``field_sensor``       the planner as a sensor: the slope of the world's potential (e.g. the     [-2, 2]
                        best-cost field, in legs) one leg ahead minus one behind, and left
                        minus right, halved; 0 in a world without one
+``move_sensor``        (discrete env, with ``field_sensor``) the potential's change over each    [-2, 2]
+                       of the 9 ISAA moves from the UAV's lattice state, in legs (move m's
+                       landing state minus the current one); -2 for a move off the grid
 =====================  ======================================================================  ==============
 """
 
@@ -59,6 +62,7 @@ class EgocentricObservation:
         coarse_stride: legs between the coarse patch's samples (> 0).
         last_action: append the last action's two slots.
         field_sensor: append the potential's two slope slots.
+        move_sensor: append the potential's change over each of the 9 lattice moves (discrete env).
     """
 
     patch_size: int = 11
@@ -68,6 +72,7 @@ class EgocentricObservation:
     coarse_stride: float = 4.0
     last_action: bool = False
     field_sensor: bool = False
+    move_sensor: bool = False
 
     def __post_init__(self) -> None:
         k = self.patch_size
@@ -79,7 +84,7 @@ class EgocentricObservation:
         s = self.coarse_stride
         if not (isinstance(s, int | float) and not isinstance(s, bool) and np.isfinite(s) and s > 0):
             raise ValueError(f"coarse_stride={s!r} must be a positive number of legs")
-        for name in ("last_action", "field_sensor"):
+        for name in ("last_action", "field_sensor", "move_sensor"):
             if not isinstance(getattr(self, name), bool | np.bool_):
                 raise ValueError(f"{name}={getattr(self, name)!r} must be True or False")
         for name in ("alt_scale_m", "dist_scale_m"):
@@ -90,14 +95,14 @@ class EgocentricObservation:
     @property
     def size(self) -> int:
         """Number of slots."""
-        extra = (2 if self.last_action else 0) + (2 if self.field_sensor else 0)
+        extra = (2 if self.last_action else 0) + (2 if self.field_sensor else 0) + (9 if self.move_sensor else 0)
         return K.N_OWN + 2 * self.patch_size**2 + self.coarse_size**2 + extra
 
     def space(self) -> spaces.Box:
         """The flat float32 Box, bounds slot by slot."""
         kk, cc = self.patch_size**2, self.coarse_size**2
         na = 2 if self.last_action else 0
-        ns = 2 if self.field_sensor else 0
+        ns = (2 if self.field_sensor else 0) + (9 if self.move_sensor else 0)
         low = np.concatenate(
             [
                 [-10, -10, -1, -1, -1, 0, -1, -1, -1],
@@ -130,6 +135,7 @@ class EgocentricObservation:
         out[K.C_ALT], out[K.C_DIST], out[K.C_K] = self.alt_scale_m, self.dist_scale_m, self.patch_size
         out[K.C_CK], out[K.C_CSTRIDE], out[K.C_LAST] = self.coarse_size, self.coarse_stride, float(self.last_action)
         out[K.C_SHAPE], out[K.C_SENSOR] = float(shape), float(self.field_sensor)
+        out[K.C_MOVES] = float(self.move_sensor)
         return out
 
     def observe(

@@ -117,6 +117,8 @@ class UAVTerrainVectorEnv(VectorEnv):
         self.potential = potential
         self.max_episode_steps = self.config.max_steps
         self.obs_type = self.config.observation_type()
+        if self.config.move_sensor and not self.discrete:
+            raise ValueError("move_sensor=True is for UAVTerrainDiscrete-v0 (its 9 lattice moves), not this env")
         self.single_observation_space = self.obs_type.space()
         self.single_action_space = action_space(self.discrete)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
