@@ -216,6 +216,16 @@ def _threat_patch(fpar, ipar, objs, cfg, w, x, y, z, cf, sf, t, reach, out, wf):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
+def lattice_state(fpar, ipar, w, x, y, z, psi):  # pragma: no cover - compiled
+    """(i, j, k, h): the planning-grid voxel nearest (x, y, z), clamped to the grid, and the lattice heading
+    nearest psi (``PlanningGrid.to_index`` and ``heading_index``)."""
+    i = min(max(int(np.rint(x / fpar[w, F_GDX])), 0), ipar[w, I_GNX] - 1)
+    j = min(max(int(np.rint(y / fpar[w, F_GDY])), 0), ipar[w, I_GNY] - 1)
+    k = min(max(int(np.rint((z - fpar[w, F_GZ0]) / fpar[w, F_GDZ])), 0), ipar[w, I_GNZ] - 1)
+    return i, j, k, int(np.rint(psi / (math.pi / 4))) % 8
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def potential(fpar, ipar, phi, w, discrete, x, y, z, psi, i, j, k, h):  # pragma: no cover - compiled
     """The shaping potential (legs) of world ``w`` at a state: the lattice state (i, j, k, h) when ``discrete``,
     else the voxel nearest (x, y, z) and the lattice heading nearest psi (``PlanningGrid.to_index`` and
@@ -223,14 +233,10 @@ def potential(fpar, ipar, phi, w, discrete, x, y, z, psi, i, j, k, h):  # pragma
     kind = ipar[w, I_PHIKIND]
     if kind == PHI_NONE:
         return 0.0
-    gnx = ipar[w, I_GNX]
     gny = ipar[w, I_GNY]
     gnz = ipar[w, I_GNZ]
     if not discrete:
-        i = min(max(int(np.rint(x / fpar[w, F_GDX])), 0), gnx - 1)
-        j = min(max(int(np.rint(y / fpar[w, F_GDY])), 0), gny - 1)
-        k = min(max(int(np.rint((z - fpar[w, F_GZ0]) / fpar[w, F_GDZ])), 0), gnz - 1)
-        h = int(np.rint(psi / (math.pi / 4))) % 8
+        i, j, k, h = lattice_state(fpar, ipar, w, x, y, z, psi)
     off = ipar[w, I_PHIOFF]
     if kind == PHI_COLUMN:
         return phi[off + i * gny + j] - fpar[w, F_PALT] * max(ipar[w, I_GOALK] - k, 0)
@@ -323,10 +329,7 @@ def observe_options(fpar, ipar, heights, phi, cfg, w, x, y, z, psi, a0, a1, out,
 def _move_sensor(fpar, ipar, phi, w, x, y, z, psi, out, end):  # pragma: no cover - compiled
     """out[end + m] = Phi(landing state of ISAA move m) - Phi(current lattice state), legs, clipped to [-2, 2];
     -2 for a move off the grid."""
-    i = min(max(int(np.rint(x / fpar[w, F_GDX])), 0), ipar[w, I_GNX] - 1)
-    j = min(max(int(np.rint(y / fpar[w, F_GDY])), 0), ipar[w, I_GNY] - 1)
-    k = min(max(int(np.rint((z - fpar[w, F_GZ0]) / fpar[w, F_GDZ])), 0), ipar[w, I_GNZ] - 1)
-    h = int(np.rint(psi / (math.pi / 4))) % 8
+    i, j, k, h = lattice_state(fpar, ipar, w, x, y, z, psi)
     phi0 = potential(fpar, ipar, phi, w, True, x, y, z, psi, i, j, k, h)
     for m in range(9):
         nh, di, dj, dk = isaa_move(h, m, 1)
