@@ -1,8 +1,8 @@
 """The exact expert of the discrete env: from the UAV's lattice state, the allowed move that minimises its move
-cost plus ISAA's cost-to-go from where it lands (``planners.search.cost_to_go``, one backward Dijkstra per
-scenario, cached on it). Optimal from every state the learner visits, so DAgger's labels need no replanning; in a
-dead end (every allowed move leads to an infinite cost-to-go) it takes the allowed move nearest in cost to the
-goal's voxel.
+cost plus ISAA's cost-to-go from where it lands (one backward Dijkstra per scenario, cached on it:
+``planners.search.cost_to_go.scenario_cost_to_go``). Optimal from every state the learner visits, so DAgger's
+labels need no replanning; in a dead end (every allowed move leads to an infinite cost-to-go) it takes the allowed
+move that lands nearest to the goal's voxel.
 """
 
 from __future__ import annotations
@@ -13,15 +13,10 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from planners.search.cost_to_go import scenario_cost_to_go
 from uav_env.envs import _env_kernels as K
 from uav_env.world.metrics import move_cost
 from uav_env.world.move_rule import isaa_move
-
-
-def _field(scenario: Any) -> Any:
-    from planners.search.cost_to_go import cost_to_go
-
-    return scenario.cached(("cost_to_go", "isaa"), lambda: cost_to_go(scenario, "isaa"))
 
 
 class CostToGoExpert:
@@ -38,7 +33,7 @@ class CostToGoExpert:
         if not isinstance(base.action_space, gym.spaces.Discrete):
             raise ValueError(f"CostToGoExpert flies the discrete env; got action space {base.action_space}")
         t0 = time.perf_counter()
-        self.env, self.field = env, _field(base.scenario)
+        self.env, self.field = env, scenario_cost_to_go(base.scenario, "isaa")
         self.last_planning_s = time.perf_counter() - t0
         return self.last_planning_s
 

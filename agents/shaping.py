@@ -60,9 +60,9 @@ def potential_arrays(scenario: Scenario, kind: str) -> tuple[np.ndarray, float]:
 def _potential_arrays(scenario: Scenario, kind: str) -> tuple[np.ndarray, float]:
     scale = _scale(scenario)
     if kind == "isaa-field":
-        from planners.search.cost_to_go import cost_to_go
+        from planners.search.cost_to_go import scenario_cost_to_go
 
-        return -_finite(cost_to_go(scenario, "isaa").values) / scale, 0.0
+        return -_finite(scenario_cost_to_go(scenario, "isaa").values) / scale, 0.0
     from planners.search.heuristics import best_cost_grid
     from uav_env.world.grid import planning_grid
 

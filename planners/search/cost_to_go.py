@@ -103,3 +103,9 @@ def cost_to_go(
     )
     shape = (*grid.shape, 8) if isaa else grid.shape
     return CostToGo(out.reshape(shape), grid, goal, planner, int(settled), time.perf_counter() - t0)
+
+
+def scenario_cost_to_go(scenario: Scenario, planner: str = "isaa") -> CostToGo:
+    """:func:`cost_to_go` of ``scenario`` with the default grid, computed once and cached on the scenario (the
+    field shaping and the discrete env's exact expert read the same one)."""
+    return scenario.cached(("cost_to_go", planner), lambda: cost_to_go(scenario, planner))
