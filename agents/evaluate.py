@@ -60,12 +60,20 @@ def predict_action(policy: Policy, obs: np.ndarray, env: gym.Env) -> Any:
     return action
 
 
+def has_planner_sensor(env: gym.Env) -> bool:
+    """Whether ``env`` observes a planner's field (``field_sensor``), whose computation is then planning time."""
+    return getattr(getattr(env.unwrapped, "config", None), "field_sensor", None) is not None
+
+
 def run_episode(
     policy: Policy, env: gym.Env, seed: int, max_steps: int | None = None
 ) -> tuple[dict[str, Any], list[float], float, float]:
-    """One episode: (final info, rewards, mean decision seconds, planning seconds)."""
+    """One episode: (final info, rewards, mean decision seconds, planning seconds). Planning is the planner's
+    own, and, for an env with a planner sensor (``field_sensor``), the reset that computes the sensor's field."""
+    t0 = time.perf_counter()
     obs, info = env.reset(seed=seed)
-    planning = policy.reset(env) if hasattr(policy, "reset") else 0.0  # planners plan here
+    planning = time.perf_counter() - t0 if has_planner_sensor(env) else 0.0
+    planning += policy.reset(env) if hasattr(policy, "reset") else 0.0  # planners plan here
     rewards: list[float] = []
     decide = 0.0
     limit = max_steps or 10**9
@@ -109,9 +117,12 @@ def evaluate_policy_on_suite(
     it is made; ``paths``, when given, receives the flown (N, 3) path under (name, scenario id)."""
     records = []
     for k, entry in enumerate(entries):
+        t0 = time.perf_counter()
         env = gym.make(env_id, scenario=entry.scenario, **(env_kwargs or {}))
+        made_s = time.perf_counter() - t0  # a planner sensor's field is computed here (or at the first reset)
         try:
             info, rewards, decide, planning = run_episode(policy, env, seed + k)
+            planning += made_s if has_planner_sensor(env) else 0.0
             if paths is not None:
                 paths[(name, entry.id)] = np.asarray(env.unwrapped.path, dtype=float)
         finally:

@@ -20,11 +20,13 @@ import uav_env  # noqa: F401  (registers the env ids)
 from uav_env.envs.observation import EgocentricObservation
 
 MODELS_DIR = Path(__file__).resolve().parent / "models"
-OBSERVATION_KEYS = tuple(f.name for f in dataclasses.fields(EgocentricObservation))
+# the env options that change what a policy sees (the observation's) or may choose (the discrete action masks)
+OBSERVATION_KEYS = (*(f.name for f in dataclasses.fields(EgocentricObservation)), "dead_end_masks")
 
 
 def observation_kwargs(config: dict[str, Any]) -> dict[str, Any]:
-    """The observation options of a run config's ``env_kwargs`` (the fields of ``EgocentricObservation``)."""
+    """The options of a run config's ``env_kwargs`` that its policy flies with: the observation's (the fields of
+    ``EgocentricObservation``) and ``dead_end_masks``."""
     return {k: v for k, v in (config.get("env_kwargs") or {}).items() if k in OBSERVATION_KEYS}
 
 

@@ -13,6 +13,7 @@ each refresh stays deterministic. New scenarios are drawn ahead in a background 
 from __future__ import annotations
 
 import concurrent.futures as cf
+import dataclasses
 import hashlib
 import json
 import multiprocessing
@@ -36,7 +37,7 @@ from uav_env.io.dem_paths import resolve_dem
 from uav_env.world.generator import GeneratorConfig, generate_scenario
 from uav_env.world.scenario import Scenario
 
-CACHE_FORMAT = 1
+CACHE_FORMAT = 2
 CACHE_DIR_VAR = "UAV_POOL_CACHE"
 SHAPINGS = (None, "bestcost-field", "isaa-field")
 
@@ -101,11 +102,13 @@ class PoolConfig:
 
 @dataclass(frozen=True, eq=False)
 class PoolEntry:
-    """Scenario k of a pool and its potential arrays (None without shaping)."""
+    """Scenario k of a pool and its potential arrays (None without shaping, and once packed: the packed world
+    carries them, and a second copy would double a pool's memory and checkpoints, 40 MB per world of the
+    ``isaa-field``)."""
 
     k: int
     scenario: Scenario
-    potential: tuple[np.ndarray, float] | None
+    potential: tuple[np.ndarray, float, float] | None
 
 
 def draw_entry(cfg: PoolConfig, k: int) -> PoolEntry:
@@ -129,7 +132,12 @@ def draw_packed(cfg: PoolConfig, k: int) -> tuple[PoolEntry, World]:
     entry = draw_entry(cfg, k)
     world = pack(entry, cfg.discrete)
     entry.scenario.clear_cache()
-    return entry, world
+    return packed_entry(entry), world
+
+
+def packed_entry(entry: PoolEntry) -> PoolEntry:
+    """``entry`` without its potential arrays (which its packed world holds)."""
+    return entry if entry.potential is None else dataclasses.replace(entry, potential=None)
 
 
 def exit_with_parent(parent: int, poll_s: float = 1.0) -> None:
@@ -194,8 +202,8 @@ class ScenarioPool:
         if entries is None:
             entries = self._draw_many(range(cfg.size), progress)
             self._write_cache(entries)
-        self.entries: list[PoolEntry] = entries
         self.world_pool = WorldPool([pack(e, cfg.discrete) for e in entries], cfg.discrete)
+        self.entries: list[PoolEntry] = [packed_entry(e) for e in entries]
         self.refreshes = 0
         self._prefetch()
 

@@ -32,7 +32,8 @@ class EpisodeRecord:
         length_m, max_climb_deg, threat_exposure, min_clearance_m: ``path_metrics`` of the flown path.
         steps: env steps.
         decision_s: mean wall time per decision (seconds), planning excluded.
-        planning_s: wall time spent planning (seconds; 0 for learned policies).
+        planning_s: wall time spent planning (seconds): the planner's, or the planner sensor's field (its
+            env's reset); 0 for learned policies without one.
     """
 
     policy: str

@@ -2,7 +2,8 @@
 which leaves the optimal policy unchanged. Phi is in legs (the reward's scale, ``-cost / (k1 * step_m)``):
 
 - ``"isaa-field"``: -cost_to_go / (k1 * step_m) at the UAV's voxel and lattice heading (the ISAA field of
-  ``planners.search.cost_to_go``; states the field cannot reach get the field's worst finite value);
+  ``planners.search.cost_to_go``; states the field cannot reach, the dead ends, get one leg less than the field's
+  worst finite value, and the packed world marks them for the discrete env's ``dead_end_masks``);
 - ``"bestcost-field"``: ISAA's best-cost grid heuristic (``planners.search.heuristics``) per column plus its altitude
   term k2 * (climb still needed to the goal's layer), a lower bound of the cost to go that costs milliseconds instead
   of the exact field's second;
@@ -48,35 +49,40 @@ def _finite(values: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(values), values, float(finite.max()) if finite.size else 0.0)
 
 
-def potential_arrays(scenario: Scenario, kind: str) -> tuple[np.ndarray, float]:
-    """(values, palt_legs) of a field shaping, in legs, as ``uav_env.envs.world_table.with_potential`` packs them:
-    ``"isaa-field"`` (gnx, gny, gnz, 8) = -cost_to_go / scale; ``"bestcost-field"`` (gnx, gny) = -best-cost grid /
-    scale with ``palt_legs`` = k2 * layer height / scale per layer below the goal's. Cached on the scenario."""
+def potential_arrays(scenario: Scenario, kind: str) -> tuple[np.ndarray, float, float]:
+    """(values, palt_legs, dead_below) of a field shaping, in legs, as ``uav_env.envs.world_table.with_potential``
+    packs them: ``"isaa-field"`` (gnx, gny, gnz, 8) = -cost_to_go / scale, its dead ends (infinite cost to go)
+    one leg below the worst finite value and ``dead_below`` half a leg below it; ``"bestcost-field"`` (gnx, gny) =
+    -best-cost grid / scale with ``palt_legs`` = k2 * layer height / scale per layer below the goal's, and no
+    dead ends (-inf). Cached on the scenario."""
     if kind not in FIELD_KINDS:
         raise ValueError(f"shaping={kind!r} has no in-kernel field; field shapings are {list(FIELD_KINDS)}")
     return scenario.cached(("potential_arrays", kind), lambda: _potential_arrays(scenario, kind))
 
 
-def _potential_arrays(scenario: Scenario, kind: str) -> tuple[np.ndarray, float]:
+def _potential_arrays(scenario: Scenario, kind: str) -> tuple[np.ndarray, float, float]:
     scale = _scale(scenario)
     if kind == "isaa-field":
         from planners.search.cost_to_go import scenario_cost_to_go
 
-        return -_finite(scenario_cost_to_go(scenario, "isaa").values) / scale, 0.0
+        ctg = scenario_cost_to_go(scenario, "isaa").values
+        finite = np.isfinite(ctg)
+        worst = float(ctg[finite].max()) / scale if finite.any() else 0.0
+        return np.where(finite, -ctg / scale, -worst - 1.0), 0.0, -worst - 0.5
     from planners.search.heuristics import best_cost_grid
     from uav_env.world.grid import planning_grid
 
     grid = planning_grid(scenario)
     goal = grid.nearest_free(scenario.goal)
     h = best_cost_grid(grid, goal, scenario.weights) if goal is not None else np.zeros(grid.shape[:2])
-    return -_finite(h) / scale, scenario.weights[1] * grid.cell[2] / scale
+    return -_finite(h) / scale, scenario.weights[1] * grid.cell[2] / scale, -math.inf
 
 
 def field_potential(scenario: Scenario) -> Potential:
     """Phi(p, psi) from the ISAA cost-to-go field, in legs (the voxel nearest p, the lattice heading nearest psi)."""
     from uav_env.world.grid import planning_grid
 
-    values, _ = potential_arrays(scenario, "isaa-field")
+    values = potential_arrays(scenario, "isaa-field")[0]
     grid = planning_grid(scenario)
 
     def phi(p: np.ndarray, psi: float) -> float:
@@ -91,7 +97,7 @@ def bestcost_potential(scenario: Scenario) -> Potential:
     admissible heuristic, with the climb it ignores, as a potential."""
     from uav_env.world.grid import planning_grid
 
-    col, palt = potential_arrays(scenario, "bestcost-field")
+    col, palt, _ = potential_arrays(scenario, "bestcost-field")
     grid = planning_grid(scenario)
     goal = grid.nearest_free(scenario.goal)
     goal_k = int(goal[2]) if goal is not None else int(grid.to_index(scenario.goal)[2])

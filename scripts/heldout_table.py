@@ -39,12 +39,34 @@ def table(runs: list[tuple[str, Path]]) -> list[str]:
     return lines
 
 
+def wide_table(runs: list[tuple[str, Path]], policies: list[str] | None = None) -> list[str]:
+    """Markdown rows: one per policy (``policies`` in that order, else every policy of the first run), one column
+    per tile: success, and its cost / ISAA over the windows both solve ("-" where the policy was not flown)."""
+    reports = [(tile, read_report(d)) for tile, d in runs]
+    names = policies or list(reports[0][1])
+    lines = ["| policy | " + " | ".join(tile for tile, _ in reports) + " |", "|---|" + "---:|" * len(reports)]
+    for name in names:
+        cells = []
+        for _, rows in reports:
+            r = rows.get(name)
+            cells.append("-" if r is None else f"{float(r['success_rate']):.2f} at {float(r['cost_ratio_isaa']):.2f}x")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--run", action="append", required=True, metavar="TILE=DIR", help="a tile and its compare dir")
     p.add_argument("--out", type=Path, required=True, help="Markdown file written (atomically)")
     p.add_argument("--title", default="Held-out tiles")
     p.add_argument("--note", default="", help="a paragraph under the title (the commands, what was held out)")
+    p.add_argument(
+        "--wide",
+        nargs="*",
+        metavar="POLICY",
+        help="one row per policy and one column per tile (success at cost / ISAA), e.g. for the README; the "
+        "policies named, in that order (all of the first run's when none are)",
+    )
     args = p.parse_args(argv)
     runs = []
     for spec in args.run:
@@ -52,7 +74,8 @@ def main(argv: list[str] | None = None) -> int:
         if not sep or not (Path(d) / "report.csv").is_file():
             p.error(f"--run {spec!r} must be TILE=DIR with DIR/report.csv (a uav-compare output)")
         runs.append((tile, Path(d)))
-    lines = [f"# {args.title}", "", *([args.note, ""] if args.note else []), *table(runs)]
+    rows = table(runs) if args.wide is None else wide_table(runs, args.wide or None)
+    lines = [f"# {args.title}", "", *([args.note, ""] if args.note else []), *rows]
     text = "\n".join(lines) + "\n"
     with atomic_path(args.out) as tmp:
         tmp.write_text(text)

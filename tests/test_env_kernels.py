@@ -157,7 +157,7 @@ def test_masks_equal_grid_move_ok() -> None:
     ist[:, :3] = pick
     ist[:, 3] = rng.integers(0, 8, 3000)
     out = np.zeros((3000, 9), dtype=np.bool_)
-    S.masks(table.tables, State(np.zeros((3000, K.N_FST)), ist), out)
+    S.masks(table.tables, np.zeros(K.N_CFG), State(np.zeros((3000, K.N_FST)), ist), out)
     m = np.arange(9)
     for e in range(3000):
         h2 = (ist[e, 3] + m // 3 - 1) % 8
@@ -184,7 +184,7 @@ def test_masks_follow_drifting_weather() -> None:
         fst = np.zeros((2000, K.N_FST))
         fst[:, 5] = t
         out = np.zeros((2000, 9), dtype=np.bool_)
-        S.masks(WorldTable([world]).tables, State(fst, ist), out)
+        S.masks(WorldTable([world]).tables, np.zeros(K.N_CFG), State(fst, ist), out)
         m = np.arange(9)
         for e in range(2000):
             h2 = (ist[e, 3] + m // 3 - 1) % 8

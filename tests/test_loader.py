@@ -61,3 +61,23 @@ def test_shipped_configs_name_dems_portably() -> None:
         dem = load_agent(d).config["env_kwargs"].get("dem", "jacksboro")
         for name in [dem] if isinstance(dem, str) else dem:
             assert "/" not in name and "\\" not in name, f"{d.name}: dem {name!r} is a path"
+
+
+def test_the_isaa_sensor_discrete_agent_flies_with_its_sensor() -> None:
+    """``maskable-ppo-isaa-sensor`` reads ISAA's cost-to-go over its 9 moves: its env has that sensor (a plain
+    discrete env would not fit the model), and it reaches the goal of quick-suite windows."""
+    from agents.suites import suite
+
+    agent = load_agent("maskable-ppo-isaa-sensor")
+    assert agent.env_id == "UAVTerrainDiscrete-v0"
+    assert agent.env_kwargs["field_sensor"] == "isaa-field" and agent.env_kwargs["move_sensor"] is True
+    for entry in suite("quick", n=2):
+        env = agent.make_env(scenario=entry.scenario)
+        assert env.observation_space == agent.model.observation_space
+        assert env.unwrapped.config.field_sensor == "isaa-field" and env.unwrapped.config.move_sensor
+        obs, _ = env.reset(seed=0)
+        done = False
+        while not done:
+            obs, _, te, tr, info = env.step(int(agent.predict(obs, env)))
+            done = te or tr
+        assert info["is_success"], (entry.id, info.get("collision"))

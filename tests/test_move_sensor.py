@@ -24,7 +24,7 @@ def test_move_slots_are_the_potential_change_of_each_move() -> None:
     )
     obs, _ = env.reset(seed=0)
     base = env.unwrapped
-    col, palt = potential_arrays(base.scenario, "bestcost-field")
+    col, palt, _ = potential_arrays(base.scenario, "bestcost-field")
     grid = base._table.worlds[0].grid
     goal_k = int(base._table.ipar[0, K.I_GOALK])
     rng = np.random.default_rng(0)

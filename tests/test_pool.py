@@ -110,6 +110,23 @@ def test_vector_env_resets_from_the_pool_and_follows_refreshes() -> None:
         UAVTerrainDiscreteVectorEnv(num_envs=2, pool=pool.world_pool)
 
 
+def test_packed_entries_keep_one_copy_of_the_potential(tmp_path: Path) -> None:
+    """The packed world holds the potential; the pool's entries (and so its checkpoints) drop theirs, while the
+    disk cache keeps them, so that a cached pool is packed without computing them again."""
+    cfg = PoolConfig(size=2, seed=3, generator=SMALL, shaping="bestcost-field", refresh=1)
+    pool = ScenarioPool(cfg, cache_dir=tmp_path, workers=0)
+    assert all(e.potential is None for e in pool.entries)
+    assert all(w.phi.size for w in pool.world_pool.worlds)
+    pool.refresh()
+    assert all(e.potential is None for e in pool.entries) and pool.entries[0].k == 2
+    cached = pickle.loads(pool.cache_file.read_bytes())["entries"]
+    assert all(e.potential is not None for e in cached)
+    again = ScenarioPool(cfg, cache_dir=tmp_path, workers=0)
+    assert again.loaded_from_cache
+    fresh = draw_entry(cfg, 1)
+    np.testing.assert_array_equal(again.world_pool.worlds[1].phi, fresh.potential[0].ravel())
+
+
 def test_pool_entries_pickle_small() -> None:
     e = draw_entry(PoolConfig(size=1, seed=0, generator=SMALL, discrete=True), 0)
     assert len(pickle.dumps(e)) < 400_000  # no cached planning grids travel with it

@@ -78,3 +78,25 @@ def test_replanning_when_the_weather_drifts():
     assert wins[300.0] > wins[None]  # the one-shot plan flies into cells that have moved onto it
     with pytest.raises(ValueError, match=r"replan_drift_m=0 must be > 0 \(or None: plan once per episode\)"):
         PlannerPolicy("isaa", replan_drift_m=0)
+
+
+def test_a_planner_sensor_field_counts_as_planning_time(entries):
+    """A learned policy flown with ``field_sensor`` pays for the sensor's field where the env computes it: that is
+    its planning time (a registered potential that takes 0.3 s shows up in ``planning_s``)."""
+    import time
+
+    from agents.shaping import potential_arrays
+    from uav_env.envs.potentials import register_potential
+
+    def slow(scenario):
+        time.sleep(0.3)
+        return potential_arrays(scenario, "bestcost-field")
+
+    register_potential("test-slow-field", slow)
+    kw = {"max_steps": 5}
+    [plain] = evaluate_policy_on_suite(RandomPolicy(seed=0), "r", entries[:1], "UAVTerrainDiscrete-v0", kw)
+    [sensed] = evaluate_policy_on_suite(
+        RandomPolicy(seed=0), "r", entries[:1], "UAVTerrainDiscrete-v0", {**kw, "field_sensor": "test-slow-field"}
+    )
+    assert plain.planning_s == 0.0
+    assert sensed.planning_s >= 0.3

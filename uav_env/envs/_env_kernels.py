@@ -32,7 +32,8 @@ F_DX, F_DY, F_W, F_H, F_CLEAR, F_CEIL, F_STEP, F_SPEED = 0, 1, 2, 3, 4, 5, 6, 7
 F_TURN, F_CLIMB, F_DIVE, F_SPACING, F_K1, F_K2, F_K3 = 8, 9, 10, 11, 12, 13, 14
 F_GX, F_GY, F_GZ, F_GDX, F_GDY, F_GDZ, F_GZ0, F_SCALE = 15, 16, 17, 18, 19, 20, 21, 22
 F_PALT = 23  # shaping: legs of potential per layer below the goal's (k2 * layer height / scale; 0: no altitude term)
-NF = 24
+F_PDEAD = 24  # a lattice state whose potential is below this is a dead end (no path to the goal); -inf: not known
+NF = 25
 # ipar columns
 I_HOFF, I_NX, I_NY, I_COFF, I_CN, I_SOFF, I_SN, I_NOFF, I_NN = 0, 1, 2, 3, 4, 5, 6, 7, 8
 I_GOFF, I_GNX, I_GNY, I_GNZ, I_GOALI, I_GOALJ, I_GOALK, I_DYNW = 9, 10, 11, 12, 13, 14, 15, 16
@@ -45,7 +46,8 @@ C_CK, C_CSTRIDE, C_LAST = 6, 7, 8  # coarse patch size (0: none) and its spacing
 C_SHAPE, C_SENSOR = 9, 10  # add the potential's shaping to the reward (0/1); field-sensor slots (0/1)
 C_SHIELD = 11  # the continuous action's safety shield: legs of look-ahead (0: off; uav_env.envs._shield_kernel)
 C_MOVES = 12  # the discrete env's move sensor: the potential's change over each of the 9 moves (0/1)
-N_CFG = 13
+C_DEAD = 13  # the discrete env's dead-end masks: also mask moves into dead ends of the potential (0/1)
+N_CFG = 14
 N_OWN = 9  # observation slots before the two patches
 # per-env state columns (see the module docstring)
 FS_X, FS_Y, FS_Z, FS_PSI, FS_GAMMA, FS_T, FS_PHI, FS_A0, FS_A1 = 0, 1, 2, 3, 4, 5, 6, 7, 8

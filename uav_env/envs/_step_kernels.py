@@ -16,6 +16,7 @@ from uav_env.envs._env_kernels import (
     C_BONUS,
     C_CK,
     C_CSTRIDE,
+    C_DEAD,
     C_DIST,
     C_GAMMA,
     C_K,
@@ -37,6 +38,7 @@ from uav_env.envs._env_kernels import (
     F_GZ0,
     F_H,
     F_PALT,
+    F_PDEAD,
     F_SCALE,
     F_SPEED,
     F_STEP,
@@ -414,17 +416,23 @@ def _grid_move(fpar, ipar, heights, objs, gbits, w, i, j, k, m, h, t):  # pragma
 
 
 @nb.njit(cache=True, error_model="numpy")
-def masks(tab, st, out):  # pragma: no cover - compiled
+def masks(tab, cfg, st, out):  # pragma: no cover - compiled
     """(n, 9) bool into ``out``: the discrete actions whose move is allowed from each env's voxel and heading, at
-    its flight time."""
-    fpar, ipar, heights, objs, gbits = tab.fpar, tab.ipar, tab.heights, tab.objs, tab.gbits
+    its flight time; with ``cfg[C_DEAD]``, not into a dead end of the world's potential (below ``F_PDEAD``)."""
+    fpar, ipar, heights, objs, gbits, phi = tab.fpar, tab.ipar, tab.heights, tab.objs, tab.gbits, tab.phi
     fst, ist = st.fst, st.ist
+    dead = cfg[C_DEAD] != 0.0
     for e in range(ist.shape[0]):
         w = ist[e, IS_WORLD]
         t = fst[e, FS_T]
         for m in range(9):
-            code = _grid_move(fpar, ipar, heights, objs, gbits, w, ist[e, 0], ist[e, 1], ist[e, 2], m, ist[e, 3], t)[0]
-            out[e, m] = code == 0
+            code, ni, nj, nk, nh = _grid_move(
+                fpar, ipar, heights, objs, gbits, w, ist[e, 0], ist[e, 1], ist[e, 2], m, ist[e, 3], t
+            )
+            ok = code == 0
+            if ok and dead:
+                ok = potential(fpar, ipar, phi, w, True, 0.0, 0.0, 0.0, 0.0, ni, nj, nk, nh) >= fpar[w, F_PDEAD]
+            out[e, m] = ok
 
 
 @nb.njit(cache=True, error_model="numpy")

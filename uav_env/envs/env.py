@@ -93,6 +93,9 @@ class EnvConfig:
             agents.shaping`` registers ``"bestcost-field"`` and ``"isaa-field"``) whose slope the observation adds.
         move_sensor: with ``field_sensor``, in the discrete env: also that potential's change over each of the 9
             lattice moves (9 slots, :mod:`uav_env.envs.observation`).
+        dead_end_masks: with a ``field_sensor`` that knows its dead ends (``"isaa-field"``: ISAA's cost-to-go is
+            infinite there), in the discrete env: :meth:`action_masks` also removes the moves into states from
+            which the goal cannot be reached.
         shield_legs: the continuous action's safety shield (``uav_env.envs._shield_kernel``): an action whose leg
             is infeasible, or after which no escape of this many legs exists, is replaced by the nearest safe one
             (0: off; the discrete env has its action masks instead).
@@ -114,6 +117,7 @@ class EnvConfig:
     last_action: bool = False
     field_sensor: str | None = None
     move_sensor: bool = False
+    dead_end_masks: bool = False
     shield_legs: int = 0
     goal_bonus: float = 100.0
     crash_penalty: float = 100.0
@@ -149,6 +153,11 @@ class EnvConfig:
             potential_fn(self.field_sensor)  # registered, or an error naming the registered ones
         if self.move_sensor is True and self.field_sensor is None:
             raise ValueError("move_sensor=True needs a field_sensor (the potential whose change it reads)")
+        if self.dead_end_masks is True and self.field_sensor is None:
+            raise ValueError("dead_end_masks=True needs a field_sensor that knows its dead ends ('isaa-field')")
+        for name in ("move_sensor", "dead_end_masks"):
+            if not isinstance(getattr(self, name), bool | np.bool_):
+                raise ValueError(f"{name}={getattr(self, name)!r} must be True or False")
         if not isinstance(self.generator, Mapping):
             raise ValueError(f"generator={self.generator!r} must be a mapping of GeneratorConfig overrides")
 
@@ -189,7 +198,18 @@ class EnvConfig:
         if self.field_sensor is None:
             return world
         fn, kind = potential_fn(self.field_sensor), self.field_sensor
-        return scenario.cached(("env_world_sensor", discrete, kind), lambda: with_potential(world, *fn(scenario)))
+        out = scenario.cached(("env_world_sensor", discrete, kind), lambda: with_potential(world, *fn(scenario)))
+        check_dead_ends(self, [out])
+        return out
+
+
+def check_dead_ends(config: EnvConfig, worlds: Sequence[World]) -> None:
+    """``dead_end_masks=True`` needs worlds whose potential knows its dead ends; ValueError otherwise."""
+    if config.dead_end_masks and not all(math.isfinite(w.fpar[K.F_PDEAD]) for w in worlds):
+        raise ValueError(
+            f"dead_end_masks=True: the potential {config.field_sensor!r} does not know its dead ends; use "
+            "field_sensor='isaa-field' (ISAA's cost-to-go)"
+        )
 
 
 def _resolved(dem: str | Path) -> str | Path | None:
@@ -298,6 +318,8 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         self.obs_type = self.config.observation_type()
         if self.config.move_sensor and not self.discrete:
             raise ValueError("move_sensor=True is for UAVTerrainDiscrete-v0 (its 9 lattice moves), not this env")
+        if self.config.dead_end_masks and not self.discrete:
+            raise ValueError("dead_end_masks=True is for UAVTerrainDiscrete-v0 (its action masks), not this env")
         self.observation_space = self.obs_type.space()
         self.action_space = action_space(self.discrete)
         self._fixed = resolve_scenario(self.config.scenario)
@@ -305,6 +327,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
             self.config.sensed_world(self._fixed, self.discrete)  # validate (and cache) now, not at the first reset
         self._cfg = self.obs_type.cfg(self.config.goal_bonus, self.config.crash_penalty)
         self._cfg[K.C_SHIELD] = self.config.shield_legs
+        self._cfg[K.C_DEAD] = float(self.config.dead_end_masks)
         self._state = State.zeros(1)
         self._out = StepOut.zeros(1, self.obs_type.size)
         self._act_f = np.zeros((1, 2))
@@ -450,5 +473,5 @@ class UAVTerrainDiscreteEnv(UAVTerrainEnv):
         if self._table is None:
             raise gym.error.ResetNeeded("call reset() before action_masks()")
         out = np.zeros((1, 9), dtype=np.bool_)
-        S.masks(self._table.tables, self._state, out)
+        S.masks(self._table.tables, self._cfg, self._state, out)
         return out[0]

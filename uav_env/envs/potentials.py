@@ -2,8 +2,8 @@
 knows how to compute them fills (``agents.shaping`` registers ``"bestcost-field"`` and ``"isaa-field"`` on import),
 so that ``uav_env`` itself never imports a planner.
 
-A potential function maps a Scenario to ``(values, palt_legs)`` as
-:func:`uav_env.envs.world_table.with_potential` packs them.
+A potential function maps a Scenario to ``(values, palt_legs)`` or ``(values, palt_legs, dead_below)``, the
+arguments of :func:`uav_env.envs.world_table.with_potential`.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import numpy as np
 
 from uav_env.world.scenario import Scenario
 
-PotentialFn = Callable[[Scenario], tuple[np.ndarray, float]]
+PotentialFn = Callable[[Scenario], tuple[np.ndarray, float] | tuple[np.ndarray, float, float]]
 _REGISTRY: dict[str, PotentialFn] = {}
 
 

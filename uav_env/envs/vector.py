@@ -13,7 +13,7 @@ ended it (``info["final_obs"]``), as Stable-Baselines3's vec envs do.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -24,8 +24,16 @@ from gymnasium.vector.utils import batch_space
 
 from uav_env.envs import _env_kernels as K
 from uav_env.envs import _step_kernels as S
-from uav_env.envs.env import EnvConfig, action_space, draw_scenario, options_switch_scenario, resolve_scenario
+from uav_env.envs.env import (
+    EnvConfig,
+    action_space,
+    check_dead_ends,
+    draw_scenario,
+    options_switch_scenario,
+    resolve_scenario,
+)
 from uav_env.envs.pool import WorldPool
+from uav_env.envs.potentials import PotentialFn
 from uav_env.envs.world_table import State, StepOut, World, WorldTable, reset_states, with_potential, world_of
 from uav_env.world.memory import check_allocation
 from uav_env.world.metrics import path_metrics
@@ -45,8 +53,9 @@ class UAVTerrainVectorEnv(VectorEnv):
             machine the threads' barrier costs more than it saves).
         pool: draw each reset's world from this pool (with the env's generator) instead of ``scenario``/``dem``.
         pool_pinned: env i flies pool world ``i % pool.size`` at every reset (an evaluation over fixed scenarios).
-        potential: for fresh scenarios (no pool), ``scenario -> (values, palt_legs)`` of the shaping potential
-            (:func:`uav_env.envs.world_table.with_potential`), built at each draw; pool worlds carry their own.
+        potential: for fresh scenarios (no pool), ``scenario -> (values, palt_legs[, dead_below])`` of the shaping
+            potential (:func:`uav_env.envs.world_table.with_potential`), built at each draw; pool worlds carry their
+            own.
         shaping_gamma: the discount of the in-kernel shaping (the agent's gamma), in (0, 1].
         shape_rewards: whether worlds that carry a potential add its shaping to the reward (default: when
             ``potential=`` or a pool is given; a potential that only feeds ``field_sensor`` does not shape).
@@ -75,7 +84,7 @@ class UAVTerrainVectorEnv(VectorEnv):
         threads: bool = False,
         pool: WorldPool | None = None,
         pool_pinned: bool = False,
-        potential: Callable[[Scenario], tuple[np.ndarray, float]] | None = None,
+        potential: PotentialFn | None = None,
         shaping_gamma: float = 1.0,
         shape_rewards: bool | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
@@ -119,10 +128,14 @@ class UAVTerrainVectorEnv(VectorEnv):
         self.obs_type = self.config.observation_type()
         if self.config.move_sensor and not self.discrete:
             raise ValueError("move_sensor=True is for UAVTerrainDiscrete-v0 (its 9 lattice moves), not this env")
+        if self.config.dead_end_masks and not self.discrete:
+            raise ValueError("dead_end_masks=True is for UAVTerrainDiscrete-v0 (its action masks), not this env")
         self.single_observation_space = self.obs_type.space()
         self.single_action_space = action_space(self.discrete)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = action_space(self.discrete, self.num_envs)  # what batch_space gives, fast sampling
+        if pool is not None:
+            check_dead_ends(self.config, pool.worlds)
         self._fixed = resolve_scenario(self.config.scenario) if pool is None else None
         if self._fixed is not None:
             self._world(self._fixed)
@@ -130,6 +143,7 @@ class UAVTerrainVectorEnv(VectorEnv):
             self.config.goal_bonus, self.config.crash_penalty, float(shaping_gamma), shape=self._shape
         )
         self._cfg[K.C_SHIELD] = self.config.shield_legs
+        self._cfg[K.C_DEAD] = float(self.config.dead_end_masks)
         n = self.num_envs
         self._rngs: list[np.random.Generator] = [seeding.np_random(None)[0] for _ in range(n)]
         self._state = State.zeros(n)
@@ -168,9 +182,11 @@ class UAVTerrainVectorEnv(VectorEnv):
         if self.potential is None:  # the plain world, or the field_sensor's (the single env's own cached world)
             return self.config.sensed_world(s, self.discrete)
         fn = self.potential
-        return s.cached(
+        out = s.cached(
             ("env_world_shaped", self.discrete, fn), lambda: with_potential(world_of(s, self.discrete), *fn(s))
         )
+        check_dead_ends(self.config, [out])
+        return out
 
     def _draw(self, envs: Sequence[int] | np.ndarray) -> None:
         """New scenarios for ``envs`` (random draws from their own generators, or the fixed one) and the table."""
@@ -377,7 +393,7 @@ class UAVTerrainVectorEnv(VectorEnv):
             raise gym.error.ResetNeeded("call reset() before action_masks()")
         out = np.ones((self.num_envs, 9), dtype=np.bool_)
         if self.discrete:
-            S.masks(self._table.tables, self._state, out)
+            S.masks(self._table.tables, self._cfg, self._state, out)
         return out
 
     def render(self) -> tuple[np.ndarray, ...] | None:

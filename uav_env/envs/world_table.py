@@ -125,6 +125,7 @@ def _build_world(s: Scenario, discrete: bool) -> World:
     nofly = [(*z.center, z.radius, z.floor, z.top, 0.0, 0.0) for z in s.no_fly]
     objs = np.array(cells + spheres + nofly, dtype=np.float64).reshape(-1, 7)
     fpar = np.zeros(K.NF)
+    fpar[K.F_PDEAD] = -math.inf
     ipar = np.zeros(K.NI, dtype=np.int64)
     ter = s.terrain
     fpar[[K.F_DX, K.F_DY]] = ter.cell_size
@@ -257,11 +258,13 @@ def _unique(worlds: list[World]) -> list[World]:
     return [w for w in worlds if not (id(w) in seen or seen.add(id(w)))]  # type: ignore[func-returns-value]
 
 
-def with_potential(world: World, values: np.ndarray, palt_legs: float = 0.0) -> World:
+def with_potential(world: World, values: np.ndarray, palt_legs: float = 0.0, dead_below: float = -math.inf) -> World:
     """``world`` with a shaping potential: ``values`` in legs (higher is closer to the goal, finite), either
     (gnx, gny) per column of the planning grid (PHI_COLUMN, plus ``-palt_legs`` per layer below the goal's) or
-    (gnx, gny, gnz, 8) per voxel and lattice heading (PHI_STATE). The world's planning grid geometry is filled in
-    (a continuous world has none otherwise); the start states get their potential."""
+    (gnx, gny, gnz, 8) per voxel and lattice heading (PHI_STATE). ``dead_below``: a PHI_STATE state whose value is
+    below it is a dead end, from which the goal cannot be reached (the discrete env's ``dead_end_masks``); -inf
+    when the potential does not know. The world's planning grid geometry is filled in (a continuous world has none
+    otherwise); the start states get their potential."""
     from uav_env.envs import _step_kernels as S
 
     grid = world.grid if world.grid is not None else planning_grid(world.scenario)
@@ -283,6 +286,11 @@ def with_potential(world: World, values: np.ndarray, palt_legs: float = 0.0) -> 
         ipar[[K.I_GOALI, K.I_GOALJ, K.I_GOALK]] = goal if goal is not None else grid.to_index(world.scenario.goal)
     ipar[K.I_PHIKIND] = kind
     fpar[K.F_PALT] = palt_legs if kind == K.PHI_COLUMN else 0.0
+    if not (isinstance(dead_below, int | float) and not math.isnan(dead_below) and dead_below < math.inf):
+        raise ValueError(f"dead_below={dead_below!r} must be a number < inf (-inf: no dead ends known)")
+    if kind == K.PHI_COLUMN and dead_below != -math.inf:
+        raise ValueError("dead_below needs a per-state potential (gnx, gny, gnz, 8); a column potential has none")
+    fpar[K.F_PDEAD] = dead_below
     out = dataclasses.replace(
         world, fpar=fpar, ipar=ipar, phi=v.ravel(), reset_f=world.reset_f.copy(), reset_fd=world.reset_fd.copy()
     )
