@@ -64,17 +64,19 @@ def test_shipped_configs_name_dems_portably() -> None:
 
 
 def test_the_isaa_sensor_discrete_agent_flies_with_its_sensor() -> None:
-    """``maskable-ppo-isaa-sensor`` reads ISAA's cost-to-go over its 9 moves: its env has that sensor (a plain
-    discrete env would not fit the model), and it reaches the goal of quick-suite windows."""
+    """``maskable-ppo-isaa-sensor`` reads ISAA's cost-to-go over its 9 moves and was trained with dead-end masks: its
+    env has both (a plain discrete env would not fit the model), and it reaches the goal of quick-suite windows."""
     from agents.suites import suite
 
     agent = load_agent("maskable-ppo-isaa-sensor")
     assert agent.env_id == "UAVTerrainDiscrete-v0"
     assert agent.env_kwargs["field_sensor"] == "isaa-field" and agent.env_kwargs["move_sensor"] is True
+    assert agent.env_kwargs["dead_end_masks"] is True
     for entry in suite("quick", n=2):
         env = agent.make_env(scenario=entry.scenario)
         assert env.observation_space == agent.model.observation_space
-        assert env.unwrapped.config.field_sensor == "isaa-field" and env.unwrapped.config.move_sensor
+        cfg = env.unwrapped.config
+        assert cfg.field_sensor == "isaa-field" and cfg.move_sensor and cfg.dead_end_masks
         obs, _ = env.reset(seed=0)
         done = False
         while not done:

@@ -11,6 +11,7 @@ config:
     last_action: true
     field_sensor: isaa-field
     move_sensor: true
+    dead_end_masks: true
     dem:
     - jacksboro
     - N27E086.hgt
