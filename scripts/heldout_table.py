@@ -4,12 +4,19 @@
     uav-compare --suite test --n 20 --dem N44W072.hgt --out cmp/N44W072   # one per held-out tile
     python scripts/heldout_table.py --run N44W072=cmp/N44W072 --run N46E008=cmp/N46E008 \\
         --out docs/results/agents.md --title "Held-out tiles"
+
+``--wide POLICY ...`` gives one row per policy and one column per tile (the README's table); ``--relief-buckets
+800 1500`` the success per window relief bucket, pooled over the runs' windows.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import itertools
+import json
+import math
+import re
 from pathlib import Path
 
 from uav_env.io.atomic import atomic_path
@@ -54,6 +61,60 @@ def wide_table(runs: list[tuple[str, Path]], policies: list[str] | None = None) 
     return lines
 
 
+RELIEF = re.compile(r"terrain (-?\d+)-(-?\d+) m")
+
+
+def window_relief_m(out_dir: Path) -> dict[str, float]:
+    """Relief (highest minus lowest terrain height, m) of each scenario of a ``uav-compare`` directory, read from
+    its manifest (the scenarios' ``Scenario.summary``)."""
+    manifest = json.loads((out_dir / "manifest.json").read_text())
+    out = {}
+    for sid, fingerprint in manifest["scenarios"].items():
+        m = RELIEF.search(fingerprint)
+        if m is None:
+            raise ValueError(f"{out_dir}/manifest.json: scenario {sid!r} has no 'terrain LOW-HIGH m' in its summary")
+        out[sid] = float(m.group(2)) - float(m.group(1))
+    return out
+
+
+def relief_table(runs: list[tuple[str, Path]], edges: list[float], policies: list[str]) -> list[str]:
+    """Markdown rows: success of each policy per relief bucket (``edges`` in m), pooled over the runs' windows."""
+    bounds = [-math.inf, *sorted(edges), math.inf]
+    buckets = list(itertools.pairwise(bounds))
+    wins: dict[tuple[int, str], list[bool]] = {}
+    windows = [0] * len(buckets)
+    for _, d in runs:
+        relief = window_relief_m(d)
+        last = {}
+        for line in (d / "records.jsonl").read_text().splitlines():
+            if line.strip():
+                r = json.loads(line)
+                last[(r["policy"], r["scenario"])] = bool(r["success"])
+        for sid, rel in relief.items():
+            b = next(n for n, (lo, hi) in enumerate(buckets) if lo <= rel < hi)
+            windows[b] += 1
+            for name in policies:
+                if (name, sid) in last:
+                    wins.setdefault((b, name), []).append(last[(name, sid)])
+
+    def label(lo: float, hi: float) -> str:
+        return f"< {hi:.0f} m" if lo == -math.inf else f">= {lo:.0f} m" if hi == math.inf else f"{lo:.0f}-{hi:.0f} m"
+
+    lines = [
+        "| policy | "
+        + " | ".join(f"{label(lo, hi)} ({n})" for (lo, hi), n in zip(buckets, windows, strict=True))
+        + " |",
+        "|---|" + "---:|" * len(buckets),
+    ]
+    for name in policies:
+        cells = []
+        for b in range(len(buckets)):
+            got = wins.get((b, name), [])
+            cells.append(f"{sum(got) / len(got):.2f}" if got else "-")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--run", action="append", required=True, metavar="TILE=DIR", help="a tile and its compare dir")
@@ -67,6 +128,14 @@ def main(argv: list[str] | None = None) -> int:
         help="one row per policy and one column per tile (success at cost / ISAA), e.g. for the README; the "
         "policies named, in that order (all of the first run's when none are)",
     )
+    p.add_argument(
+        "--relief-buckets",
+        nargs="+",
+        type=float,
+        metavar="M",
+        help="instead: success per window relief bucket (edges in m), pooled over the runs' windows, for the "
+        "--wide policies (all of the first run's when none are named)",
+    )
     args = p.parse_args(argv)
     runs = []
     for spec in args.run:
@@ -74,7 +143,10 @@ def main(argv: list[str] | None = None) -> int:
         if not sep or not (Path(d) / "report.csv").is_file():
             p.error(f"--run {spec!r} must be TILE=DIR with DIR/report.csv (a uav-compare output)")
         runs.append((tile, Path(d)))
-    rows = table(runs) if args.wide is None else wide_table(runs, args.wide or None)
+    if args.relief_buckets:
+        rows = relief_table(runs, args.relief_buckets, args.wide or list(read_report(runs[0][1])))
+    else:
+        rows = table(runs) if args.wide is None else wide_table(runs, args.wide or None)
     lines = [f"# {args.title}", "", *([args.note, ""] if args.note else []), *rows]
     text = "\n".join(lines) + "\n"
     with atomic_path(args.out) as tmp:
