@@ -16,12 +16,14 @@ import json
 import multiprocessing
 import os
 import re
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from pathlib import Path
 from typing import Any, TypeVar
 
 import yaml
+
+from planners.torch_threads import single_threaded
 
 J = TypeVar("J")
 R = TypeVar("R")
@@ -78,18 +80,6 @@ def _torch() -> Any:
     import torch
 
     return torch
-
-
-@contextlib.contextmanager
-def single_threaded() -> Iterator[None]:
-    """Run the body with one torch thread (as every worker does), restoring the previous count after."""
-    torch = _torch()
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(before)
 
 
 _worker_ready = False

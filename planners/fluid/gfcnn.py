@@ -14,15 +14,16 @@ beta start at 1 and shrink as the accuracy grows: alpha = beta = max(1 - accurac
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import os
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import torch
+
+from planners.torch_threads import single_threaded
 
 DEFAULT_MODEL = Path(__file__).resolve().parent / "models" / "gfcnn.pt"
 N_INPUTS, N_SETS, N_GRADES = 4, 5, 5
@@ -59,20 +60,9 @@ class GFCNN(torch.nn.Module):
     def grade(self, f: np.ndarray) -> np.ndarray:
         """(N, 4) normalised objectives (numpy) -> (N,) int grades 1..5."""
         x = torch.as_tensor(np.asarray(f, dtype=np.float32).reshape(-1, self.n_inputs))
-        with torch.no_grad(), _one_thread():
+        with torch.no_grad(), single_threaded():  # a bundle's pass is well under a millisecond; a thread pool on
+            # shared CPUs took 15 ms (same outputs, bit for bit)
             return self(x).argmax(dim=1).numpy().astype(np.int64) + 1
-
-
-@contextlib.contextmanager
-def _one_thread() -> Iterator[None]:
-    """Run torch on one thread inside (the caller's setting restored after): a bundle's forward pass is well
-    under a millisecond, and handing it to a thread pool on shared CPUs took 15 ms (same outputs, bit for bit)."""
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(n)
 
 
 def gfcnn_loss(y: torch.Tensor, labels: torch.Tensor, alpha: float, beta: float) -> torch.Tensor:
