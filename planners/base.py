@@ -82,7 +82,7 @@ def _spec(module: str, fn: str, params: str, **kwargs: Any) -> PlannerSpec:
 
 def _ompl(name: str, params: str) -> PlannerSpec:
     mod = "planners.ompl.adapter"
-    return PlannerSpec(f"{mod}:_plan", f"{mod}:{params}", MappingProxyType({"name": name}), _OMPL)
+    return PlannerSpec(f"{mod}:plan_ompl", f"{mod}:{params}", MappingProxyType({"name": name}), _OMPL)
 
 
 _SEARCH, _ACO, _FLUID = "planners.search.astar", "planners.aco.colony", "planners.fluid.planner"
@@ -91,11 +91,11 @@ PLANNERS: dict[str, PlannerSpec] = {
     "astar": _spec(_SEARCH, "plan_astar", "AStarParams"),
     "dijkstra": _spec(_SEARCH, "plan_dijkstra", "AStarParams"),
     "isaa": _spec(_SEARCH, "plan_isaa", "ISAAParams"),
-    "taco": _spec(_ACO, "_plan", "TACOParams"),
-    "ihaco": _spec(_ACO, "_plan", "IHACOParams"),
-    "ihvcaco": _spec(_ACO, "_plan", "IHVCACOParams"),
-    "eaco": _spec(_ACO, "_plan", "ACOParams"),
-    "eaco-csi": _spec(_ACO, "_plan", "EACOCSIParams"),
+    "taco": _spec(_ACO, "plan_colony", "TACOParams"),
+    "ihaco": _spec(_ACO, "plan_colony", "IHACOParams"),
+    "ihvcaco": _spec(_ACO, "plan_colony", "IHVCACOParams"),
+    "eaco": _spec(_ACO, "plan_colony", "ACOParams"),
+    "eaco-csi": _spec(_ACO, "plan_colony", "EACOCSIParams"),
     "fluid": _spec(_FLUID, "plan_fluid", "FluidParams"),
     "ompl-rrtstar": _ompl("ompl-rrtstar", "RRTstarParams"),
     "ompl-informedrrtstar": _ompl("ompl-informedrrtstar", "RRTstarParams"),

@@ -316,7 +316,9 @@ def run_colony(scenario: Scenario, graph: LayerGraph, p: ACOParams, rng: np.rand
     return ColonyRun(best, best_len, history, best_it, evaluated, arrived, banned)
 
 
-def _plan(scenario: Scenario, p: ACOParams, rng: np.random.Generator) -> PlanResult:
+def plan_colony(scenario: Scenario, p: ACOParams, rng: np.random.Generator) -> PlanResult:
+    """The layer-graph ant colony with the options of ``p`` (one of :data:`PRESETS`' parameter classes: TACO,
+    IHACO, IHVCACO, EACO, EACO-CSI), then its smoothing and the world model's metrics; ``rng`` drives the ants."""
     t0 = time.perf_counter()
     lim = scenario.limits
     gap = float(np.linalg.norm(scenario.goal[:2] - scenario.start[:2]))
@@ -374,7 +376,7 @@ PRESETS: dict[str, type[ACOParams]] = {
 def _register(name: str, cls: type[ACOParams]) -> None:
     @register(name, cls)
     def _fn(scenario: Scenario, params: ACOParams, rng: np.random.Generator) -> PlanResult:
-        return _plan(scenario, params, rng)
+        return plan_colony(scenario, params, rng)
 
     _fn.__doc__ = cls.__doc__ or ACOParams.__doc__
 

@@ -259,7 +259,9 @@ def post_process(
 
 
 # ---------------------------------------------------------------------------------------------------- planning
-def _plan(scenario: Scenario, name: str, params: OMPLParams, rng: np.random.Generator) -> PlanResult:
+def plan_ompl(scenario: Scenario, name: str, params: OMPLParams, rng: np.random.Generator) -> PlanResult:
+    """OMPL planner ``name`` (a key of :data:`PLANNERS`) over the scenario's box with the world model's validity
+    and cost, seeded from ``rng``, then the shared post-processing (corner cutting, smoothing, metrics)."""
     t0 = time.perf_counter()
     spec = PLANNERS[name]
     seed = int(rng.integers(1, 2**31 - 1))
@@ -292,7 +294,7 @@ def _plan(scenario: Scenario, name: str, params: OMPLParams, rng: np.random.Gene
 def _register(name: str, spec: _Spec) -> None:
     @register(name, spec.params)
     def _fn(scenario: Scenario, params: OMPLParams, rng: np.random.Generator) -> PlanResult:
-        return _plan(scenario, name, params, rng)
+        return plan_ompl(scenario, name, params, rng)
 
     _fn.__doc__ = f"OMPL's {spec.cls} over the scenario's box (see ``planners.ompl.adapter``)."
 
