@@ -36,7 +36,7 @@ from agents.records import EpisodeRecord, append_record, read_records, run_lock,
 from agents.reference import PlannerPolicy
 from agents.report import PolicySummary, aggregate, write_tables
 from agents.suites import SuiteEntry
-from uav_env.envs.env import MAX_SHIELD_LEGS
+from uav_env.envs.env import check_shield_legs
 from uav_env.io.atomic import atomic_path
 
 DISCRETE, CONTINUOUS = "UAVTerrainDiscrete-v0", "UAVTerrain-v0"
@@ -194,8 +194,7 @@ def model_specs(models_dir: Path = MODELS_DIR, shield_legs: int = 0) -> list[Pol
     out without a word). The fingerprint is the model file's hash with the harness code's. ``shield_legs`` > 0
     adds ``<name>+shield`` for each continuous agent: the same model flown with the env's safety shield
     (``EnvConfig.shield_legs``)."""
-    if not (isinstance(shield_legs, int) and 0 <= shield_legs <= MAX_SHIELD_LEGS):
-        raise ValueError(f"shield_legs={shield_legs!r} must be an integer in [0, {MAX_SHIELD_LEGS}] (0: no shield)")
+    check_shield_legs(shield_legs)
     models_dir = Path(models_dir)
     if not models_dir.is_dir():
         raise ValueError(f"models directory {str(models_dir)!r} does not exist (use --no-agents for planners only)")
@@ -211,13 +210,13 @@ def model_specs(models_dir: Path = MODELS_DIR, shield_legs: int = 0) -> list[Pol
         fp = model_fingerprint(d)
         shipped_model(str(d), fp)
         kw = observation_kwargs(cfg)
-        fingerprint = f"{fp} {sorted(kw.items())!r} code {files_fingerprint(HARNESS_CODE)}"
-        specs.append(PolicySpec(d.name, cfg["env_id"], partial(shipped_model, str(d), fp), fingerprint, kw))
+        variants = [(d.name, kw)]
         if shield_legs and cfg["env_id"] == CONTINUOUS:
-            shielded = {**kw, "shield_legs": shield_legs}
-            fingerprint = f"{fp} {sorted(shielded.items())!r} code {files_fingerprint(HARNESS_CODE)}"
-            build = partial(shipped_model, str(d), fp)
-            specs.append(PolicySpec(f"{d.name}+shield", cfg["env_id"], build, fingerprint, shielded))
+            variants.append((f"{d.name}+shield", {**kw, "shield_legs": shield_legs}))
+        build = partial(shipped_model, str(d), fp)
+        for name, env_kw in variants:
+            fingerprint = f"{fp} {sorted(env_kw.items())!r} code {files_fingerprint(HARNESS_CODE)}"
+            specs.append(PolicySpec(name, cfg["env_id"], build, fingerprint, env_kw))
     return specs
 
 

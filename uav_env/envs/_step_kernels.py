@@ -297,8 +297,8 @@ def _has_options(cfg):  # pragma: no cover - compiled
 @nb.njit(cache=True, error_model="numpy", fastmath=_FAST)
 def observe_options(fpar, ipar, heights, phi, cfg, w, x, y, z, psi, a0, a1, out, wf, wi):  # pragma: no cover
     """The optional observation slots after the two patches: the coarse patch, the last action (``a0``, ``a1``),
-    the field sensor. A call of its own, made only when an option is on: inside :func:`observe_one` it cost the
-    default observation 3-5 % (measured)."""
+    the field sensor, the move sensor. A call of its own, made only when an option is on: inside
+    :func:`observe_one` it cost the default observation 3-5 % (measured)."""
     cf = math.cos(psi)
     sf = math.sin(psi)
     k = int(cfg[C_K])

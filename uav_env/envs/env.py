@@ -76,6 +76,12 @@ class LazyPathMetrics(Mapping[str, Any]):
 MAX_SHIELD_LEGS = 20
 
 
+def check_shield_legs(v: object) -> None:
+    """ValueError unless ``v`` is an integer number of shield legs in [0, MAX_SHIELD_LEGS]."""
+    if not (isinstance(v, int | np.integer) and not isinstance(v, bool) and 0 <= v <= MAX_SHIELD_LEGS):
+        raise ValueError(f"shield_legs={v!r} must be an integer in [0, {MAX_SHIELD_LEGS}] (0: no shield)")
+
+
 @dataclass(frozen=True)
 class EnvConfig:
     """Options of the envs (``gym.make(id, **config)``).
@@ -131,9 +137,7 @@ class EnvConfig:
             v = getattr(self, name)
             if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name}={v!r} must be a finite number >= 0")
-        v = self.shield_legs
-        if not (isinstance(v, int | np.integer) and not isinstance(v, bool) and 0 <= v <= MAX_SHIELD_LEGS):
-            raise ValueError(f"shield_legs={v!r} must be an integer in [0, {MAX_SHIELD_LEGS}] (0: no shield)")
+        check_shield_legs(self.shield_legs)
         if not (isinstance(self.max_steps, int | np.integer) and self.max_steps >= 1):
             raise ValueError(f"max_steps={self.max_steps!r} must be an integer >= 1")
         if len(self.render_size) != 2 or min(self.render_size) < 64:
@@ -155,9 +159,8 @@ class EnvConfig:
             raise ValueError("move_sensor=True needs a field_sensor (the potential whose change it reads)")
         if self.dead_end_masks is True and self.field_sensor is None:
             raise ValueError("dead_end_masks=True needs a field_sensor that knows its dead ends ('isaa-field')")
-        for name in ("move_sensor", "dead_end_masks"):
-            if not isinstance(getattr(self, name), bool | np.bool_):
-                raise ValueError(f"{name}={getattr(self, name)!r} must be True or False")
+        if not isinstance(self.dead_end_masks, bool | np.bool_):
+            raise ValueError(f"dead_end_masks={self.dead_end_masks!r} must be True or False")
         if not isinstance(self.generator, Mapping):
             raise ValueError(f"generator={self.generator!r} must be a mapping of GeneratorConfig overrides")
 
@@ -191,6 +194,18 @@ class EnvConfig:
             self.field_sensor is not None,
             self.move_sensor,
         )
+
+    def check_env_kind(self, discrete: bool) -> None:
+        """ValueError when an option of the discrete env's lattice is set for the continuous env."""
+        if self.move_sensor and not discrete:
+            raise ValueError("move_sensor=True is for UAVTerrainDiscrete-v0 (its 9 lattice moves), not this env")
+        if self.dead_end_masks and not discrete:
+            raise ValueError("dead_end_masks=True is for UAVTerrainDiscrete-v0 (its action masks), not this env")
+
+    def set_action_options(self, cfg: np.ndarray) -> None:
+        """Write the options of the actions (the shield's legs, the dead-end masks) into the kernels' ``cfg``."""
+        cfg[K.C_SHIELD] = self.shield_legs
+        cfg[K.C_DEAD] = float(self.dead_end_masks)
 
     def sensed_world(self, scenario: Scenario, discrete: bool) -> World:
         """The packed world of ``scenario``, with the ``field_sensor`` potential when there is one (cached)."""
@@ -316,18 +331,14 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         self.render_mode = render_mode
         self.config = EnvConfig.from_kwargs(config)
         self.obs_type = self.config.observation_type()
-        if self.config.move_sensor and not self.discrete:
-            raise ValueError("move_sensor=True is for UAVTerrainDiscrete-v0 (its 9 lattice moves), not this env")
-        if self.config.dead_end_masks and not self.discrete:
-            raise ValueError("dead_end_masks=True is for UAVTerrainDiscrete-v0 (its action masks), not this env")
+        self.config.check_env_kind(self.discrete)
         self.observation_space = self.obs_type.space()
         self.action_space = action_space(self.discrete)
         self._fixed = resolve_scenario(self.config.scenario)
         if self._fixed is not None:
             self.config.sensed_world(self._fixed, self.discrete)  # validate (and cache) now, not at the first reset
         self._cfg = self.obs_type.cfg(self.config.goal_bonus, self.config.crash_penalty)
-        self._cfg[K.C_SHIELD] = self.config.shield_legs
-        self._cfg[K.C_DEAD] = float(self.config.dead_end_masks)
+        self.config.set_action_options(self._cfg)
         self._state = State.zeros(1)
         self._out = StepOut.zeros(1, self.obs_type.size)
         self._act_f = np.zeros((1, 2))

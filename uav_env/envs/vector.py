@@ -126,10 +126,7 @@ class UAVTerrainVectorEnv(VectorEnv):
         self.potential = potential
         self.max_episode_steps = self.config.max_steps
         self.obs_type = self.config.observation_type()
-        if self.config.move_sensor and not self.discrete:
-            raise ValueError("move_sensor=True is for UAVTerrainDiscrete-v0 (its 9 lattice moves), not this env")
-        if self.config.dead_end_masks and not self.discrete:
-            raise ValueError("dead_end_masks=True is for UAVTerrainDiscrete-v0 (its action masks), not this env")
+        self.config.check_env_kind(self.discrete)
         self.single_observation_space = self.obs_type.space()
         self.single_action_space = action_space(self.discrete)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -142,8 +139,7 @@ class UAVTerrainVectorEnv(VectorEnv):
         self._cfg = self.obs_type.cfg(
             self.config.goal_bonus, self.config.crash_penalty, float(shaping_gamma), shape=self._shape
         )
-        self._cfg[K.C_SHIELD] = self.config.shield_legs
-        self._cfg[K.C_DEAD] = float(self.config.dead_end_masks)
+        self.config.set_action_options(self._cfg)
         n = self.num_envs
         self._rngs: list[np.random.Generator] = [seeding.np_random(None)[0] for _ in range(n)]
         self._state = State.zeros(n)
