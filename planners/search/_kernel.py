@@ -18,6 +18,7 @@ import math
 import numba as nb
 import numpy as np
 
+from planners.search._air_kernel import A_ON, A_OZ, H_SMAX, air_edge_cost, air_heuristic
 from uav_env.world._flight_kernel import move_cost
 from uav_env.world.move_rule import HEADINGS, grid_move_ok, isaa_move, layer_rule
 
@@ -34,6 +35,15 @@ def _edge_cost(i, j, k, ni, nj, nk, dx, dy, dz, threat, k1, k2, k3):  # pragma: 
     return move_cost(k1, k2, k3, length, climb, threat[i, j, k], threat[ni, nj, nk])
 
 
+@nb.njit(cache=True, inline="always")
+def _move(i, j, k, ni, nj, nk, cell, threat, weights, air, hmid, wflat):  # pragma: no cover - compiled
+    """The cost of the edge (i, j, k) -> (ni, nj, nk): the still-air ISAA cost, or the flight model's in moving air
+    or under another objective (inf where the wind forbids it; ``_air_kernel``)."""
+    if air[A_ON] != 0.0:
+        return air_edge_cost(i, j, k, ni, nj, nk, cell, threat, weights, air, hmid, wflat)
+    return _edge_cost(i, j, k, ni, nj, nk, cell[0], cell[1], cell[2], threat, weights[0], weights[1], weights[2])
+
+
 @nb.njit(cache=True)
 def _heuristic(i, j, k, goal, dx, dy, dz, h_weight, hgrid, use_hgrid, climb):  # pragma: no cover - compiled
     if use_hgrid:
@@ -47,6 +57,27 @@ def _heuristic(i, j, k, goal, dx, dy, dz, h_weight, hgrid, use_hgrid, climb):  #
     ey = (goal[1] - j) * dy
     ez = (goal[2] - k) * dz
     return h_weight * math.sqrt(ex * ex + ey * ey + ez * ez)
+
+
+@nb.njit(cache=True)
+def _heuristic_air(i, j, k, goal, cell, h_weight, hgrid, use_hgrid, climb, air, tgrid, heur):  # pragma: no cover
+    """The search's heuristic: ``_heuristic`` (the ISAA cost's bound), and in moving air or under another
+    objective the objective's bound of ``_air_kernel.air_heuristic`` over the flight-time bound ``tgrid`` (or the
+    distance over the fastest ground speed ``heur[H_SMAX]`` without a grid)."""
+    dx, dy, dz = cell[0], cell[1], cell[2]
+    h = _heuristic(i, j, k, goal, dx, dy, dz, h_weight, hgrid, use_hgrid, climb)
+    if air[A_ON] == 0.0:
+        return h
+    if use_hgrid:
+        tb = tgrid[i, j]
+    elif heur[H_SMAX] > 0.0:
+        ex = (goal[0] - i) * dx
+        ey = (goal[1] - j) * dy
+        ez = (goal[2] - k) * dz
+        tb = math.sqrt(ex * ex + ey * ey + ez * ez) / heur[H_SMAX]
+    else:
+        tb = 0.0
+    return air_heuristic(h, tb, k, heur, dz, air[A_OZ])
 
 
 @nb.njit(cache=True)
@@ -72,15 +103,20 @@ def search(
     parent,
     closed,
     head,
+    air,
+    hmid,
+    wflat,
+    tgrid,
+    heur,
 ):  # pragma: no cover - compiled
-    """Run one query; returns (status, path keys from start to goal, expanded count, cost).
+    """Run one query; returns (status, path keys from start to goal, expanded count, cost). ``air``, ``hmid``,
+    ``wflat``, ``tgrid`` and ``heur`` are the moving air's and the objective's tables (``planners.search.air``;
+    ``air[A_ON] == 0``: the still-air ISAA cost).
 
     A key is a voxel for A*, ``voxel * 8 + heading`` for exact ISAA, and a voxel for voxel-closing ISAA, which
     keeps one g, parent and arrival heading (``head``) per voxel, as the paper's sparse A* does: a voxel is
     expanded once, with the heading of its best arrival."""
     _nx, ny, nz = free.shape
-    dx, dy, dz = cell[0], cell[1], cell[2]
-    k1, k2, k3 = weights[0], weights[1], weights[2]
     nh = 8 if (isaa and not close_on_voxel) else 1
     v0 = (start[0] * ny + start[1]) * nz + start[2]
     s0 = v0 * nh + (start_heading if nh == 8 else 0)
@@ -88,7 +124,7 @@ def search(
         head[v0] = start_heading
     touched = [s0]
     g[s0] = 0.0
-    h0 = _heuristic(start[0], start[1], start[2], goal, dx, dy, dz, h_weight, hgrid, use_hgrid, climb)
+    h0 = _heuristic_air(start[0], start[1], start[2], goal, cell, h_weight, hgrid, use_hgrid, climb, air, tgrid, heur)
     heap = [(h0, 0.0, s0)]
     status = EXHAUSTED
     goal_state = -1
@@ -129,7 +165,7 @@ def search(
             ns = nv * nh + (nh_ if nh == 8 else 0)
             if closed[ns]:
                 continue
-            ng = gs + _edge_cost(i, j, k, ni, nj, nk, dx, dy, dz, threat, k1, k2, k3)
+            ng = gs + _move(i, j, k, ni, nj, nk, cell, threat, weights, air, hmid, wflat)  # inf: never taken
             if ng < g[ns]:
                 if g[ns] == np.inf:
                     touched.append(ns)
@@ -137,7 +173,7 @@ def search(
                 parent[ns] = s
                 if isaa and close_on_voxel:
                     head[nv] = nh_
-                hv = _heuristic(ni, nj, nk, goal, dx, dy, dz, h_weight, hgrid, use_hgrid, climb)
+                hv = _heuristic_air(ni, nj, nk, goal, cell, h_weight, hgrid, use_hgrid, climb, air, tgrid, heur)
                 heapq.heappush(heap, (ng + hv, ng, ns))
     cost = np.inf
     path = np.empty(0, dtype=np.int64)
@@ -163,16 +199,15 @@ def search(
 
 @nb.njit(cache=True)
 def backward_dijkstra(
-    free, layer_ok, threat, cell, weights, goal, isaa, turn_steps, moves, max_cost, out
+    free, layer_ok, threat, cell, weights, goal, isaa, turn_steps, moves, max_cost, out, air, hmid, wflat
 ):  # pragma: no cover - compiled
-    """Cost to reach the goal voxel from every state, over the same moves and costs as ``search`` (reversed).
+    """Cost to reach the goal voxel from every state, over the same moves and costs as ``search`` (reversed; in
+    moving air each move's directed cost is that of flying it forwards, ``air`` as for ``search``).
 
     ``out`` is (n_voxels * nh,) float64, filled in place (inf where the goal is unreachable or the cost exceeds
     ``max_cost``); nh = 8 for ISAA's (voxel, heading) states, whose heading is that of the move that reached the
     voxel, else 1. Returns the number of states settled."""
     nx, ny, nz = free.shape
-    dx, dy, dz = cell[0], cell[1], cell[2]
-    k1, k2, k3 = weights[0], weights[1], weights[2]
     nh = 8 if isaa else 1
     out[:] = np.inf
     vg = (goal[0] * ny + goal[1]) * nz + goal[2]
@@ -212,7 +247,7 @@ def backward_dijkstra(
                 continue
             if not free[pi, pj, pk] or not grid_move_ok(free, layer_ok, pi, pj, pk, di, dj, dk):
                 continue
-            ng = gs + _edge_cost(pi, pj, pk, i, j, k, dx, dy, dz, threat, k1, k2, k3)
+            ng = gs + _move(pi, pj, pk, i, j, k, cell, threat, weights, air, hmid, wflat)  # inf: never taken
             pv = (pi * ny + pj) * nz + pk
             for dh in range(-turn_steps if isaa else 0, (turn_steps if isaa else 0) + 1):
                 ps = pv * nh + ((h2 - dh) % 8 if isaa else 0)

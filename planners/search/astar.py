@@ -24,6 +24,7 @@ import numpy as np
 
 from planners.base import PlanResult
 from planners.search import _kernel as kernel
+from planners.search.air import air_tables, heuristic_tables, wind_reason
 from planners.search.heuristics import best_cost_grid, climb_bound_grid
 from planners.smoothing import METHODS, check_tension, smooth
 from uav_env.world.grid import PlanningGrid, heading_index, planning_grid
@@ -176,6 +177,40 @@ def grid_search(scenario: Scenario, cell_m: float | None = None, max_memory_gb: 
     )
 
 
+@dataclass(frozen=True, eq=False)
+class SearchHeuristic:
+    """The inputs of the search's heuristic (``_kernel._heuristic_air``): the ISAA cost's bound (``h_weight`` x
+    distance, or the best-cost grid ``hgrid`` with the ``climb`` bound) and the objective's bounds in moving air
+    (``tgrid``, ``heur``; ``planners.search.air``)."""
+
+    h_weight: float
+    hgrid: np.ndarray
+    use_hgrid: bool
+    climb: np.ndarray
+    tgrid: np.ndarray
+    heur: np.ndarray
+
+    def ordinary(self) -> tuple[float, np.ndarray, bool, np.ndarray]:
+        """(h_weight, hgrid, use_hgrid, climb): the ISAA cost's part, as the kernel takes it."""
+        return self.h_weight, self.hgrid, self.use_hgrid, self.climb
+
+
+def search_heuristic(
+    scenario: Scenario, grid: PlanningGrid, goal: tuple[int, int, int], heuristic: str, dijkstra: bool
+) -> SearchHeuristic:
+    """The heuristic ``heuristic`` (``HEURISTICS``; none for Dijkstra) towards voxel ``goal`` of ``grid``, admissible
+    under the scenario's objective in its forecast wind."""
+    zero = dijkstra or heuristic == "zero"
+    h_weight = 0.0 if zero else scenario.weights[0]
+    use_hgrid = not dijkstra and heuristic in ("bestcost", "climb")
+    hgrid = best_cost_grid(grid, goal, scenario.weights) if use_hgrid else np.zeros((1, 1))
+    climb = np.zeros(2)
+    if use_hgrid and heuristic == "climb" and scenario.weights[1] > 0:
+        climb = np.concatenate([[scenario.weights[1], grid.origin[2]], climb_bound_grid(grid, goal).ravel()])
+    tgrid, heur = heuristic_tables(scenario, grid, goal, air_tables(scenario, grid), use_hgrid, zero)
+    return SearchHeuristic(h_weight, hgrid, use_hgrid, climb, tgrid, heur)
+
+
 UNREACHABLE = 3  # a query status beside the kernel's FOUND, EXHAUSTED, BUDGET: refused by the connectivity check
 
 
@@ -220,13 +255,9 @@ def grid_query(
     if isinstance(params, ISAAParams):
         turn_steps = math.floor(scenario.limits.max_turn_deg / 45.0 + 1e-9)
         close_voxel = params.close_on == "voxel"
-    h_weight = 0.0 if (dijkstra or params.heuristic == "zero") else scenario.weights[0]
-    use_hgrid = not dijkstra and params.heuristic in ("bestcost", "climb")
     t_h = time.perf_counter()
-    hgrid = best_cost_grid(grid, goal, scenario.weights) if use_hgrid else np.zeros((1, 1))
-    climb = np.zeros(2)
-    if use_hgrid and params.heuristic == "climb" and scenario.weights[1] > 0:
-        climb = np.concatenate([[scenario.weights[1], grid.origin[2]], climb_bound_grid(grid, goal).ravel()])
+    heur = search_heuristic(scenario, grid, goal, params.heuristic, dijkstra)
+    air = air_tables(scenario, grid)
     t_h = time.perf_counter() - t_h
     per_heading = isaa and not close_voxel
     g, parent, closed, head = gs.arrays(per_heading, params.max_memory_gb)
@@ -244,19 +275,23 @@ def grid_query(
         close_voxel,
         turn_steps,
         VOXEL_MOVES,
-        h_weight,
-        hgrid,
-        use_hgrid,
-        climb,
+        *heur.ordinary(),
         params.max_expanded,
         g,
         parent,
         closed,
         head,
+        air.air,
+        air.hmid,
+        air.wflat,
+        heur.tgrid,
+        heur.heur,
     )
     t_s = time.perf_counter() - t_s
     if status != kernel.FOUND:
         reason = _STATUS[status]
+        if status == kernel.EXHAUSTED and air.windy:
+            reason = wind_reason(scenario, int(expanded))
         if status == kernel.BUDGET:
             reason = f"budget: expanded {expanded} states, max_expanded={params.max_expanded}"
         return GridQuery(int(status), empty, int(expanded), math.inf, t_h, t_s, reason)

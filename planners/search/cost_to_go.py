@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planners.search import _kernel as kernel
+from planners.search.air import OFF, AirTables, air_tables
 from planners.search.astar import VOXEL_MOVES, grid_search
 from uav_env.world.grid import PlanningGrid, heading_index
 from uav_env.world.memory import check_allocation
@@ -88,7 +89,9 @@ def cost_to_go(
     )
     out = np.empty(grid.free.size * nh)
     turn_steps = math.floor(scenario.limits.max_turn_deg / 45.0 + 1e-9)
-    settled = _backward_field(grid, np.asarray(scenario.weights), np.asarray(goal), isaa, turn_steps, max_cost, out)
+    air = air_tables(scenario, grid)
+    weights, goal_idx = np.asarray(scenario.weights), np.asarray(goal)
+    settled = _backward_field(grid, weights, goal_idx, isaa, turn_steps, max_cost, out, air)
     shape = (*grid.shape, 8) if isaa else grid.shape
     return CostToGo(out.reshape(shape), grid, goal, planner, int(settled), time.perf_counter() - t0)
 
@@ -128,15 +131,19 @@ def _backward_field(
     turn_steps: int,
     max_cost: float,
     out: np.ndarray,
+    air: AirTables = OFF,
 ) -> int:
     """Fill ``out`` with the backward Dijkstra's costs; the number of states settled. The bucket kernel when its
     ring fits the grid's move costs (it says when one does not), else the binary heap; the same values either way.
+    In moving air or under another objective (``air``, ``planners.search.air``) the binary heap, over the flight
+    model's directed costs.
     The bucket ring holds about 2 bytes per state (``cap`` states a bucket, doubled and run again when one fills)."""
     grid_arrays = (grid.free, grid.layer_ok, grid.threat)
     steps, length, climb = kernel.move_tables(np.asarray(grid.cell), isaa, VOXEL_MOVES)
     width, n_buckets = _bucket_ring(grid, weights, length, climb)
     nx, ny, nz = grid.shape
-    if n_buckets and nx < 1 << 23 and ny < 1 << 20 and nz < 1 << 17:  # a queued state packs (i, j, k, h) in 64 bits
+    packs = nx < 1 << 23 and ny < 1 << 20 and nz < 1 << 17  # a queued state packs (i, j, k, h) in 64 bits
+    if n_buckets and not air.on and packs:
         moves = (weights, goal, isaa, turn_steps, steps, length, climb, float(max_cost), width, n_buckets)
         cap = _first_cap(out.size, n_buckets)
         settled = kernel.backward_dijkstra_buckets(*grid_arrays, *moves, cap, out)
@@ -146,5 +153,5 @@ def _backward_field(
         if settled >= 0:
             return int(settled)
     cell = np.asarray(grid.cell)
-    args = (cell, weights, goal, isaa, turn_steps, VOXEL_MOVES, float(max_cost), out)
+    args = (cell, weights, goal, isaa, turn_steps, VOXEL_MOVES, float(max_cost), out, air.air, air.hmid, air.wflat)
     return int(kernel.backward_dijkstra(*grid_arrays, *args))

@@ -9,6 +9,7 @@ import pytest
 from agents import suite
 from planners.search import _kernel as kernel
 from planners.search import cost_to_go as ctg_module
+from planners.search.air import OFF
 from planners.search.astar import VOXEL_MOVES, grid_search
 from planners.search.cost_to_go import cost_to_go
 from tests.planners.search.test_astar import small_scenario
@@ -22,9 +23,13 @@ def _heap_field(scn, planner: str, max_cost: float = math.inf) -> tuple[np.ndarr
     turn_steps = math.floor(scn.limits.max_turn_deg / 45.0 + 1e-9)
     goal = np.asarray(grid.nearest_free(scn.goal))
     w = np.asarray(scn.weights)
-    args = (np.asarray(grid.cell), w, goal, isaa, turn_steps, VOXEL_MOVES, float(max_cost), out)
+    args = (np.asarray(grid.cell), w, goal, isaa, turn_steps, VOXEL_MOVES, float(max_cost), out, *_still_air())
     settled = kernel.backward_dijkstra(grid.free, grid.layer_ok, grid.threat, *args)
     return out, int(settled)
+
+
+def _still_air() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return OFF.air, OFF.hmid, OFF.wflat
 
 
 def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:

@@ -1,0 +1,168 @@
+"""The tables that make the A* / ISAA search plan in the forecast wind under the scenario's objective.
+
+The edge cost is the flight model's (``planners.search._air_kernel``: the forecast wind at each edge's midpoint at
+the plan's departure time, the wind triangle, the objective's cost of the duration and energy). The heuristics stay
+admissible under every objective, as sums of lower bounds of the objective's terms
+(cost = c_isaa ISAA + c_time duration + c_energy energy, :func:`objective_coefficients`):
+
+- the ISAA cost's bound: today's (best-cost grid, climb bound or k1 x distance), times c_isaa;
+- the flight time's: any move's horizontal progress along heading d is at most ``S_d = V_a + max w_h . u_d`` over
+  the window's packed winds (the wind triangle: progress = u_d . (air velocity + wind) with the air speed V_a, and
+  the interpolated wind is a convex combination of the nodes), so a 2D backward Dijkstra over the columns, each
+  move of horizontal length L priced L / S_d (:func:`planners.search._air_kernel.time_bound_field`), bounds the
+  time to the goal (with the "euclidean" heuristic: the distance over max_d S_d);
+- the energy's: every leg spends max(T, 0) V / eta per second with T = t0 + kv cos^2 + W sin >= t0 + W sin of the
+  air-relative slope, and the air-relative climb of a leg is its climb over ground less the rising wind's lift
+  (w_z tau <= w_z+ tau), so the energy to the goal is at least
+  max(0, ((t0 V - W w_z+) tau_min + W (z_goal - z)) / eta) when t0 V >= W w_z+ (else 0), with tau_min the time
+  bound above.
+
+Tested: no heuristic ever exceeds the exact cost-to-go on random states (``tests/planners/search``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from planners.search import _air_kernel as ak
+from uav_env.world.grid import PlanningGrid
+from uav_env.world.move_rule import HEADINGS
+from uav_env.world.objective import KIND_CODE
+from uav_env.world.scenario import Scenario
+
+
+@dataclass(frozen=True, eq=False)
+class AirTables:
+    """What the search reads in moving air or under a non-default objective: ``air`` (the ``_air_kernel.A_*``
+    entries), ``hmid`` ((2 nx - 1, 2 ny - 1) terrain heights at the midpoints of the grid's columns, metres) and
+    ``wflat`` (the packed forecast, ``WindGrid.flat()``)."""
+
+    air: np.ndarray
+    hmid: np.ndarray
+    wflat: np.ndarray
+
+    @property
+    def windy(self) -> bool:
+        """True when the search samples a forecast wind."""
+        return bool(self.air[ak.A_WINDY])
+
+    @property
+    def on(self) -> bool:
+        """True when the search flies the flight model (else the still-air ISAA cost, today's kernel)."""
+        return bool(self.air[ak.A_ON])
+
+
+OFF = AirTables(np.zeros(ak.AIR_SIZE), np.zeros((1, 1)), np.zeros(1))
+"""The still-air, ISAA-cost tables: the search runs today's arithmetic."""
+
+
+def needs_air(scenario: Scenario) -> bool:
+    """True when the scenario's air moves or its objective is not the ISAA cost."""
+    return bool(scenario.wind_fields) or scenario.objective.kind != "isaa"
+
+
+def air_tables(scenario: Scenario, grid: PlanningGrid) -> AirTables:
+    """The air tables of ``grid`` (a grid of ``scenario``), cached on the scenario; :data:`OFF` in still air under
+    the ISAA cost."""
+    if not needs_air(scenario):
+        return OFF
+    return scenario.cached(("air_tables", grid.cell, grid.t, grid.origin, grid.shape), lambda: _build(scenario, grid))
+
+
+def _build(scenario: Scenario, grid: PlanningGrid) -> AirTables:
+    lim, frame = scenario.limits, scenario.airframe
+    va = lim.speed_mps
+    air = np.zeros(ak.AIR_SIZE)
+    air[ak.A_ON] = 1.0
+    air[ak.A_KIND] = KIND_CODE[scenario.objective.kind]
+    air[[ak.A_W0, ak.A_W1, ak.A_W2]] = scenario.objective.weights
+    air[ak.A_VA], air[ak.A_VMIN] = va, lim.min_ground_speed_mps
+    air[[ak.A_T0, ak.A_KV, ak.A_W, ak.A_VETA]] = frame.at_airspeed(va)
+    air[ak.A_LEVEL] = frame.level_energy_per_m(va)
+    air[ak.A_T] = grid.t
+    air[[ak.A_OX, ak.A_OY, ak.A_OZ]] = grid.origin
+    hmid, wflat = np.zeros((1, 1)), np.zeros(1)
+    if scenario.wind_fields:
+        wg = scenario.wind_grid()
+        nt, wnx, wny, wnz, _ = wg.values.shape
+        air[ak.A_WINDY] = 1.0
+        air[[ak.A_WDX, ak.A_WDY]] = wg.dx, wg.dy
+        air[[ak.A_WNX, ak.A_WNY, ak.A_WNZ, ak.A_WNT]] = wnx, wny, wnz, nt
+        wflat = wg.flat()
+        nx, ny, _ = grid.shape
+        xs = grid.origin[0] + 0.5 * grid.cell[0] * np.arange(2 * nx - 1)
+        ys = grid.origin[1] + 0.5 * grid.cell[1] * np.arange(2 * ny - 1)
+        hmid = scenario.terrain.height_at(xs[:, None], ys[None, :])
+    return AirTables(air, np.ascontiguousarray(hmid, dtype=float), wflat)
+
+
+def wind_reason(scenario: Scenario, expanded: int) -> str:
+    """Why a search in the forecast wind found no path (``expanded`` states): the wind forbids every move out of
+    the start, or every way to the goal."""
+    lim = scenario.limits
+    why = (
+        f"a crosswind of at least the airspeed {lim.speed_mps:g} m/s, or a ground speed under "
+        f"min_ground_speed_mps={lim.min_ground_speed_mps:g}"
+    )
+    if expanded <= 1:
+        return f"no path: the forecast wind forbids every move out of the start ({why})"
+    return f"no path: the goal is unreachable in the forecast wind (every way is closed by obstacles or by {why})"
+
+
+def objective_coefficients(scenario: Scenario) -> tuple[float, float, float]:
+    """(c_isaa, c_time, c_energy): the objective's cost of a leg is c_isaa ISAA + c_time seconds + c_energy joules
+    (``uav_env.world.objective``)."""
+    obj = scenario.objective
+    if obj.kind != "mix":
+        return obj.mix_weights()
+    a, b, c = obj.weights
+    va = scenario.limits.speed_mps
+    return a, b * va, c / scenario.airframe.level_energy_per_m(va)
+
+
+def progress_speeds(scenario: Scenario, grid: PlanningGrid, tables: AirTables) -> tuple[np.ndarray, float]:
+    """((8,) the fastest horizontal progress S_d m/s along each lattice heading any packed wind the grid can meet
+    allows, the strongest rising wind w_z+ m/s >= 0); still air: (V_a each, 0)."""
+    va = scenario.limits.speed_mps
+    if not tables.air[ak.A_WINDY]:
+        return np.full(8, va), 0.0
+    wg = scenario.wind_grid()
+    top = grid.origin[2] + grid.cell[2] * (grid.shape[2] - 1)
+    agl_max = top - float(tables.hmid.min())
+    levels = np.asarray(wg.levels)
+    k_top = int(np.searchsorted(levels, agl_max, side="left"))  # the first level at or above the highest point
+    w = wg.values[:, :, :, : min(k_top, len(levels) - 1) + 1, :].reshape(-1, 3)
+    steps = HEADINGS * np.asarray(grid.cell[:2])
+    units = steps / np.linalg.norm(steps, axis=1, keepdims=True)
+    speeds = va + (w[:, :2] @ units.T).max(axis=0)
+    return speeds, max(0.0, float(w[:, 2].max()))
+
+
+def heuristic_tables(
+    scenario: Scenario, grid: PlanningGrid, goal: tuple[int, int, int], tables: AirTables, use_hgrid: bool, zero: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """(tgrid, heur): the flight-time bound per column ((nx, ny) seconds; (1, 1) when unused) and the heuristic's
+    parameters (``_air_kernel.H_*``) of the objective; all zero for Dijkstra (``zero``)."""
+    heur = np.zeros(ak.HEUR_SIZE)
+    if zero or not tables.on:
+        return np.zeros((1, 1)), heur
+    c_isaa, c_time, c_energy = objective_coefficients(scenario)
+    heur[ak.H_ISAA], heur[ak.H_TIME], heur[ak.H_ENERGY] = c_isaa, c_time, c_energy
+    tgrid = np.zeros((1, 1))
+    if c_time or c_energy:
+        speeds, wz_up = progress_speeds(scenario, grid, tables)
+        va = scenario.limits.speed_mps
+        t0, _, weight, v_eta = scenario.airframe.at_airspeed(va)
+        inv_eta = v_eta / va
+        heur[ak.H_EC] = (t0 * va - weight * wz_up) * inv_eta
+        heur[ak.H_EW] = weight * inv_eta
+        heur[ak.H_ZG] = grid.origin[2] + grid.cell[2] * goal[2]
+        heur[ak.H_SMAX] = max(0.0, float(speeds.max()))
+        if use_hgrid:
+            inv = np.where(speeds > 0.0, 1.0 / np.where(speeds > 0.0, speeds, 1.0), math.inf)
+            open_col = grid.free.any(axis=2)
+            tgrid = ak.time_bound_field(open_col, grid.cell[0], grid.cell[1], inv, goal[0], goal[1])
+    return tgrid, heur
