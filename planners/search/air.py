@@ -124,21 +124,52 @@ def objective_coefficients(scenario: Scenario) -> tuple[float, float, float]:
 
 
 def progress_speeds(scenario: Scenario, grid: PlanningGrid, tables: AirTables) -> tuple[np.ndarray, float]:
-    """((8,) the fastest horizontal progress S_d m/s along each lattice heading any packed wind the grid can meet
-    allows, the strongest rising wind w_z+ m/s >= 0); still air: (V_a each, 0)."""
+    """((8,) the fastest horizontal progress S_d m/s along each lattice heading d that any wind the grid's edges
+    can meet allows, the strongest rising wind w_z+ m/s >= 0); still air: (V_a each, 0).
+
+    An edge's wind is a convex combination of packed nodes at the levels bracketing its midpoint's height above
+    ground, which lies between the lowest and the highest any edge between free voxels reaches; over those nodes
+    ``S_d = max(w . u_d) + sqrt(V_a^2 - c_d^2)``, with c_d the smallest crosswind |w . n_d| when all the nodes'
+    crosswinds have one sign (else 0), bounds V_g = w . u + sqrt(V_a^2 - |w_perp|^2)."""
     va = scenario.limits.speed_mps
-    if not tables.air[ak.A_WINDY]:
+    if not tables.windy:
         return np.full(8, va), 0.0
     wg = scenario.wind_grid()
-    top = grid.origin[2] + grid.cell[2] * (grid.shape[2] - 1)
-    agl_max = top - float(tables.hmid.min())
     levels = np.asarray(wg.levels)
-    k_top = int(np.searchsorted(levels, agl_max, side="left"))  # the first level at or above the highest point
-    w = wg.values[:, :, :, : min(k_top, len(levels) - 1) + 1, :].reshape(-1, 3)
+    lo, hi = _edge_heights(grid, tables.hmid)
+    k_lo = max(0, int(np.searchsorted(levels, lo, side="right")) - 1)  # the level at or below the lowest midpoint
+    k_hi = int(np.searchsorted(levels, hi, side="left"))  # the first level at or above the highest
+    w = wg.values[:, :, :, k_lo : min(k_hi, len(levels) - 1) + 1, :].reshape(-1, 3)
     steps = HEADINGS * np.asarray(grid.cell[:2])
     units = steps / np.linalg.norm(steps, axis=1, keepdims=True)
-    speeds = va + (w[:, :2] @ units.T).max(axis=0)
+    normals = np.stack([-units[:, 1], units[:, 0]], axis=1)
+    along = (w[:, :2] @ units.T).max(axis=0)
+    cross = w[:, :2] @ normals.T
+    one_sign = (cross.min(axis=0) > 0) | (cross.max(axis=0) < 0)
+    c = np.where(one_sign, np.abs(cross).min(axis=0), 0.0)
+    speeds = along + np.sqrt(np.maximum(va * va - c * c, 0.0))
     return speeds, max(0.0, float(w[:, 2].max()))
+
+
+def _edge_heights(grid: PlanningGrid, hmid: np.ndarray) -> tuple[float, float]:
+    """(lowest, highest) height above ground, metres, of the midpoint of any edge between free voxels: an edge
+    leaves a free voxel at altitude z by at most one layer, so its midpoint is within dz / 2 of z, above one of the
+    column midpoints around it."""
+    free_cols = grid.free.any(axis=2)
+    nz = grid.shape[2]
+    z_low = grid.origin[2] + grid.cell[2] * np.argmax(grid.free, axis=2)
+    z_high = grid.origin[2] + grid.cell[2] * (nz - 1 - np.argmax(grid.free[:, :, ::-1], axis=2))
+    padded = np.pad(hmid, 1, mode="edge")  # column (i, j) sits at hmid[2 i, 2 j], its edges' midpoints around it
+    nx2, ny2 = hmid.shape
+    around = np.stack(
+        [padded[1 + a : 1 + a + nx2 : 2, 1 + b : 1 + b + ny2 : 2] for a in (-1, 0, 1) for b in (-1, 0, 1)]
+    )
+    if not free_cols.any():
+        return 0.0, 0.0
+    half = 0.5 * grid.cell[2]
+    lo = float((z_low - half - around.max(axis=0))[free_cols].min())
+    hi = float((z_high + half - around.min(axis=0))[free_cols].max())
+    return max(lo, 0.0), max(hi, 0.0)
 
 
 def heuristic_tables(
