@@ -25,9 +25,11 @@ import numpy as np
 from planners import PlanResult, plan
 from planners.base import planner_spec
 from uav_env.envs.world_table import world_of
+from uav_env.world.flight import fly_legs
 from uav_env.world.grid import PlanningGrid, heading_index
 from uav_env.world.move_rule import isaa_move
 from uav_env.world.scenario import Scenario
+from uav_env.world.wind import UniformWind
 
 
 class PathProjection:
@@ -84,8 +86,34 @@ class _Tracker:
         discrete = isinstance(self.env.action_space, gym.spaces.Discrete)
         self.grid: PlanningGrid | None = world_of(self.scenario, True).grid if discrete else None
 
+        self.planned_on: Scenario = self.scenario  # the scenario the plan was made on (its forecast corrected)
+        self.wind_error: np.ndarray | None = None  # the correction of the forecast in it, (2,) m/s
+        self.clock: list[float] = [self.env.time_s]  # the env's time at each step since the plan
+
     def position_heading(self) -> tuple[np.ndarray, float]:
         return uav_state(self.env)
+
+    def wind_error_estimate(self) -> np.ndarray | None:
+        """(2,) m/s: the steady wind error the legs flown since the plan show (``PlannerPolicy.replan_wind_mps``),
+        None before :data:`WIND_LEGS` legs. Call once per step: it records the env's clock."""
+        path = self.env.path
+        n = len(path) - 1 - self.step0  # legs flown since the plan
+        while len(self.clock) < n + 1:
+            self.clock.append(self.env.time_s)
+        if n < WIND_LEGS or len(self.clock) != n + 1:
+            return None
+        pts = np.asarray(path[self.step0 :], dtype=float)
+        flown = np.diff(np.asarray(self.clock))
+        p, q = pts[:-1], pts[1:]
+        length = np.linalg.norm(q - p, axis=1)
+        ok = (flown > 0) & (length > 0)
+        if ok.sum() < WIND_LEGS:
+            return None
+        planned = fly_legs(self.planned_on, p[ok], q[ok], self.clock[0]).duration_s
+        dv = length[ok] / flown[ok] - length[ok] / planned
+        u = (q - p)[ok, :2] / np.linalg.norm((q - p)[ok, :2], axis=1, keepdims=True)
+        a = u.T @ u + 1e-3 * len(u) * np.eye(2)  # a little ridge: a straight flight shows only the along-track part
+        return np.linalg.solve(a, u.T @ dv)
 
     def target(self, p: np.ndarray, ahead_m: float) -> np.ndarray:
         """The path point ``ahead_m`` metres past the path point nearest to p."""
@@ -133,6 +161,17 @@ class _Tracker:
         return best
 
 
+WIND_LEGS = 6
+"""Legs flown since a plan before its wind error is estimated (``PlannerPolicy.replan_wind_mps``)."""
+
+
+def _uniform(error: np.ndarray) -> UniformWind:
+    """The correction ``error`` ((2,) m/s, the way the air moves) as a uniform wind field."""
+    speed = float(np.hypot(*error))
+    frm = math.degrees(math.atan2(-error[0], -error[1])) % 360.0
+    return UniformWind(speed, 0.0 if frm >= 360.0 else frm)
+
+
 class PlannerPolicy:
     """A planner acting as a policy (see the module docstring).
 
@@ -145,6 +184,12 @@ class PlannerPolicy:
             distance (they move that far before the next plan). None plans once per episode.
         replan_off_path_m: when set, plan again from where the UAV is once it is this far (metres) from the plan
             (at most every third step): an expert that corrects any state, as DAgger's labels need.
+        replan_wind_mps: when set, plan again from where the UAV is once the wind it meets departs from the one
+            it planned on by more than this (m/s): the legs flown since the last plan (at least
+            :data:`WIND_LEGS`) give their ground speeds, whose departures from the flight model's on the same
+            legs estimate a steady wind error b (least squares of ``dV_g = b . u`` over the legs' tracks u); the
+            new plan flies the forecast plus b (a ``UniformWind``), so a forecast that is off is corrected while
+            zero-mean gusts and turbulence, which average out, rarely trigger it.
         seed: the planner's seed.
         params: the planner's parameters.
     """
@@ -155,6 +200,7 @@ class PlannerPolicy:
         margin_m: float = 20.0,
         replan_drift_m: float | None = None,
         replan_off_path_m: float | None = None,
+        replan_wind_mps: float | None = None,
         seed: int = 0,
         **params: Any,
     ) -> None:
@@ -165,7 +211,10 @@ class PlannerPolicy:
         if replan_off_path_m is not None and not replan_off_path_m > 0:
             raise ValueError(f"replan_off_path_m={replan_off_path_m} must be > 0 (or None: never)")
         self.planner, self.margin_m, self.seed, self.params = planner, margin_m, seed, params
+        if replan_wind_mps is not None and not replan_wind_mps > 0:
+            raise ValueError(f"replan_wind_mps={replan_wind_mps} must be > 0 (or None: never)")
         self.replan_drift_m, self.replan_off_path_m = replan_drift_m, replan_off_path_m
+        self.replan_wind_mps = replan_wind_mps
         self.replans = 0
         self._trackers: list[_Tracker | None] = [None]
         self._vec_env: Any = None
@@ -174,11 +223,14 @@ class PlannerPolicy:
     def __repr__(self) -> str:
         return f"PlannerPolicy({self.planner!r})"
 
-    def _plan_for(self, env: gym.Env, now: bool = False) -> _Tracker:
+    def _plan_for(self, env: gym.Env, now: bool = False, wind_error: np.ndarray | None = None) -> _Tracker:
         """Plan for the env's scenario from its start; with ``replan_drift_m`` (or ``now``), from where the UAV is,
-        with the drifting weather cells where they are at the current time, grown by ``replan_drift_m``."""
+        with the drifting weather cells where they are at the current time, grown by ``replan_drift_m``, and the
+        forecast corrected by ``wind_error`` ((2,) m/s east, north; see ``replan_wind_mps``)."""
         base = env.unwrapped
         scenario: Scenario = base.scenario
+        if wind_error is not None and np.hypot(*wind_error) > 0:
+            scenario = scenario.replace(fields=(*scenario.fields, _uniform(wind_error)))
         discrete = isinstance(base.action_space, gym.spaces.Discrete)
         params = dict(self.params)
         t = 0.0
@@ -227,7 +279,9 @@ class PlannerPolicy:
         self.last_planning_s = time.perf_counter() - t0
         if now and not result.success:  # a failed replan keeps the plan it had
             return self._trackers_for(env)
-        return _Tracker(env, result, self.margin_m, t_plan=t)
+        tracker = _Tracker(env, result, self.margin_m, t_plan=t)
+        tracker.planned_on, tracker.wind_error = scenario, wind_error
+        return tracker
 
     def _trackers_for(self, env: gym.Env) -> _Tracker:
         for tr in self._trackers:
@@ -246,6 +300,12 @@ class PlannerPolicy:
                 if off > self.replan_off_path_m:
                     self.replans += 1
                     return self._plan_for(tracker.env, now=True)
+        if self.replan_wind_mps is not None:
+            error = tracker.wind_error_estimate()
+            if error is not None and np.hypot(*error) > self.replan_wind_mps:
+                self.replans += 1
+                total = error if tracker.wind_error is None else tracker.wind_error + error
+                return self._plan_for(tracker.env, now=True, wind_error=total)
         if self.replan_drift_m is None or not scenario.weather:
             return tracker
         t = tracker.env.time_s

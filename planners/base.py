@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from uav_env.world.metrics import PathMetrics
+from uav_env.world.metrics import path_cost, path_metrics
 from uav_env.world.scenario import Scenario
 
 
@@ -90,6 +91,9 @@ class PlannerSpec:
             (None: the planner takes no start heading).
         exact_expert: its plans are optimal on the discrete env's own lattice, so the lattice's cost-to-go
             (``planners.search.cost_to_go``) is its exact expert from every state (used by behaviour cloning).
+        blind: the wind-blind baseline of the planner at ``entry_point``: it plans in still air (the scenario
+            without its wind fields, under the same objective) and its plan is measured, and flown, in the true
+            wind; ``uav-compare`` lists it on a suite with wind (:data:`BLIND_SUFFIX`).
     """
 
     entry_point: str
@@ -101,6 +105,7 @@ class PlannerSpec:
     benchmark: bool = True
     heading_param: str | None = None
     exact_expert: bool = False
+    blind: bool = False
 
     def __post_init__(self) -> None:
         for ref, what in ((self.entry_point, "entry_point"), (self.params, "params")):
@@ -113,7 +118,7 @@ class PlannerSpec:
             raise ValueError("replans=True needs 'pursuit' in flies (a replanning plan is pursued)")
         if self.exact_expert and "replay" not in self.flies:
             raise ValueError("exact_expert=True needs 'replay' in flies (the expert is the discrete env's)")
-        for name in ("replans", "benchmark", "exact_expert"):
+        for name in ("replans", "benchmark", "exact_expert", "blind"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name}={getattr(self, name)!r} must be a bool")
         if self.heading_param is not None and not (isinstance(self.heading_param, str) and self.heading_param):
@@ -167,6 +172,14 @@ PLANNERS: dict[str, PlannerSpec] = {
 """The planners: name -> where its function and its parameters live (imported on first use) and how it flies in
 the env. The one way to register a planner is a row here (:func:`register` adds one from outside the package);
 the benchmark lists them in this order."""
+
+BLIND_SUFFIX = "-blind"
+"""``<name>-blind``: planner ``name`` planning in still air (``PlannerSpec.blind``), for each planner the benchmark
+flies: what knowing the wind is worth."""
+
+for _name in [n for n, s in PLANNERS.items() if s.benchmark]:
+    PLANNERS[_name + BLIND_SUFFIX] = dataclasses.replace(PLANNERS[_name], blind=True, exact_expert=False)
+del _name
 
 _RESOLVED: dict[str, tuple[PlannerFn, type]] = {}  # rows of PLANNERS, once imported
 
@@ -241,6 +254,27 @@ def _check_seed(seed: object) -> int | None:
     return int(seed)
 
 
+def planned_on(scenario: Scenario) -> str:
+    """Which wind a plan was made on (``PlanResult.stats["wind"]``): ``"still air"``, or the forecast's fields by
+    kind (``"forecast: shear-wind + slope-wind"``)."""
+    winds = scenario.wind_fields
+    return "still air" if not winds else "forecast: " + " + ".join(getattr(f, "kind", type(f).__name__) for f in winds)
+
+
+def _blind(fn: PlannerFn, scenario: Scenario, params: Any, rng: np.random.Generator) -> PlanResult:
+    """A wind-blind plan: ``fn`` plans on ``scenario`` without its wind fields; its cost and metrics are those of
+    the true wind (the path flown), the still-air ones kept in ``stats["planned_cost"]``."""
+    still = scenario.replace(fields=tuple(f for f in scenario.fields if f not in scenario.wind_fields))
+    result = fn(still, params, rng)
+    result.stats["wind"] = planned_on(still)
+    if not result.success or not scenario.wind_fields:
+        return result
+    result.stats["planned_cost"] = result.cost
+    return dataclasses.replace(
+        result, cost=path_cost(scenario, result.waypoints), metrics=path_metrics(scenario, result.path)
+    )
+
+
 def plan(name: str, scenario: Scenario, *, seed: int | None = None, **params: Any) -> PlanResult:
     """Run planner ``name`` on ``scenario``; ``params`` are the planner's parameters (see ``parameters(name)``).
 
@@ -256,6 +290,10 @@ def plan(name: str, scenario: Scenario, *, seed: int | None = None, **params: An
     if not isinstance(scenario, Scenario):
         raise ValueError(f"scenario must be a Scenario (see uav_env.load_scenario), got {scenario!r}")
     rng = np.random.default_rng(_check_seed(seed))
-    result = fn(scenario, cls(**params), rng)
+    if PLANNERS[name].blind:
+        result = _blind(fn, scenario, cls(**params), rng)
+    else:
+        result = fn(scenario, cls(**params), rng)
+        result.stats["wind"] = planned_on(scenario)
     result.stats["time_s"] = time.perf_counter() - t0
     return result

@@ -101,7 +101,8 @@ def main(argv: list[str] | None = None) -> int:
         window = window_m if (window is not None or note) else None
     entries = suite(name, dem=None if name == "presets" else dem, n=args.n, window_m=window)
     drifting = name in SUITES and SUITES[name].drift_speed_mps[1] > 0
-    specs = planner_specs(drifting) + ([] if args.no_agents else model_specs(args.models, args.shield))
+    windy = any(e.scenario.wind_fields for e in entries)
+    specs = planner_specs(drifting, windy) + ([] if args.no_agents else model_specs(args.models, args.shield))
     if not args.no_agents:  # the agents' learning curves are drawn at the end: read them now
         from agents.benchmark.plots import read_learning_curve
 

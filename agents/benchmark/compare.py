@@ -64,6 +64,7 @@ class PolicySpec:
 # A shipped agent flies with the observation options it was trained with (agents.loader.observation_kwargs); the
 # episode's length and reward stay the benchmark's, the same for every policy.
 REPLAN_DRIFT_M = 300.0  # how far a cell may drift before the replanning planners plan again
+REPLAN_WIND_MPS = 2.0  # how far the wind met may depart from the forecast before they plan again, m/s
 
 
 # The code every policy's records depend on: the world model and the env (all of uav_env), the harness and the
@@ -101,15 +102,18 @@ def random_fingerprint(seed: int = 0) -> str:
     return f"random seed={seed} code {files_fingerprint(HARNESS_CODE)} {TIMING}"
 
 
-def planner_specs(drifting: bool = False) -> list[PolicySpec]:
+def planner_specs(drifting: bool = False, windy: bool = False) -> list[PolicySpec]:
     """The planners the registry marks for the benchmark (``PlannerSpec.benchmark``, those of an optional extra
     only where it imports: OMPL's), in the registry's order, each flown as its entry says (``PlannerSpec.flies``):
     first every replay in the discrete env, then every pursuit in the continuous one; a planner is named after
     itself in the env of its first flight and ``<name>-<flight>`` in the other (``isaa-pursuit``). With
     ``drifting`` (a suite whose weather drifts), also the planners that replan (``PlannerSpec.replans``) as
     ``<name>-replan``, pursued, planning again from where the UAV is whenever a cell has drifted
-    ``REPLAN_DRIFT_M`` (the others plan once, at take-off). Last, the random baseline (the score's zero). Each
-    planner's fingerprint is :func:`planner_fingerprint`."""
+    ``REPLAN_DRIFT_M`` (the others plan once, at take-off). With ``windy`` (a suite with wind), also each
+    planner's wind-blind baseline (``<name>-blind``, ``PlannerSpec.blind``), flown the same ways, and the replanning
+    planners replan when the wind they meet departs from their forecast by ``REPLAN_WIND_MPS``
+    (``agents.reference.PlannerPolicy``). Last, the random
+    baseline (the score's zero). Each planner's fingerprint is :func:`planner_fingerprint`."""
 
     def spec(name: str, env_id: str, planner: str, **kw: Any) -> PolicySpec:
         fingerprint = f"{env_id} {planner_fingerprint(planner, **kw)}"  # the env it flies in counts too
@@ -117,15 +121,19 @@ def planner_specs(drifting: bool = False) -> list[PolicySpec]:
 
     names = set(available())
     entries = [(n, planner_spec(n)) for n in PLANNERS if n in names and planner_spec(n).benchmark]
+    entries = [(n, e) for n, e in entries if windy or not e.blind]
     specs = [
         spec(n if e.flies[0] == flight else f"{n}-{flight}", FLIGHTS[flight], n)
+        for blind in (False, True)  # the wind-blind baselines after the planners that see the wind
         for flight in FLIGHTS
         for n, e in entries
-        if flight in e.flies
+        if flight in e.flies and e.blind == blind
     ]
-    if drifting:
-        replans = [n for n, e in entries if e.replans]
-        specs += [spec(f"{n}-replan", FLIGHTS["pursuit"], n, replan_drift_m=REPLAN_DRIFT_M) for n in replans]
+    if drifting or windy:
+        rule: dict[str, float] = {"replan_drift_m": REPLAN_DRIFT_M} if drifting else {}
+        rule.update({"replan_wind_mps": REPLAN_WIND_MPS} if windy else {})
+        replans = [n for n, e in entries if e.replans and not e.blind]
+        specs += [spec(f"{n}-replan", FLIGHTS["pursuit"], n, **rule) for n in replans]
     random = PolicySpec("random", CONTINUOUS, partial(RandomPolicy, seed=0), f"{CONTINUOUS} {random_fingerprint(0)}")
     return [*specs, random]
 

@@ -149,7 +149,7 @@ def test_every_planner_says_how_it_flies(name: str) -> None:
     assert e.env_kinds == tuple(base.ENV_KINDS[f] for f in e.flies)
     assert set(e.env_kinds) <= {"discrete", "continuous"}
     assert set(base.FLIGHTS.values()) == {"UAVTerrainDiscrete-v0", "UAVTerrain-v0"}
-    for fact in ("replans", "benchmark", "exact_expert"):
+    for fact in ("replans", "benchmark", "exact_expert", "blind"):
         assert isinstance(getattr(e, fact), bool), fact
     assert not e.replans or "pursuit" in e.flies  # a replanning plan is pursued
     assert not e.exact_expert or "replay" in e.flies  # the exact expert is the discrete env's
@@ -157,15 +157,24 @@ def test_every_planner_says_how_it_flies(name: str) -> None:
         assert e.heading_param in _fields(name) and e.heading_param.endswith("_deg")
 
 
+SEEING = tuple(n for n in NAMES if not base.PLANNERS[n].blind)  # the planners that plan in the wind they are given
+
+
 def test_the_facts_of_the_built_in_planners() -> None:
-    flies = {n: base.PLANNERS[n].flies for n in NAMES}
+    flies = {n: base.PLANNERS[n].flies for n in SEEING}
     assert flies["isaa"] == ("replay", "pursuit") and flies["astar"] == flies["dijkstra"] == ("replay",)
-    assert all(flies[n] == ("pursuit",) for n in NAMES if n not in ("isaa", "astar", "dijkstra"))
-    assert {n for n in NAMES if base.PLANNERS[n].replans} == {"isaa", "fluid"}
-    assert {n for n in NAMES if base.PLANNERS[n].exact_expert} == {"isaa"}
-    assert {n for n in NAMES if base.PLANNERS[n].heading_param} == {"isaa"}
+    assert all(flies[n] == ("pursuit",) for n in SEEING if n not in ("isaa", "astar", "dijkstra"))
+    assert {n for n in SEEING if base.PLANNERS[n].replans} == {"isaa", "fluid"}
+    assert {n for n in SEEING if base.PLANNERS[n].exact_expert} == {"isaa"}
+    assert {n for n in SEEING if base.PLANNERS[n].heading_param} == {"isaa"}
     left_out = {"dijkstra", "taco", "ihaco", "ihvcaco", "eaco"}
-    assert {n for n in NAMES if not base.PLANNERS[n].benchmark} == left_out
+    assert {n for n in SEEING if not base.PLANNERS[n].benchmark} == left_out
+    # each benchmarked planner has its wind-blind twin: the same function and flights, no exact expert
+    blind = {n for n in NAMES if base.PLANNERS[n].blind}
+    assert blind == {n + base.BLIND_SUFFIX for n in SEEING if base.PLANNERS[n].benchmark}
+    for n in blind:
+        twin, me = base.PLANNERS[n.removesuffix(base.BLIND_SUFFIX)], base.PLANNERS[n]
+        assert (me.entry_point, me.flies, me.exact_expert) == (twin.entry_point, twin.flies, False)
 
 
 @pytest.mark.parametrize(
@@ -190,23 +199,24 @@ def test_the_facts_drive_the_benchmarks_planners() -> None:
     name in the first, ``<name>-<flight>`` in the others), the replanning ones on drifting suites, in table order."""
     from agents.benchmark.compare import planner_specs
 
-    for drifting in (False, True):
-        specs = planner_specs(drifting)
+    for drifting, windy in ((False, False), (True, False), (False, True)):
+        specs = planner_specs(drifting, windy)
         assert specs[-1].name == "random"
         flown = {(s.name, s.env_id): (s.build.args, s.build.keywords) for s in specs[:-1]}
         expected = {}
         for flight, env_id in base.FLIGHTS.items():
             for n in NAMES:
                 e = base.PLANNERS[n]
-                if e.benchmark and flight in e.flies:
+                if e.benchmark and flight in e.flies and (windy or not e.blind):
                     expected[(n if e.flies[0] == flight else f"{n}-{flight}", env_id)] = ((n,), {})
-        for n in NAMES if drifting else ():
+        rule = {"replan_drift_m": 300.0} if drifting else {"replan_wind_mps": 2.0}
+        for n in SEEING if drifting or windy else ():
             if base.PLANNERS[n].benchmark and base.PLANNERS[n].replans:
-                expected[(f"{n}-replan", base.FLIGHTS["pursuit"])] = ((n,), {"replan_drift_m": 300.0})
+                expected[(f"{n}-replan", base.FLIGHTS["pursuit"])] = ((n,), rule)
         assert flown == expected
         order = [s.name for s in specs[:-1]]
         assert order[:5] == ["isaa", "astar", "isaa-pursuit", "eaco-csi", "fluid"]
-        assert order[-2:] == (["isaa-replan", "fluid-replan"] if drifting else order[-2:])
+        assert order[-2:] == (["isaa-replan", "fluid-replan"] if drifting or windy else order[-2:])
 
 
 def _straight(s: Scenario, p: _StraightParams, rng: np.random.Generator) -> PlanResult:

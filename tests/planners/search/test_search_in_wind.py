@@ -168,3 +168,17 @@ def test_a_wind_stronger_than_the_airspeed_fails_at_once_with_the_reason():
         assert not r.success
         assert "wind" in r.reason and r.stats["expanded"] < 100, r.reason  # the wind closes the way at once
         assert r.stats["time_s"] < 5.0
+
+
+def test_the_wind_blind_baseline_plans_in_still_air_and_is_measured_in_the_wind():
+    scn = _windy(0, "sheared", "time")
+    still = scn.replace(fields=tuple(f for f in scn.fields if not hasattr(f, "velocity")))
+    blind, aware, ref = plan("isaa-blind", scn), plan("isaa", scn), plan("isaa", still)
+    np.testing.assert_array_equal(blind.waypoints, ref.waypoints)  # the still-air plan ...
+    assert blind.cost == pytest.approx(path_cost(scn, blind.waypoints), rel=1e-12)  # ... timed in the true wind
+    assert blind.stats["planned_cost"] == ref.cost and blind.metrics.duration_s == pytest.approx(
+        path_cost(scn, blind.path), rel=1e-9
+    )
+    assert blind.stats["wind"] == "still air"
+    assert aware.stats["wind"] == "forecast: shear-wind + slope-wind"
+    assert aware.cost <= blind.cost + 1e-9
