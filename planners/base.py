@@ -26,8 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from uav_env.world.metrics import PathMetrics
-from uav_env.world.metrics import path_cost, path_metrics
+from uav_env.world.metrics import PathMetrics, path_cost, path_metrics
 from uav_env.world.scenario import Scenario
 
 

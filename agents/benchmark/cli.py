@@ -24,16 +24,12 @@ OUTPUT_FILES += ("bars.png", "trajectories.png", "learning_curves.png")
 def main(argv: list[str] | None = None) -> int:
     from agents.benchmark.compare import (
         MODELS_DIR,
-        check_models,
-        model_specs,
-        planner_specs,
         run_comparison,
-        select_policies,
         write_report,
     )
     from agents.benchmark.records import run_lock
     from agents.benchmark.report import to_markdown
-    from agents.benchmark.suites import SUITES, suite
+    from agents.benchmark.suites import SUITES, suite, write_wind_table
     from agents.loader import TRUST_NOTE
 
     p = argparse.ArgumentParser(prog="uav-compare", description=__doc__)
@@ -61,6 +57,17 @@ def main(argv: list[str] | None = None) -> int:
         "--policies",
         nargs="+",
         help="only these policies (names as in the table; with --shield, an agent's name also selects its +shield row)",
+    )
+    p.add_argument(
+        "--turbulence",
+        choices=["light", "moderate", "severe"],
+        help="every policy flies through Dryden turbulence of this severity (the env's turbulence=; seeded)",
+    )
+    p.add_argument(
+        "--gusts",
+        type=float,
+        metavar="PER_MIN",
+        help="every policy meets discrete 1 - cos gusts arriving at this rate per minute (the env's gusts=; seeded)",
     )
     p.add_argument("--fresh", action="store_true", help="recompute the cached records of the policies run")
     p.add_argument("--html", type=Path, metavar="FILE", help="also write an interactive 3D page (extra html)")
@@ -100,17 +107,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"note: {note}")
         window = window_m if (window is not None or note) else None
     entries = suite(name, dem=None if name == "presets" else dem, n=args.n, window_m=window)
-    drifting = name in SUITES and SUITES[name].drift_speed_mps[1] > 0
     windy = any(e.scenario.wind_fields for e in entries)
-    specs = planner_specs(drifting, windy) + ([] if args.no_agents else model_specs(args.models, args.shield))
-    if not args.no_agents:  # the agents' learning curves are drawn at the end: read them now
-        from agents.benchmark.plots import read_learning_curve
-
-        for f in sorted(args.models.glob("*/learning_curve.csv")):
-            read_learning_curve(f)
-    if args.policies:
-        specs = select_policies(specs, args.policies, args.shield)
-    check_models(specs)  # only the models flown are read, before any episode runs
+    specs = _policy_specs(args, name in SUITES and SUITES[name].drift_speed_mps[1] > 0, windy)
     bar: tqdm | None = None
     paths: dict = {}
 
@@ -132,6 +130,8 @@ def main(argv: list[str] | None = None) -> int:
             if bar is not None:
                 bar.close()
         summaries = write_report(records, out)
+        if windy:
+            print(f"wrote {write_wind_table(records, entries, out)}")
         where = "each preset's own terrain" if name == "presets" else dem
         print(f"suite {name}: {len(entries)} scenarios over {where}")
         print(to_markdown(summaries))
@@ -142,6 +142,33 @@ def main(argv: list[str] | None = None) -> int:
 
             print(f"wrote {write_compare_html(args.html, entries, summaries, paths)}")
     return 0
+
+
+def _policy_specs(args: argparse.Namespace, drifting: bool, windy: bool) -> list:
+    """The policies ``args`` asks for on a suite (``drifting``: its cells drift; ``windy``: it has wind), with the
+    weather every one of them meets; the models flown are read here, before any episode runs."""
+    from agents.benchmark.compare import (
+        check_models,
+        model_specs,
+        planner_specs,
+        select_policies,
+        weather_options,
+        with_env_options,
+    )
+
+    specs = planner_specs(drifting, windy) + ([] if args.no_agents else model_specs(args.models, args.shield))
+    if not args.no_agents:  # the agents' learning curves are drawn at the end: read them now
+        from agents.benchmark.plots import read_learning_curve
+
+        for f in sorted(args.models.glob("*/learning_curve.csv")):
+            read_learning_curve(f)
+    weather = weather_options(args.turbulence, args.gusts)
+    if weather:
+        specs = with_env_options(specs, weather)
+    if args.policies:
+        specs = select_policies(specs, args.policies, args.shield)
+    check_models(specs)  # only the models flown are read, before any episode runs
+    return specs
 
 
 def _window_km(text: str) -> tuple[float, float]:

@@ -18,9 +18,11 @@ so a record does not depend on which other episodes ran before it, in which proc
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import hashlib
 import importlib
 import json
+import math
 import pickle
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -190,6 +192,27 @@ def check_models(specs: Sequence[PolicySpec]) -> None:
     fails before any episode runs; models not among ``specs`` are not read."""
     for d in dict.fromkeys(s.model_dir for s in specs if s.model_dir):
         shipped_model(d, model_fingerprint(Path(d)))
+
+
+def weather_options(turbulence: str | None, gusts_per_min: float | None) -> dict[str, Any]:
+    """The env options of ``uav-compare --turbulence`` and ``--gusts`` (empty when neither is given)."""
+    out: dict[str, Any] = {}
+    if turbulence is not None:
+        out["turbulence"] = turbulence
+    if gusts_per_min is not None:
+        if not (math.isfinite(gusts_per_min) and gusts_per_min > 0):
+            raise ValueError(f"--gusts {gusts_per_min!r} must be a rate > 0 per minute")
+        out["gusts"] = {"rate_per_min": float(gusts_per_min)}
+    return out
+
+
+def with_env_options(specs: Sequence[PolicySpec], options: dict[str, Any]) -> list[PolicySpec]:
+    """``specs`` flying with the env options ``options`` too (the weather every policy meets: turbulence, gusts),
+    their fingerprints extended by them."""
+    return [
+        dataclasses.replace(s, env_kwargs={**s.env_kwargs, **options}, fingerprint=f"{s.fingerprint} {options!r}")
+        for s in specs
+    ]
 
 
 def select_policies(specs: Sequence[PolicySpec], names: Sequence[str], shield_legs: int = 0) -> list[PolicySpec]:

@@ -69,13 +69,15 @@ def run_episode(
     policy: Policy, env: gym.Env, seed: int, max_steps: int | None = None
 ) -> tuple[dict[str, Any], list[float], float, float]:
     """One episode: (final info, rewards, mean decision seconds, planning seconds). Planning is the planner's
-    own, and, for an env with a planner sensor (``field_sensor``), the reset that computes the sensor's field."""
+    own, and, for an env with a planner sensor (``field_sensor``), the reset that computes the sensor's field.
+    The final info also holds ``"flight"``: the summed duration (s) and energy (J) of the legs flown
+    (``info["leg"]``, the flight model's in the wind met)."""
     t0 = time.perf_counter()
     obs, info = env.reset(seed=seed)
     planning = time.perf_counter() - t0 if has_planner_sensor(env) else 0.0
     planning += policy.reset(env) if hasattr(policy, "reset") else 0.0  # planners plan here
     rewards: list[float] = []
-    decide = 0.0
+    decide = duration = energy = 0.0
     limit = max_steps or 10**9
     done = False
     while not done and len(rewards) < limit:
@@ -86,7 +88,11 @@ def run_episode(
             action = int(np.asarray(action).reshape(()))
         obs, reward, terminated, truncated, info = env.step(action)
         rewards.append(float(reward))
+        leg = info.get("leg", {})
+        duration += float(leg.get("duration_s", math.nan))
+        energy += float(leg.get("energy_j", math.nan))
         done = terminated or truncated
+    info = {**info, "flight": {"duration_s": duration, "energy_j": energy}}  # the legs flown, in the wind met
     return info, rewards, decide / max(1, len(rewards)), float(planning)
 
 
@@ -148,6 +154,8 @@ def evaluate_policy_on_suite(
             steps=len(rewards),
             decision_s=decide,
             planning_s=planning,
+            duration_s=info["flight"]["duration_s"],
+            energy_j=info["flight"]["energy_j"],
         )
         records.append(rec)
         if on_record is not None:

@@ -15,6 +15,9 @@ from typing import Any
 from agents.run_lock import RunLockedError, run_lock  # one lock for every run directory
 from uav_env.io.atomic import atomic_path
 
+OPTIONAL = ("duration_s", "energy_j")
+"""Fields a record line may lack (it was written before they existed): they read as NaN."""
+
 
 @dataclass(frozen=True)
 class EpisodeRecord:
@@ -33,6 +36,8 @@ class EpisodeRecord:
         decision_s: mean wall time per decision (seconds), planning excluded.
         planning_s: wall time spent planning (seconds): the planner's, or the planner sensor's field (its
             env's reset); 0 for learned policies without one.
+        duration_s, energy_j: the flight time (seconds) and the energy (joules) the env's flight model gave the
+            legs flown, in the wind met (gusts and turbulence included); NaN in records of older versions.
     """
 
     policy: str
@@ -49,6 +54,8 @@ class EpisodeRecord:
     steps: int
     decision_s: float
     planning_s: float
+    duration_s: float = math.nan
+    energy_j: float = math.nan
 
     def to_json(self) -> str:
         """One JSON line (NaN and inf written as strings so the line stays valid JSON)."""
@@ -67,12 +74,14 @@ class EpisodeRecord:
             raise ValueError(f"record line is not JSON: {exc}") from exc
         if not isinstance(d, dict):
             raise ValueError(f"record line must be a JSON object, got {type(d).__name__}")
-        names = [f.name for f in fields(cls)]
+        names = [f.name for f in fields(cls) if f.name not in OPTIONAL]
         missing = sorted(set(names) - set(d))
         if missing:
             raise ValueError(f"record is missing field(s) {missing}")
         kw: dict[str, Any] = {}
         for f in fields(cls):
+            if f.name not in d:  # an optional field (OPTIONAL) of a record made before it existed
+                continue
             v = d[f.name]
             kind = {"float": float, "int": int, "bool": bool, "str": str}[str(f.type)]
             ok = isinstance(v, kind) and not (kind is int and isinstance(v, bool))

@@ -43,6 +43,8 @@ class PolicySummary:
     min_clearance_m: float
     decision_ms: float
     planning_s: float
+    flight_s: float = math.nan
+    energy_kj: float = math.nan
 
 
 def iqm(x: np.ndarray, axis: int = -1) -> np.ndarray:
@@ -134,6 +136,8 @@ def aggregate(records: Sequence[EpisodeRecord], n_boot: int = 2000, seed: int = 
                 min_clearance_m=_mean([r.min_clearance_m for r in ok]),
                 decision_ms=_mean([1000 * r.decision_s for r in recs]),
                 planning_s=_mean([r.planning_s for r in recs]),
+                flight_s=_mean([r.duration_s for r in ok]),
+                energy_kj=_mean([r.energy_j / 1000 for r in ok]),
             )
         )
     return out
@@ -143,16 +147,43 @@ def to_markdown(summaries: Sequence[PolicySummary]) -> str:
     """The comparison table in Markdown."""
     head = (
         "| policy | episodes | success (95 % CI) | score IQM (95 % CI) | cost / ISAA | length km | max climb deg "
-        "| threat exposure | min clearance m | decision ms | planning s |"
+        "| threat exposure | min clearance m | flight s | energy kJ | decision ms | planning s |"
     )
-    lines = [head, "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    lines = [head, "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for s in summaries:
         lines.append(
             f"| {s.policy} | {s.episodes} | {s.success_rate:.2f} [{s.success_lo:.2f}, {s.success_hi:.2f}] "
             f"| {s.score_iqm:.2f} [{s.score_lo:.2f}, {s.score_hi:.2f}] | {s.cost_ratio_isaa:.3f} | {s.length_km:.2f} "
-            f"| {s.max_climb_deg:.1f} | {s.threat_exposure:.0f} | {s.min_clearance_m:.0f} | {s.decision_ms:.3f} "
-            f"| {s.planning_s:.3f} |"
+            f"| {s.max_climb_deg:.1f} | {s.threat_exposure:.0f} | {s.min_clearance_m:.0f} | {s.flight_s:.1f} "
+            f"| {s.energy_kj:.1f} | {s.decision_ms:.3f} | {s.planning_s:.3f} |"
         )
+    return "\n".join(lines)
+
+
+def success_by_group(
+    records: Sequence[EpisodeRecord], group_of: dict[str, str], groups: Sequence[str], n_boot: int = 2000
+) -> str:
+    """A Markdown table of each policy's success rate (95 % bootstrap CI) in each group of scenarios (``group_of``:
+    scenario id -> group label, ``groups`` their order; e.g. the mean wind speed's bins), with its episode count."""
+    by: dict[tuple[str, str], list[float]] = defaultdict(list)
+    policies: list[str] = []
+    for r in records:
+        if r.scenario in group_of:
+            by[(r.policy, group_of[r.scenario])].append(float(r.success))
+            if r.policy not in policies:
+                policies.append(r.policy)
+    lines = ["| policy | " + " | ".join(groups) + " |", "|---|" + "---|" * len(groups)]
+    for p in policies:
+        cells = []
+        for g in groups:
+            v = by.get((p, g), [])
+            if not v:
+                cells.append("-")
+                continue
+            rng = np.random.default_rng([0, zlib.crc32(f"{p} {g}".encode())])
+            mean, lo, hi = _ci([np.asarray([x]) for x in v], np.mean, rng, n_boot)
+            cells.append(f"{mean:.2f} [{lo:.2f}, {hi:.2f}] (n={len(v)})")
+        lines.append(f"| {p} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 

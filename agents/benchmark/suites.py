@@ -7,28 +7,41 @@ the same on every machine and each of its scenarios can be rebuilt alone.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from uav_env.io.atomic import atomic_path
 from uav_env.world.generator import generate_scenario, load_dem
+from uav_env.world.objective import Objective
 from uav_env.world.presets import load_scenario
 from uav_env.world.scenario import Scenario
 from uav_env.world.terrain import Terrain
 from uav_env.world.wind import WindDraw
 
+if TYPE_CHECKING:
+    from agents.benchmark.records import EpisodeRecord
+
+WIND_BINS = ((0.0, 5.0), (5.0, 10.0), (10.0, 15.0), (15.0, math.inf))
+"""The mean wind speed's bins (m/s at 10 m above ground) of the benchmark's success-by-wind table."""
+
 
 @dataclass(frozen=True)
 class SuiteSpec:
     """A suite: ``n`` scenarios drawn with seed ``seed`` (window ``size_m`` metres; weather cells drifting at
-    ``drift_speed_mps``; a wind drawn by ``wind``, a ``uav_env.world.wind.WindDraw``; see ``GeneratorConfig``)."""
+    ``drift_speed_mps``; a wind drawn by ``wind``, a ``uav_env.world.wind.WindDraw``; see ``GeneratorConfig``),
+    each flown under the objective ``objective`` (``uav_env.world.objective.KINDS``)."""
 
     n: int
     seed: int
     size_m: tuple[float, float] = (10_000.0, 10_000.0)
     drift_speed_mps: tuple[float, float] = (0.0, 0.0)
     wind: WindDraw | None = None
+    objective: str = "isaa"
 
 
 SUITES: dict[str, SuiteSpec] = {
@@ -39,8 +52,9 @@ SUITES: dict[str, SuiteSpec] = {
     # drifting weather: each cell crosses the route at 4-8 m/s (a third of the UAV's 25 m/s or less), so a plan
     # made at take-off meets the cells elsewhere
     "drift": SuiteSpec(n=30, seed=4_000, drift_speed_mps=(4.0, 8.0)),
-    # wind: a sheared wind of 0-15 m/s at 10 m (more aloft) from any direction, with its slope-induced vertical part
-    "wind": SuiteSpec(n=30, seed=5_000, wind=WindDraw(speed_mps=(0.0, 15.0))),
+    # wind: a sheared wind of 0-15 m/s at 10 m (more aloft) from any direction, with its slope-induced vertical part;
+    # the cost is the flight time (what the wind changes most)
+    "wind": SuiteSpec(n=30, seed=5_000, wind=WindDraw(speed_mps=(0.0, 15.0)), objective="time"),
 }
 PRESET_SUITE = ("jacksboro", "eaco-simple", "eaco-complex", "fluid-paper")
 
@@ -118,5 +132,41 @@ def suite(
     for k in range(count):
         rng = np.random.default_rng([spec.seed, k])
         scenario = generate_scenario(rng, dem=dem, size_m=size, drift_speed_mps=spec.drift_speed_mps, wind=spec.wind)
+        if spec.objective != "isaa":
+            scenario = scenario.replace(objective=Objective(spec.objective))
         out.append(SuiteEntry(f"{name}/{k:03d}", scenario.replace(name=f"{name}/{k:03d}")))
     return out
+
+
+def mean_wind_mps(scenario: Scenario, n: int = 16) -> float:
+    """The mean horizontal forecast wind speed (m/s) 10 m above the ground at ``n`` points along the straight line
+    from start to goal (the wind suite draws its speed there); 0 in still air."""
+    if not scenario.wind_fields:
+        return 0.0
+    f = np.linspace(0.0, 1.0, n)[:, None]
+    pts = scenario.start[None, :] + f * (scenario.goal - scenario.start)[None, :]
+    pts[:, 2] = scenario.terrain.height_at(pts[:, 0], pts[:, 1]) + 10.0
+    return float(np.hypot(*scenario.forecast_wind(pts)[:, :2].T).mean())
+
+
+def wind_bin(speed_mps: float) -> str:
+    """The label of the :data:`WIND_BINS` bin of a mean wind speed ("0-5 m/s", ..., "15+ m/s")."""
+    for lo, hi in WIND_BINS:
+        if lo <= speed_mps < hi:
+            return f"{lo:g}-{hi:g} m/s" if math.isfinite(hi) else f"{lo:g}+ m/s"
+    raise ValueError(f"speed_mps={speed_mps!r} must be a finite speed >= 0")
+
+
+def write_wind_table(records: Sequence[EpisodeRecord], entries: Sequence[SuiteEntry], out_dir: Path) -> Path:
+    """Write ``report_by_wind.md`` into ``out_dir`` (atomically): each policy's success by the scenarios' mean wind
+    speed (:func:`mean_wind_mps`, :data:`WIND_BINS`); returns its path."""
+    from agents.benchmark.report import success_by_group
+
+    group = {e.id: wind_bin(mean_wind_mps(e.scenario)) for e in entries}
+    labels = [wind_bin(lo) for lo, _ in WIND_BINS]
+    used = [g for g in labels if g in group.values()]
+    path = Path(out_dir) / "report_by_wind.md"
+    title = "Success by mean wind speed (10 m above ground, along the start-goal line)"
+    with atomic_path(path) as tmp:
+        tmp.write_text(f"{title}\n\n{success_by_group(records, group, used)}\n")
+    return path
