@@ -44,17 +44,21 @@ def _analysis() -> WindAnalysis:
     return WindAnalysis(lon, lat, hh, u, v, 0.2 + np.zeros(shape))
 
 
+def _objective(kind: str) -> Objective:
+    return Objective(kind, (0.5, 0.3, 0.2)) if kind == "mix" else Objective(kind)
+
+
 def _windy(seed: int, wind: str, objective: str):
     scn = small_scenario(seed)
     if wind == "gridded":
         t = scn.terrain
         terrain = Terrain.from_array(t.heights, t.cell_size[0], georef=GeoReference.local(LON0, LAT0))
-        return scn.replace(terrain=terrain, fields=(*scn.fields, _analysis()), objective=Objective(objective))
+        return scn.replace(terrain=terrain, fields=(*scn.fields, _analysis()), objective=_objective(objective))
     spec = {
         "uniform": {"speed_mps": 9.0, "from_deg": 250.0, "profile": "uniform", "slope": False},
         "sheared": {"speed_mps": 8.0, "from_deg": 45.0, "profile": "power", "slope": True},
     }[wind]
-    return scn.replace(fields=(*scn.fields, *wind_fields(spec)), objective=Objective(objective))
+    return scn.replace(fields=(*scn.fields, *wind_fields(spec)), objective=_objective(objective))
 
 
 def _graph(scn, isaa: bool):
@@ -109,7 +113,7 @@ def test_isaa_and_astar_equal_an_independent_dijkstra_in_wind(wind, objective):
 
 
 @pytest.mark.parametrize("wind", ["uniform", "sheared", "gridded"])
-@pytest.mark.parametrize("objective", ["time", "energy", "isaa"])
+@pytest.mark.parametrize("objective", ["time", "energy", "isaa", "mix"])
 def test_the_heuristics_never_overestimate_on_random_states(wind, objective):
     """h(state) <= the exact cost-to-go (the backward Dijkstra over the same directed costs) at 300 random states,
     for every heuristic the search offers."""
