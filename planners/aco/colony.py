@@ -41,6 +41,7 @@ from planners.aco import _kernel as kernel
 from planners.aco.heuristic import SCHEDULES, alpha_schedule, angle_coefficient, angle_factor, beta_schedule, heuristic
 from planners.aco.layers import LayerGraph, cached_layers, goal_distance
 from planners.aco.pheromone import best_path_distance, deposits, global_update, local_update, normal_volatilisation
+from planners.air import cost_unit, in_air
 from planners.base import PlanResult
 from uav_env.world.metrics import path_cost, path_metrics
 from uav_env.world.scenario import Scenario
@@ -179,7 +180,7 @@ def _log_eta(graph: LayerGraph, goal: np.ndarray, p: ACOParams) -> list[np.ndarr
         src = np.repeat(np.arange(len(e.indptr) - 1), np.diff(e.indptr))
         q = goal_distance(graph.layers[g + 1], goal)[e.target]
         x = angle_factor(e.theta, e.theta_mean[src], angle_coefficient(g + 1, f, p.omega0))
-        out.append(np.log(heuristic(np.ones(len(q), dtype=bool), e.length, np.maximum(q, 1e-9), x)))
+        out.append(np.log(heuristic(np.ones(len(q), dtype=bool), np.maximum(e.cost, 1e-9), np.maximum(q, 1e-9), x)))
     return out
 
 
@@ -239,8 +240,9 @@ def _ban_bad_legs(scenario: Scenario, graph: LayerGraph, nodes: np.ndarray, loge
 
 @dataclass
 class ColonyRun:
-    """What one colony run found: best node per layer (None: no ant reached the goal), its length (m), the
-    best-so-far length per iteration (m), the iteration of the best, the edges evaluated and ants that arrived."""
+    """What one colony run found: best node per layer (None: no ant reached the goal), its length (m; in the air its
+    cost over ``cost_unit``), the best-so-far of it per iteration, the iteration of the best, the edges evaluated
+    and ants that arrived."""
 
     best: np.ndarray | None
     best_length: float
@@ -264,7 +266,7 @@ def run_colony(scenario: Scenario, graph: LayerGraph, p: ACOParams, rng: np.rand
     phi_goal = np.full(len(has_leg), np.nan)
     len_goal = np.full(len(has_leg), np.inf)
     phi_goal[has_leg] = last.phi[last.indptr[:-1][has_leg]]
-    len_goal[has_leg] = last.length[last.indptr[:-1][has_leg]]
+    len_goal[has_leg] = last.cost[last.indptr[:-1][has_leg]]
     tau = [np.full(len(graph.layers[g + 1].points), p.tau0) for g in range(f)]
     scratch = np.empty(max(int(np.diff(e.indptr).max(initial=0)) for e in graph.edges) + 1)
     out_node, out_phi, out_len = np.empty(m, dtype=np.int64), np.empty(m), np.empty(m)
@@ -283,7 +285,7 @@ def run_colony(scenario: Scenario, graph: LayerGraph, p: ACOParams, rng: np.rand
             alpha_logtau = alpha * np.log(np.maximum(tau[g], 1e-300))
             u = rng.random(m)
             evaluated += kernel.ant_step(
-                cur, prev, e.indptr, e.target, logeta[g], e.phi, e.length, alpha_logtau, beta, u, max_turn,
+                cur, prev, e.indptr, e.target, logeta[g], e.phi, e.cost, alpha_logtau, beta, u, max_turn,
                 g == f - 1, phi_goal, out_node, out_phi, out_len, scratch,
             )  # fmt: skip
             cur, prev = out_node.copy(), out_phi.copy()
@@ -309,7 +311,7 @@ def run_colony(scenario: Scenario, graph: LayerGraph, p: ACOParams, rng: np.rand
             per_node, rho_best_it = node_rho(p, graph, best), best_it
         rho = _rho(p, per_node, nodes, alive)
         for g in range(f):
-            tau[g] = global_update(tau[g], deposits(len(tau[g]), nodes[g], length, p.c), rho[g])
+            tau[g] = global_update(tau[g], deposits(len(tau[g]), nodes[g], np.maximum(length, 1e-9), p.c), rho[g])
         if p.patience is not None and stale >= p.patience:
             history, arrived = history[:r], arrived[:r]
             break
@@ -333,18 +335,24 @@ def plan_colony(scenario: Scenario, p: ACOParams, rng: np.random.Generator) -> P
         "graph_s": t_build, "graph_cached": cached, "n_nodes": sum(len(x.points) for x in graph.layers[1:-1]),
         "n_edges": graph.n_edges, "params": asdict(p),
     }  # fmt: skip
+    wind = _wind_note(scenario, graph)
+    if graph.wind_closed:
+        stats["wind_closed_edges"] = graph.wind_closed
     if not graph.reachable:
         stats["time_s"] = time.perf_counter() - t0
-        return PlanResult(False, "no path: no chain of clear, climb-limited legs joins start and goal through the "
+        why = f"no path: {wind}, and " if graph.wind_blocked else "no path: "
+        return PlanResult(False, why + "no chain of clear, climb-limited legs joins start and goal through the "
                           f"{p.n_layers} layers", stats=stats)  # fmt: skip
     if p.turn_lookahead and not graph.turn_reachable:
         stats["time_s"] = time.perf_counter() - t0
         return PlanResult(False, "no path: every chain of clear legs through the layers breaks the turn limit "
-                          f"({lim.max_turn_deg:g} deg)", stats=stats)  # fmt: skip
+                          f"({lim.max_turn_deg:g} deg)" + (f"; {wind}" if wind else ""), stats=stats)  # fmt: skip
     run = run_colony(scenario, graph, p, rng)
+    unit = cost_unit(scenario) if in_air(scenario) else 1.0  # the colony's costs in the objective's units
     stats.update(
-        expanded=run.evaluated, iterations=len(run.history), history=run.history, best_iteration=run.best_iteration,
-        arrived=run.arrived, banned_edges=run.banned, colony_s=time.perf_counter() - t0 - t_build,
+        expanded=run.evaluated, iterations=len(run.history), history=run.history * unit,
+        best_iteration=run.best_iteration, arrived=run.arrived, banned_edges=run.banned,
+        colony_s=time.perf_counter() - t0 - t_build, colony_cost=run.best_length * unit,
     )  # fmt: skip
     if run.best is None:
         stats["time_s"] = time.perf_counter() - t0
@@ -362,6 +370,17 @@ def plan_colony(scenario: Scenario, p: ACOParams, rng: np.random.Generator) -> P
     stats["time_s"] = time.perf_counter() - t0
     reason = "" if metrics.feasible else "path not feasible: " + "; ".join(metrics.violations)
     return PlanResult(metrics.feasible, reason, waypoints, path, path_cost(scenario, waypoints), metrics, stats)
+
+
+def _wind_note(scenario: Scenario, graph: LayerGraph) -> str:
+    """What the wind closed in the layer graph ("" when nothing)."""
+    if not graph.wind_closed:
+        return ""
+    lim = scenario.limits
+    return (
+        f"the wind closes {graph.wind_closed} clear leg(s) (a crosswind >= the airspeed {lim.speed_mps:g} m/s or a "
+        f"ground speed under min_ground_speed_mps={lim.min_ground_speed_mps:g})"
+    )
 
 
 PRESETS: dict[str, type[ACOParams]] = {

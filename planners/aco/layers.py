@@ -17,6 +17,11 @@ only where a sample can meet an obstacle (``_obstacle_filter``). Nodes from whic
 the goal are pruned (backward pass), and a second backward pass over binned headings (the turn lookahead) marks
 the edges after which the goal stays reachable within the turn limit. The planner re-checks every new best path
 with ``Scenario.first_violation`` and bans, for the rest of that plan, any leg the scenario rejects.
+
+In the air (a forecast wind or an objective other than the ISAA cost, ``planners.air``), every clear edge is flown
+once by the flight model (``fly_legs``, t = 0): the edges that cannot be flown in the wind are dropped before the
+backward passes, and each edge's cost is the flight model's cost under the objective, over ``cost_unit`` (metres, the
+colony's scale); in still air under the ISAA cost the cost of an edge is its length (the paper's objective).
 """
 
 from __future__ import annotations
@@ -29,7 +34,10 @@ import numpy as np
 
 from planners.aco import _kernel as kernel
 from planners.aco.heuristic import spatial_angle, step_distance, target_distance
+from planners.air import cost_unit, in_air
+from uav_env.world.flight import fly_legs
 from uav_env.world.scenario import Scenario
+from uav_env.world.violations import Violation
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,8 +56,10 @@ class Layer:
 class Edges:
     """CSR edges from layer g to layer g + 1: source i's edges are ``indptr[i]:indptr[i+1]``; per edge ``target``
     (node index in layer g + 1), ``length`` (m), ``phi`` (heading relative to the axis, rad), ``theta`` (eq. 7
-    angle at the target, rad), ``turn_ok`` (an ant arriving by this edge can still reach the goal within the turn
-    limit: the turn lookahead) and ``theta_mean`` per source (mean theta over its edges, rad)."""
+    angle at the target, rad), ``cost`` (what the colony minimises, metres: the length in still air under the ISAA
+    cost, else the flight model's cost under the objective over ``planners.air.cost_unit``), ``turn_ok`` (an ant
+    arriving by this edge can still reach the goal within the turn limit: the turn lookahead) and ``theta_mean`` per
+    source (mean theta over its edges, rad)."""
 
     indptr: np.ndarray
     target: np.ndarray
@@ -57,17 +67,22 @@ class Edges:
     phi: np.ndarray
     theta: np.ndarray
     theta_mean: np.ndarray
+    cost: np.ndarray
     turn_ok: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
 class LayerGraph:
-    """Layers 0..f+1 (start, the f planes, goal) and the edges between consecutive layers."""
+    """Layers 0..f+1 (start, the f planes, goal) and the edges between consecutive layers; ``wind_closed`` clear
+    edges were dropped because they cannot be flown in the wind, and ``wind_blocked`` says that those alone cut the
+    start from the goal."""
 
     layers: tuple[Layer, ...]
     edges: tuple[Edges, ...]
     axis: np.ndarray
     normal: np.ndarray
+    wind_closed: int = 0
+    wind_blocked: bool = False
 
     @property
     def reachable(self) -> bool:
@@ -356,23 +371,51 @@ def build_layers(
             raw.append((np.zeros(len(a.points) + 1, dtype=np.int64), np.zeros(0, dtype=np.int64)))
         else:
             raw.append(_edges(scenario, a, b, axis, normal, lateral_step_m, k_off, margin_m))
-    # Backward pass: a node is viable when one of its edges reaches a viable node of the next layer.
-    viable = [np.zeros(len(layer.points), dtype=bool) for layer in layers]
-    viable[-1][:] = True
-    for g in range(n_layers, -1, -1):
-        indptr, target = raw[g]
-        keep = viable[g + 1][target]
-        indptr, target = _filter(indptr, target, keep)
-        raw[g] = (indptr, target)
-        viable[g] = np.diff(indptr) > 0
+    costs: list[np.ndarray | None] = [None] * len(raw)
+    wind_closed, unclosed = 0, list(raw)
+    if in_air(scenario):
+        unit = cost_unit(scenario)
+        for g, (indptr, target) in enumerate(unclosed):
+            cost, windy = _flown(scenario, layers[g], layers[g + 1], indptr, target)
+            wind_closed += int(np.count_nonzero(windy))
+            raw[g], costs[g] = _filter(indptr, target, ~windy), cost[~windy] / unit
+    raw, viable, keeps = _prune(raw, layers)
+    wind_blocked = bool(wind_closed and not viable[0][0] and _prune(unclosed, layers)[1][0][0])
+    costs = [c if c is None else c[k] for c, k in zip(costs, keeps, strict=True)]
     layers = [Layer(lay.points, lay.k, v, lay.width, lay.s) for lay, v in zip(layers, viable, strict=True)]
-    edges = [_edge_data(layers[g], layers[g + 1], *raw[g], axis, goal) for g in range(n_layers + 1)]
+    edges = [_edge_data(layers[g], layers[g + 1], *raw[g], axis, goal, costs[g]) for g in range(n_layers + 1)]
     turn_ok = _turn_lookahead(edges, lim.max_turn, math.radians(max_heading_offset_deg))
     edges = tuple(dataclasses.replace(e, turn_ok=ok) for e, ok in zip(edges, turn_ok, strict=True))
     for lay in layers:
         for arr in (lay.points, lay.k, lay.viable):
             arr.setflags(write=False)
-    return LayerGraph(tuple(layers), edges, axis, normal)
+    return LayerGraph(tuple(layers), edges, axis, normal, wind_closed, wind_blocked)
+
+
+def _prune(
+    raw: list[tuple[np.ndarray, np.ndarray]], layers: list[Layer]
+) -> tuple[list[tuple[np.ndarray, np.ndarray]], list[np.ndarray], list[np.ndarray]]:
+    """The backward pass: a node is viable when one of its edges reaches a viable node of the next layer. Returns
+    the CSR edges between viable nodes, the viable mask of each layer and, per layer pair, the edges kept."""
+    out = list(raw)
+    viable = [np.zeros(len(layer.points), dtype=bool) for layer in layers]
+    viable[-1][:] = True
+    keeps: list[np.ndarray] = [np.zeros(0, dtype=bool)] * len(raw)
+    for g in range(len(raw) - 1, -1, -1):
+        indptr, target = raw[g]
+        keeps[g] = viable[g + 1][target]
+        out[g] = _filter(indptr, target, keeps[g])
+        viable[g] = np.diff(out[g][0]) > 0
+    return out, viable, keeps
+
+
+def _flown(
+    scenario: Scenario, a: Layer, b: Layer, indptr: np.ndarray, target: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per edge a -> b: (the flight model's cost under the objective, True where it cannot be flown in the wind)."""
+    src = np.repeat(np.arange(len(a.points)), np.diff(indptr))
+    flight = fly_legs(scenario, a.points[src], b.points[target])
+    return flight.cost, flight.code == Violation.WIND
 
 
 def _turn_lookahead(edges: list[Edges], max_turn: float, max_phi: float, bin_deg: float = 0.25) -> list[np.ndarray]:
@@ -388,7 +431,16 @@ def _turn_lookahead(edges: list[Edges], max_turn: float, max_phi: float, bin_deg
     return out[::-1]
 
 
-def _edge_data(a: Layer, b: Layer, indptr: np.ndarray, target: np.ndarray, axis: np.ndarray, goal: np.ndarray) -> Edges:
+def _edge_data(
+    a: Layer,
+    b: Layer,
+    indptr: np.ndarray,
+    target: np.ndarray,
+    axis: np.ndarray,
+    goal: np.ndarray,
+    cost: np.ndarray | None = None,
+) -> Edges:
+    """The Edges of a layer pair; ``cost`` per edge in the air (None: the length)."""
     src = np.repeat(np.arange(len(a.points)), np.diff(indptr))
     p, q = a.points[src], b.points[target]
     length = step_distance(p, q)
@@ -399,7 +451,7 @@ def _edge_data(a: Layer, b: Layer, indptr: np.ndarray, target: np.ndarray, axis:
     counts = np.diff(indptr)
     sums = np.bincount(src, weights=theta, minlength=len(a.points))
     theta_mean = np.divide(sums, counts, out=np.zeros(len(a.points)), where=counts > 0)
-    arrays = (indptr, target, length, phi, theta, theta_mean)
+    arrays = (indptr, target, length, phi, theta, theta_mean, length if cost is None else cost)
     for arr in arrays:
         arr.setflags(write=False)
     return Edges(*arrays, turn_ok=np.ones(len(target), dtype=bool))

@@ -12,7 +12,10 @@ Sub-objectives per path:
   from the dense streamline to the nearest real obstacle (sphere surface, weather core, no-fly zone, ground);
 - f3, f4: manoeuvre counts in the longitudinal and lateral planes (eq. 8), from ``path_metrics``;
 
-normalised over the bundle's feasible paths by eq. 9.
+normalised over the bundle's feasible paths by eq. 9. In the air (a forecast wind or an objective other than the
+ISAA cost, ``planners.air``) f1 is the path's cost under the scenario's objective in the forecast wind
+(``path_metrics(...).cost``, the flight model's), so that the G-FCNN and the labeller grade by it; a path with a leg
+that cannot be flown in the wind is rejected by ``path_metrics`` (its ``Violation.WIND``), like any infeasible one.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planners.air import in_air
 from planners.fluid import _kernel as kernel
 from planners.fluid.obstacles import FlowWorld
 from uav_env.world.metrics import PathMetrics, path_metrics_many
@@ -54,6 +58,7 @@ class Bundle:
         raw: (n, 4) f1..f4 (NaN when not reached).
         energy_j: (n,) energy each path spends, joules (the flight model's; NaN when not reached).
         steps: integration steps over the bundle; integrate_s: seconds spent integrating.
+        in_air: f1 is the objective's cost in the wind (``planners.air.in_air``), not the Manhattan length.
     """
 
     streamlines: list[np.ndarray]
@@ -66,6 +71,7 @@ class Bundle:
     energy_j: np.ndarray
     steps: int
     integrate_s: float
+    in_air: bool = False
 
     def normalised(self) -> np.ndarray:
         """(n, 4) objectives normalised by eq. 9 over the feasible paths, clipped to [0, 1] (NaN if not reached)."""
@@ -220,10 +226,14 @@ def objectives(
     dmin: float | None = None,
     frame: np.ndarray | None = None,
 ) -> np.ndarray:
-    """(4,) raw f1..f4 of one path (see the module docstring); ``dmin`` (m, the nearest obstacle distance of
-    ``dense``) and ``frame`` (:func:`stream_frame`), when given, are used as computed once for the bundle."""
-    frame = stream_frame(scenario) if frame is None else frame
-    f1 = float(np.abs(np.diff(path, axis=0) @ frame.T).sum())
+    """(4,) raw f1..f4 of one path (see the module docstring; in the air f1 is the objective's cost); ``dmin`` (m,
+    the nearest obstacle distance of ``dense``) and ``frame`` (:func:`stream_frame`), when given, are used as
+    computed once for the bundle."""
+    if in_air(scenario):
+        f1 = float(m.cost)
+    else:
+        frame = stream_frame(scenario) if frame is None else frame
+        f1 = float(np.abs(np.diff(path, axis=0) @ frame.T).sum())
     if dmin is None:
         dmin = float(obstacle_distance(scenario, dense).min())
     f2 = 1.0 / ds_safe if dmin > ds_safe else 1.0 / max(dmin, 1e-6)
@@ -285,4 +295,4 @@ def make_bundle(
             reasons[i] = "; ".join(problems)
             raw[i] = objectives(scenario, lines[i], paths[i], m, ds_safe, float(dmin), frame)
             energy[i] = m.energy_j
-    return Bundle(lines, paths, status, reasons, mets, feasible, raw, energy, steps, t_int)
+    return Bundle(lines, paths, status, reasons, mets, feasible, raw, energy, steps, t_int, in_air(scenario))

@@ -7,6 +7,13 @@ The free stream at a point is the unit vector towards the goal (the paper's "sin
 that avoids the obstacles ends at the goal. Streamlines are integrated by a compiled fixed-step RK4 in arc
 length (``planners.fluid._kernel``). The planner returns the best-graded feasible streamline (ties broken by
 the shared ``path_cost``).
+
+In the air (a forecast wind or an objective other than the ISAA cost, ``planners.air``) the bundle is ranked by
+the scenario's objective in the forecast wind: f1 is each path's flight-model cost under the objective (the G-FCNN
+grades by it; the labeller grades by it in place of the energy), the ties are broken by the same cost, and paths
+with a leg that cannot be flown in the wind are rejected. The shipped G-FCNN weights were trained on still-air
+labels (f1 the Manhattan length, the labeller's energy); they are used as they are (not retrained), which the
+strict xfail of ``tests/planners/fluid/test_gfcnn.py`` documents.
 """
 
 from __future__ import annotations
@@ -26,6 +33,8 @@ from planners.fluid.obstacles import FlowWorld, build_band_world
 from planners.fluid.params import FluidParams
 from uav_env.world.metrics import path_cost
 from uav_env.world.scenario import Scenario
+
+WIND_REASON = "wind: legs that cannot be flown (a crosswind >= the airspeed or a ground speed under the minimum)"
 
 
 def sphere_velocity(points: np.ndarray, center: np.ndarray, radius: float, stream: np.ndarray) -> np.ndarray:
@@ -130,8 +139,9 @@ def grade_bundle(bundle: Bundle, params: FluidParams) -> np.ndarray:
     if not ok.any():
         return grades
     f = bundle.normalised()[ok]
-    if params.evaluator == "labeller":
-        grades[ok] = label_bundle(bundle.energy_j[ok], f[:, 1])
+    if params.evaluator == "labeller":  # in the air, by the objective's cost (f1) in place of the energy
+        spent = bundle.raw[ok, 0] if bundle.in_air else bundle.energy_j[ok]
+        grades[ok] = label_bundle(spent, f[:, 1])
     else:
         from planners.fluid.gfcnn import load_model
 
@@ -167,6 +177,7 @@ def plan_fluid(scenario: Scenario, params: FluidParams, rng: np.random.Generator
         counts: dict[str, int] = {}
         for r in bundle.reasons:
             key = r.split(" first at")[0].split(" exceeds")[0]
+            key = WIND_REASON if key.startswith("wind:") else key
             counts[key] = counts.get(key, 0) + 1
         why = ", ".join(f"{v} x {k}" for k, v in sorted(counts.items(), key=lambda kv: -kv[1]))
         stats["time_s"] = time.perf_counter() - t0

@@ -4,8 +4,10 @@ bindings). ``planners.base`` registers them only when ``ompl`` imports; without 
 
 OMPL plans in R^3 over the scenario's box with our feasibility and our cost (``planners.ompl.problem``): states
 by ``Scenario.is_free``, straight motions by the climb and dive limits and ``Scenario.segment_clear``, the cost
-of a motion from ``uav_env.world.metrics.move_cost``. ``PlanResult.cost`` is ``path_cost`` of OMPL's waypoints, so it
-compares directly with ISAA's; ``stats["ompl_cost"]`` is OMPL's own cost of the same path in those units.
+of a motion from ``uav_env.world.metrics.move_cost`` (under "time", "energy" or "mix" the flight model's directed
+cost in the forecast wind; motions that cannot be flown in the wind are invalid). ``PlanResult.cost`` is
+``path_cost`` of OMPL's waypoints, so it compares directly with ISAA's; ``stats["ompl_cost"]`` is OMPL's own cost of
+the same path in those units.
 
 **Budget and seed.** Each run stops at ``max_iterations`` (one per pass of the planner's main loop; the default
 is sized for about a second on a 30 km window) or at ``time_limit_s`` of wall clock (default 2 s), whichever
@@ -44,8 +46,10 @@ import numpy as np
 from planners.base import PlanResult
 from planners.ompl.problem import Counts, solve
 from planners.smoothing import METHODS, check_tension, smooth
+from uav_env.world.flight import fly_legs
 from uav_env.world.metrics import PathMetrics, leg_angles, path_cost, path_metrics
 from uav_env.world.scenario import Scenario
+from uav_env.world.violations import Violation
 
 SMOOTHING = ("auto", *METHODS, "none")
 
@@ -258,6 +262,27 @@ def post_process(
     return smoothed.path, path_metrics(scenario, smoothed.path), info
 
 
+def wind_blocked_end(scenario: Scenario, n_headings: int = 24, n_angles: int = 5) -> str:
+    """Where the forecast wind closes every leg of ``step_m`` metres out of the start or into the goal, in
+    ``n_headings`` headings times ``n_angles`` flight-path angles from the dive to the climb limit (the flight model,
+    ``fly_legs``): "out of the start", "into the goal", or "" (some leg can be flown, or still air)."""
+    if not scenario.wind_fields:
+        return ""
+    lim = scenario.limits
+    h = np.linspace(0.0, 2.0 * math.pi, n_headings, endpoint=False)
+    g = np.linspace(-lim.max_dive, lim.max_climb, n_angles)
+    hh, gg = (a.ravel() for a in np.meshgrid(h, g))
+    step = lim.step_m * np.column_stack([np.cos(gg) * np.cos(hh), np.cos(gg) * np.sin(hh), np.sin(gg)])
+    ends = {
+        "out of the start": (scenario.start, scenario.start + step),
+        "into the goal": (scenario.goal - step, scenario.goal),
+    }
+    for where, (p, q) in ends.items():
+        if np.all(fly_legs(scenario, p, q).code == Violation.WIND):
+            return where
+    return ""
+
+
 # ---------------------------------------------------------------------------------------------------- planning
 def plan_ompl(scenario: Scenario, name: str, params: OMPLParams, rng: np.random.Generator) -> PlanResult:
     """OMPL planner ``name`` (a key of :data:`PLANNERS`) over the scenario's box with the world model's validity
@@ -265,6 +290,11 @@ def plan_ompl(scenario: Scenario, name: str, params: OMPLParams, rng: np.random.
     t0 = time.perf_counter()
     spec = PLANNERS[name]
     seed = int(rng.integers(1, 2**31 - 1))
+    blocked = wind_blocked_end(scenario)
+    if blocked:
+        reason = f"no path: the wind closes every leg {blocked} (a crosswind >= the airspeed or a ground speed under "
+        reason += f"min_ground_speed_mps={scenario.limits.min_ground_speed_mps:g})"
+        return PlanResult(False, reason, stats={"expanded": 0, "time_s": time.perf_counter() - t0, "seed": seed})
     out = solve(
         scenario, spec.cls, lambda planner: spec.configure(planner, params), params.time_limit_s,
         params.max_iterations, seed,
@@ -275,14 +305,16 @@ def plan_ompl(scenario: Scenario, name: str, params: OMPLParams, rng: np.random.
     stats: dict[str, Any] = {
         "expanded": counts.motions, "time_s": 0.0, "ompl_planner": spec.cls, "seed": seed, **out,
         "states_checked": counts.states, "motions_checked": counts.motions, "motions_too_steep": counts.steep,
-        "motions_blocked": counts.blocked, "motion_cost_calls": counts.costs,
+        "motions_blocked": counts.blocked, "motions_windy": counts.windy, "motion_cost_calls": counts.costs,
     }  # fmt: skip
     if waypoints is None or not out["exact"]:
         stats["time_s"] = time.perf_counter() - t0
         got = "an approximate path only" if waypoints is not None else "no path"
         reason = f"no path: OMPL {spec.cls} found {got} within the budget ({out['status']}, {out['termination']})"
+        if counts.windy:
+            reason += f"; the wind closed {counts.windy} motion(s) checked or costed"
         return PlanResult(False, reason, stats=stats)
-    stats["ompl_cost"] = objective_cost + 0.5 * scenario.weights[1] * float(waypoints[-1, 2] - waypoints[0, 2])
+    stats["ompl_cost"] = objective_cost
     t_post = time.perf_counter()
     path, metrics, stats["smoothing"] = post_process(scenario, waypoints, params)
     stats["smoothing_s"] = time.perf_counter() - t_post

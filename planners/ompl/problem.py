@@ -5,15 +5,27 @@
   matter (:func:`state_bounds`; no solution and no optimum is lost).
 - **States** are valid when ``Scenario.is_free`` says so (the one feasibility check).
 - **Motions** (straight segments) are valid when their flight-path angle lies within the climb and dive limits
-  of ``scenario.limits`` (checked first, it is cheap) and ``Scenario.segment_clear`` holds (dense samples).
-  This replaces OMPL's own discretised motion check, so no feasibility rule is re-implemented here.
+  of ``scenario.limits`` (checked first, it is cheap), ``Scenario.segment_clear`` holds (dense samples) and, in a
+  forecast wind, the flight model can fly them (``fly_legs``: not ``Violation.WIND``, a crosswind at least the
+  airspeed or a ground speed under the minimum). This replaces OMPL's own discretised motion check, so no
+  feasibility rule is re-implemented here.
 - **Objective:** the flight model's ``move_cost`` (length + climb + threat, ``uav_env.world.flight.leg_cost``) in a
   form OMPL's informed planners can bound: the motion cost is ``c(p, q) = (move_cost(p, q) + move_cost(q, p)) / (2
   k1)``, which is ``(move_cost(p, q) - k2 (z_q - z_p) / 2) / k1``. Over any start-to-goal path ``k1 * sum(c) + k2
   (z_goal - z_start) / 2`` is exactly its ``path_cost``, so paths rank the same; the cost is symmetric (RRT* relies on
   that when it rewires); and it is at least the length, so OMPL's path-length heuristics (the distance to the goal,
   the prolate hyperspheroid of InformedRRT* and BIT*) stay admissible. With k1 = 0 the planners get a plain objective
-  with no cost-to-go heuristic. The threat of a state is computed once, by ``Scenario.threat_at``.
+  with no cost-to-go heuristic. The threat of a state is computed once, by ``Scenario.threat_at``. The ISAA cost
+  does not depend on the wind, so in a wind it stays this objective (the wind closes motions only).
+- **Objective under "time", "energy" or "mix":** the flight model's directed cost ``c(p, q) = fly_legs(p, q).cost /
+  lam`` (in the wind, c(p, q) != c(q, p)), with lam = ``planners.air.cost_per_metre_bound``, a proven lower bound of
+  the cost per metre: 1 / (airspeed + the strongest forecast wind) under "time", so c is at least the length and
+  OMPL's path-length heuristics (the cost-to-go distance / (airspeed + w_max) seconds, the informed sets) stay
+  admissible. Under "energy" lam = 0 (a glide spends nothing): a plain objective whose cost-to-go heuristic is zero.
+  OMPL's Python bindings do not let an objective override ``isSymmetric`` (tested: the override is never called),
+  so RRT* and InformedRRT* rewire a neighbour with the cost of the reverse motion; their trees' costs are then
+  approximate, the path they return is costed in its own direction (``path_cost``). BIT* costs every edge in its
+  own direction.
 - **Termination:** a wall-clock deadline and, optionally, an iteration budget (:class:`Stop`).
 - **Seed:** ``ompl.util.RNG.setSeed`` is called before the space, its samplers and the planner exist, so the same
   seed draws the same samples. The seed and OMPL's log handler are process-wide: one OMPL solve at a time per
@@ -36,9 +48,11 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
-from uav_env.world.flight import leg_cost
+from planners.air import cost_per_metre_bound
+from uav_env.world.flight import fly_legs, leg_cost
 from uav_env.world.metrics import move_cost
 from uav_env.world.scenario import Scenario
+from uav_env.world.violations import Violation
 
 
 def state_bounds(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
@@ -69,14 +83,16 @@ def symmetric_cost(scenario: Scenario, p: np.ndarray, q: np.ndarray) -> np.ndarr
 
 
 class Counts:
-    """What the callbacks did: states checked, motions checked, motions too steep, motions blocked, cost calls."""
+    """What the callbacks did: states checked, motions checked, motions too steep, motions blocked, motions that
+    cannot be flown in the wind (found by the check or by their infinite cost), cost calls."""
 
     def __init__(self) -> None:
-        self.states = self.motions = self.steep = self.blocked = self.costs = 0
+        self.states = self.motions = self.steep = self.blocked = self.windy = self.costs = 0
 
 
 class MotionValidator(ob.MotionValidator):
-    """A straight motion is valid when it climbs and dives within the limits and ``segment_clear`` holds."""
+    """A straight motion is valid when it climbs and dives within the limits, ``segment_clear`` holds and, in a
+    wind, the flight model can fly it."""
 
     def __init__(self, si: ob.SpaceInformation, scenario: Scenario, counts: Counts) -> None:
         super().__init__(si)
@@ -84,6 +100,7 @@ class MotionValidator(ob.MotionValidator):
         self.counts = counts
         self.max_climb = scenario.limits.max_climb_deg
         self.max_dive = scenario.limits.max_dive_deg
+        self.wind = bool(scenario.wind_fields)
 
     def checkMotion(self, s1: Any, s2: Any) -> bool:  # OMPL's name
         c = self.counts
@@ -92,6 +109,9 @@ class MotionValidator(ob.MotionValidator):
         gamma = math.degrees(math.atan2(q[2] - p[2], math.hypot(q[0] - p[0], q[1] - p[1])))
         if gamma > self.max_climb or -gamma > self.max_dive:
             c.steep += 1
+            return False
+        if self.wind and fly_legs(self.scenario, np.array(p), np.array(q)).code[0] == Violation.WIND:
+            c.windy += 1
             return False
         if not self.scenario.segment_clear(np.array(p), np.array(q)):
             c.blocked += 1
@@ -146,6 +166,62 @@ PATH_LENGTH_OBJECTIVE = _objective_class(ob.PathLengthOptimizationObjective)
 PLAIN_OBJECTIVE = _objective_class(ob.OptimizationObjective)
 
 
+def _flight_objective_class(base: type) -> type:
+    """The flight model's directed cost under the scenario's objective on top of an OMPL objective class (see the
+    module docstring)."""
+
+    class FlightCostObjective(base):  # type: ignore[misc, valid-type]
+        """c(p, q) = fly_legs(p, q).cost / scale, directed; scale = the cost-per-metre bound lam (1 when lam = 0),
+        so that ``motionCostHeuristic`` = lam |q - p| / scale never overestimates."""
+
+        def __init__(self, si: ob.SpaceInformation, scenario: Scenario, counts: Counts) -> None:
+            super().__init__(si)
+            self.bound = cost_per_metre_bound(scenario)
+            self.scale = self.bound if self.bound > 0 else 1.0
+            self.scenario = scenario
+            self.counts = counts
+
+        def stateCost(self, s: Any) -> ob.Cost:  # OMPL's name
+            return ob.Cost(0.0)
+
+        def motionCost(self, s1: Any, s2: Any) -> ob.Cost:  # OMPL's name
+            self.counts.costs += 1
+            p, q = np.array((s1[0], s1[1], s1[2])), np.array((s2[0], s2[1], s2[2]))
+            cost = float(fly_legs(self.scenario, p, q).cost[0])
+            if not math.isfinite(cost):  # a motion that cannot be flown in the wind costs inf
+                self.counts.windy += 1
+            return ob.Cost(cost / self.scale)
+
+        def motionCostHeuristic(self, s1: Any, s2: Any) -> ob.Cost:  # OMPL's name
+            """lam |q - p| / scale: a lower bound of the cost of any path between two states."""
+            p, q = (s1[0], s1[1], s1[2]), (s2[0], s2[1], s2[2])
+            return ob.Cost(self.bound * math.dist(p, q) / self.scale)
+
+    return FlightCostObjective
+
+
+FLIGHT_BOUNDED_OBJECTIVE = _flight_objective_class(ob.PathLengthOptimizationObjective)
+FLIGHT_PLAIN_OBJECTIVE = _flight_objective_class(ob.OptimizationObjective)
+
+
+def make_objective(si: ob.SpaceInformation, scenario: Scenario, counts: Counts) -> Any:
+    """The objective OMPL optimises for ``scenario``: the symmetric move cost under "isaa" (:func:`symmetric_cost`),
+    else the flight model's directed cost, bounded by the path length where ``cost_per_metre_bound`` > 0."""
+    if scenario.objective.kind == "isaa":
+        return (PATH_LENGTH_OBJECTIVE if scenario.weights[0] > 0 else PLAIN_OBJECTIVE)(si, scenario, counts)
+    bounded = cost_per_metre_bound(scenario) > 0
+    return (FLIGHT_BOUNDED_OBJECTIVE if bounded else FLIGHT_PLAIN_OBJECTIVE)(si, scenario, counts)
+
+
+def objective_path_cost(objective: Any, scenario: Scenario, value: float, waypoints: np.ndarray) -> float:
+    """OMPL's ``value`` of a path in ``path_cost`` units: times the objective's scale, plus ``k2 (z_end - z_start)
+    / 2`` for the symmetric move cost."""
+    cost = value * objective.scale
+    if scenario.objective.kind == "isaa":
+        cost += 0.5 * scenario.weights[1] * float(waypoints[-1, 2] - waypoints[0, 2])
+    return cost
+
+
 class Stop:
     """The termination condition: the wall-clock deadline or the iteration budget, whichever comes first.
     ``iterations`` counts the checks answered "go on" (one per iteration of the planner's main loop)."""
@@ -194,10 +270,10 @@ def solve(
     its parameters), seeded with ``seed`` (1 <= seed < 2**31). OMPL's console output is off while it runs.
 
     Returns a dict: setup_s, solve_s (seconds), status (OMPL's), termination ("time", "iterations" or "solved"),
-    iterations, exact (bool), counts (:class:`Counts`), and, when OMPL has a
-    path, waypoints ((N, 3) metres) and objective_cost (OMPL's cost of it, in move_cost units less
-    ``k2 (z_end - z_start) / 2``). OMPL's objects do not outlive the call (``ompl.base.PlannerData`` is not used:
-    its binding keeps the space information, and with it the scenario, alive for ever)."""
+    iterations, exact (bool), counts (:class:`Counts`), and, when OMPL has a path, waypoints ((N, 3) metres) and
+    objective_cost (OMPL's cost of it, in ``path_cost`` units). OMPL's objects do not outlive the call
+    (``ompl.base.PlannerData`` is not used: its binding keeps the space information, and with it the scenario,
+    alive for ever)."""
     t0 = time.perf_counter()
     ou.RNG.setSeed(seed)  # before the space, its samplers and the planner draw their own seeds
     space = ob.RealVectorStateSpace(3)
@@ -223,7 +299,7 @@ def solve(
         goal[k] = float(scenario.goal[k])
     pdef = ob.ProblemDefinition(si)
     pdef.setStartAndGoalStates(start, goal)
-    objective = (PATH_LENGTH_OBJECTIVE if scenario.weights[0] > 0 else PLAIN_OBJECTIVE)(si, scenario, counts)
+    objective = make_objective(si, scenario, counts)
     pdef.setOptimizationObjective(objective)
     planner = getattr(og, planner_cls)(si)
     configure(planner)
@@ -247,5 +323,6 @@ def solve(
         out["waypoints"] = np.array(
             [(s[0], s[1], s[2]) for s in (path.getState(i) for i in range(path.getStateCount()))]
         )
-        out["objective_cost"] = float(path.cost(objective).value()) * objective.scale
+        value = float(path.cost(objective).value())
+        out["objective_cost"] = objective_path_cost(objective, scenario, value, out["waypoints"])
     return out
