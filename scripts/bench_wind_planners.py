@@ -1,0 +1,78 @@
+"""Benchmark the colony and the fluid planner in still air against the same windows in a wind under an objective.
+
+On the first --n windows of the ``wind`` suite (``agents.benchmark.suites``), each planner plans the window in still
+air under the ISAA cost (its wind removed: the paper's planner) and in a uniform wind of --speed m/s from --from-deg
+under --objective; the two runs alternate, each on a fresh copy of the scenario (no cached layer graph or packed
+wind), after one warm-up call per planner that compiles the kernels. The table gives the planning seconds of both
+and their ratio, and the flight time in the wind of the still-air plan (flown wind-blind) and of the wind-aware one.
+Examples:
+
+    python scripts/bench_wind_planners.py --n 4
+    python scripts/bench_wind_planners.py --planners eaco-csi --speed 12 --from-deg 90 --objective energy
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+from agents.benchmark.suites import suite
+from planners import PlanResult, plan
+from uav_env.world.metrics import path_metrics
+from uav_env.world.objective import KINDS, Objective
+from uav_env.world.scenario import Scenario
+from uav_env.world.wind import wind_fields
+
+PLANNERS = ("eaco-csi", "fluid")
+
+
+def timed(planner: str, scn: Scenario, seed: int) -> tuple[PlanResult, float]:
+    """(result, seconds) of one whole ``plan`` call on a fresh copy of ``scn`` (its caches empty)."""
+    fresh = scn.replace()
+    t0 = time.perf_counter()
+    r = plan(planner, fresh, seed=seed)
+    return r, time.perf_counter() - t0
+
+
+def flight_time(scn: Scenario, r: PlanResult) -> float:
+    """Seconds to fly the plan's path in ``scn``'s wind (NaN without a path, inf where a leg cannot be flown)."""
+    return path_metrics(scn, r.path).duration_s if r.path is not None else float("nan")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--n", type=int, default=4, help="windows of the wind suite (default 4)")
+    ap.add_argument("--planners", nargs="+", default=list(PLANNERS), help=f"planners (default {list(PLANNERS)})")
+    ap.add_argument("--speed", type=float, default=10.0, help="uniform wind speed, m/s (default 10)")
+    ap.add_argument("--from-deg", type=float, default=270.0, help="the direction it blows from, deg (default 270)")
+    ap.add_argument("--objective", choices=KINDS, default="time", help="the objective in the wind (default time)")
+    ap.add_argument("--seed", type=int, default=0, help="the planners' seed (default 0)")
+    args = ap.parse_args()
+    wind = wind_fields({"speed_mps": args.speed, "from_deg": args.from_deg, "profile": "uniform", "slope": False})
+    rows, ratios = [], {p: [] for p in args.planners}
+    for planner in args.planners:  # warm-up: compile the kernels, load the G-FCNN
+        plan(planner, suite("wind", n=1)[0].scenario.replace(fields=()), seed=args.seed)
+    for entry in suite("wind", n=args.n):
+        still = entry.scenario.replace(fields=(), objective=Objective())
+        windy = still.replace(fields=wind, objective=Objective(args.objective))
+        for planner in args.planners:
+            r0, t0 = timed(planner, still, args.seed)
+            r1, t1 = timed(planner, windy, args.seed)
+            ratios[planner].append(t1 / t0)
+            rows.append(
+                (entry.id, planner, r0.success, t0, r1.success, t1, flight_time(windy, r0), flight_time(windy, r1))
+            )
+    print(f"wind: uniform {args.speed:g} m/s from {args.from_deg:g} deg, objective {args.objective!r}")
+    print(
+        "| window | planner | still ok | still s | wind ok | wind s | wind / still | blind flight s | aware flight s |"
+    )
+    print("|---|---|---|---:|---:|---:|---:|---:|---:|")
+    for wid, planner, ok0, t0, ok1, t1, f0, f1 in rows:
+        print(f"| {wid} | {planner} | {ok0} | {t0:.2f} | {ok1} | {t1:.2f} | {t1 / t0:.2f} | {f0:.1f} | {f1:.1f} |")
+    for planner, rs in ratios.items():
+        print(f"{planner}: median wind / still planning time {statistics.median(rs):.2f} over {len(rs)} windows")
+
+
+if __name__ == "__main__":
+    main()
