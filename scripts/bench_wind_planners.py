@@ -1,13 +1,15 @@
-"""Benchmark the colony and the fluid planner in still air against the same windows in a wind under an objective.
+"""Benchmark the planners in still air against the same windows in a wind under an objective.
 
 On the first --n windows of the ``wind`` suite (``agents.benchmark.suites``), each planner plans the window in still
 air under the ISAA cost (its wind removed: the paper's planner) and in a uniform wind of --speed m/s from --from-deg
-under --objective; the two runs alternate, each on a fresh copy of the scenario (no cached layer graph or packed
+(or, with --suite-wind, the window's own drawn wind: shear and slope) under --objective; the two runs alternate,
+each on a fresh copy of the scenario (no cached layer graph or packed
 wind), after one warm-up call per planner that compiles the kernels. The table gives the planning seconds of both
 and their ratio, and the flight time in the wind of the still-air plan (flown wind-blind) and of the wind-aware one.
 Examples:
 
     python scripts/bench_wind_planners.py --n 4
+    python scripts/bench_wind_planners.py --planners isaa --suite-wind --n 8
     python scripts/bench_wind_planners.py --planners eaco-csi --speed 12 --from-deg 90 --objective energy
 """
 
@@ -24,7 +26,7 @@ from uav_env.world.objective import KINDS, Objective
 from uav_env.world.scenario import Scenario
 from uav_env.world.wind import wind_fields
 
-PLANNERS = ("eaco-csi", "fluid")
+PLANNERS = ("isaa", "eaco-csi", "fluid")
 
 
 def timed(planner: str, scn: Scenario, seed: int) -> tuple[PlanResult, float]:
@@ -46,6 +48,7 @@ def main() -> None:
     ap.add_argument("--planners", nargs="+", default=list(PLANNERS), help=f"planners (default {list(PLANNERS)})")
     ap.add_argument("--speed", type=float, default=10.0, help="uniform wind speed, m/s (default 10)")
     ap.add_argument("--from-deg", type=float, default=270.0, help="the direction it blows from, deg (default 270)")
+    ap.add_argument("--suite-wind", action="store_true", help="each window's own drawn wind, not the uniform one")
     ap.add_argument("--objective", choices=KINDS, default="time", help="the objective in the wind (default time)")
     ap.add_argument("--seed", type=int, default=0, help="the planners' seed (default 0)")
     args = ap.parse_args()
@@ -54,8 +57,11 @@ def main() -> None:
     for planner in args.planners:  # warm-up: compile the kernels, load the G-FCNN
         plan(planner, suite("wind", n=1)[0].scenario.replace(fields=()), seed=args.seed)
     for entry in suite("wind", n=args.n):
-        still = entry.scenario.replace(fields=(), objective=Objective())
-        windy = still.replace(fields=wind, objective=Objective(args.objective))
+        own = entry.scenario.wind_fields
+        still = entry.scenario.replace(fields=tuple(f for f in entry.scenario.fields if f not in own))
+        still = still.replace(objective=Objective())
+        windy = still.replace(fields=(*still.fields, *(own if args.suite_wind else wind)))
+        windy = windy.replace(objective=Objective(args.objective))
         for planner in args.planners:
             r0, t0 = timed(planner, still, args.seed)
             r1, t1 = timed(planner, windy, args.seed)
@@ -63,7 +69,8 @@ def main() -> None:
             rows.append(
                 (entry.id, planner, r0.success, t0, r1.success, t1, flight_time(windy, r0), flight_time(windy, r1))
             )
-    print(f"wind: uniform {args.speed:g} m/s from {args.from_deg:g} deg, objective {args.objective!r}")
+    what = "each window's drawn wind" if args.suite_wind else f"uniform {args.speed:g} m/s from {args.from_deg:g} deg"
+    print(f"wind: {what}, objective {args.objective!r}")
     print(
         "| window | planner | still ok | still s | wind ok | wind s | wind / still | blind flight s | aware flight s |"
     )
