@@ -1,12 +1,15 @@
 """Planners as reward shapers: potential-based shaping F = gamma * Phi(s') - Phi(s) (Ng, Harada and Russell 1999),
-which leaves the optimal policy unchanged. Phi is in legs (the reward's scale, ``-cost / (k1 * step_m)``):
+which leaves the optimal policy unchanged. Phi is in legs (the reward's scale, ``-cost / scale`` with the
+objective's scale: ``k1 * step_m`` for the ISAA cost):
 
 - ``"isaa-field"``: -cost_to_go / (k1 * step_m) at the UAV's voxel and lattice heading (the ISAA field of
   ``planners.search.cost_to_go``; states the field cannot reach, the dead ends, get one leg less than the field's
   worst finite value, and the packed world marks them for the discrete env's ``dead_end_masks``);
 - ``"bestcost-field"``: ISAA's best-cost grid heuristic (``planners.search.heuristics``) per column plus its altitude
   term k2 * (climb still needed to the goal's layer), a lower bound of the cost to go that costs milliseconds instead
-  of the exact field's second;
+  of the exact field's second; under another objective than the ISAA cost, the same relaxation priced by the flight
+  model in the forecast wind (:mod:`agents.bestcost`: for ``"time"``, the seconds to the goal at the ground speed),
+  its altitude term the objective's share of the ISAA climb;
 - ``"<planner>-path"`` (``isaa-path``, ``eaco-path``, ``fluid-path``): progress along that planner's path,
   -(remaining arc length + distance to the path) / step_m.
 
@@ -40,7 +43,11 @@ KINDS = (*FIELD_KINDS, *_PATH_PLANNERS)
 
 
 def _scale(scenario: Scenario) -> float:
-    return scenario.weights[0] * scenario.limits.step_m or scenario.limits.step_m
+    """The reward's unit: the cost of one level still-air leg under the scenario's objective (``k1 * step_m`` for
+    the ISAA cost, ``step_m / speed_mps`` seconds for the flight time, ...)."""
+    lim = scenario.limits
+    e_level = scenario.airframe.level_energy_per_m(lim.speed_mps)
+    return scenario.objective.scale(lim.step_m, scenario.weights[0], lim.speed_mps, e_level)
 
 
 def _finite(values: np.ndarray) -> np.ndarray:
@@ -74,8 +81,16 @@ def _potential_arrays(scenario: Scenario, kind: str) -> tuple[np.ndarray, float,
 
     grid = planning_grid(scenario)
     goal = grid.nearest_free(scenario.goal)
-    h = best_cost_grid(grid, goal, scenario.weights) if goal is not None else np.zeros(grid.shape[:2])
-    return -_finite(h) / scale, scenario.weights[1] * grid.cell[2] / scale, -math.inf
+    if goal is None:
+        h = np.zeros(grid.shape[:2])
+    elif scenario.objective.kind == "isaa":
+        h = best_cost_grid(grid, goal, scenario.weights)
+    else:
+        from agents.bestcost import objective_field
+
+        h = objective_field(scenario, grid, goal)
+    climb_share = scenario.objective.mix_weights()[0]  # the ISAA cost's climb term, as much of it as is priced
+    return -_finite(h) / scale, climb_share * scenario.weights[1] * grid.cell[2] / scale, -math.inf
 
 
 def field_potential(scenario: Scenario) -> Potential:

@@ -119,7 +119,14 @@ class PoolConfig:
 
 
 # the code a pool's scenarios and potentials come from (the world model, the DEM readers, the packing, the fields)
-POOL_CODE = ("uav_env/world", "uav_env/io", "uav_env/envs/world_table.py", "agents/shaping.py", "planners/search")
+POOL_CODE = (
+    "uav_env/world",
+    "uav_env/io",
+    "uav_env/envs/world_table.py",
+    "agents/shaping.py",
+    "agents/bestcost.py",
+    "planners/search",
+)
 
 
 @dataclass(frozen=True, eq=False)

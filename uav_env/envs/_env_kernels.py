@@ -78,7 +78,7 @@ C_OPTIONS = _CFG["C_OPTIONS"]  # the number of optional slots (0: observe_option
 C_SHIELD = _CFG["C_SHIELD"]  # the continuous action's safety shield: legs of look-ahead (0: off; _shield_kernel)
 C_DEAD = _CFG["C_DEAD"]  # the discrete env's dead-end masks: also mask moves into dead ends of the potential (0/1)
 C_TURB = _CFG["C_TURB"]  # the turbulence's block in cfg (its Dryden row, then its sigma table; 0: none)
-TURB_ROW, TURB_TABLE = 7, 12  # the block's sizes (uav_env.world.dryden.DrydenTurbulence.pack)
+TURB_ROW, TURB_TABLE = 7, 12  # the block's sizes (uav_env.world.dryden.DrydenTurbulence.pack); one block per severity
 C_GUST = _CFG["C_GUST"]  # the gusts' block in cfg: DiscreteGusts.pack(), then the half-size of the box they start in
 assert all(globals().get(n) == i for n, i in _CFG.items()), "every entry of CFG_LAYOUT has its C_* constant"
 N_CFG = _N_CFG
@@ -92,7 +92,8 @@ WS_N0 = 5  # WS_N0 .. WS_N0 + 4: the standard normals of its next step, drawn in
 N_GUST_SLOTS = 4  # discrete gusts an env meets at once: WS_G0 .. + N_GUST_SLOTS * 12, rows of gusts.GustColumn
 WS_G0 = 10
 WS_GU = WS_G0 + N_GUST_SLOTS * 12  # WS_GU .. + 12: a uniform for a gust's arrival, then its 11 (gusts.N_UNIFORMS)
-N_WST = WS_GU + 12
+WS_SEV = WS_GU + 12  # the episode's turbulence severity: its block among the cfg's turbulence blocks (0: the first)
+N_WST = WS_SEV + 1
 IS_I, IS_J, IS_K, IS_H, IS_STEP, IS_WORLD = 0, 1, 2, 3, 4, 5
 N_IST = 6
 # step outputs: outf (n, N_OUTF) columns, outi (n, N_OUTI) columns

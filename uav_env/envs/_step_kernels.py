@@ -102,6 +102,7 @@ from uav_env.envs._env_kernels import (
     WS_G0,
     WS_GU,
     WS_N0,
+    WS_SEV,
     ground,
     has_wind,
     leg_code,
@@ -329,11 +330,12 @@ def _has_options(cfg):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=_FAST)
-def observe_options(fpar, ipar, heights, phi, cfg, w, x, y, z, psi, a0, a1, t, out, wf, wi):  # pragma: no cover
+def observe_options(fpar, ipar, heights, phi, cfg, wst, e, w, x, y, z, psi, a0, a1, t, out, wf, wi):  # pragma: no cover
     """The optional observation slots after the two patches: the coarse patch, the last action (``a0``, ``a1``),
-    the field sensor, the move sensor, each at the first slot its cfg entry carries (0: off; the slot table of
-    :mod:`uav_env.envs.slots` sets them). A call of its own, made only when an option is on: inside
-    :func:`observe_one` it cost the default observation 3-5 % (measured)."""
+    the field sensor, the move sensor, the wind patch and the wind sensor (env e's weather state ``wst``), each at
+    the first slot its cfg entry carries (0: off; the slot table of :mod:`uav_env.envs.slots` sets them). A call of
+    its own, made only when an option is on: inside :func:`observe_one` it cost the default observation 3-5 %
+    (measured)."""
     cf = math.cos(psi)
     sf = math.sin(psi)
     c = int(cfg[C_CK])
@@ -360,10 +362,18 @@ def observe_options(fpar, ipar, heights, phi, cfg, w, x, y, z, psi, a0, a1, t, o
         _move_sensor(fpar, ipar, phi, w, x, y, z, psi, out, int(cfg[C_MOVES]))
     if cfg[C_WPATCH] != 0.0:  # the coarse wind patch around the UAV, in its frame
         _wind_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, t, out)
-    if cfg[C_WIND] != 0.0:  # the wind at the UAV in its frame, over the airspeed
+    if cfg[C_WIND] != 0.0:  # the wind the UAV meets, in its frame, over the airspeed
         at = int(cfg[C_WIND])
-        if has_wind(ipar, w):
-            wx, wy, wz = wind_at(fpar, ipar, heights, w, x, y, z, t)
+        weather = cfg[C_TURB] != 0.0 or cfg[C_GUST] != 0.0
+        if has_wind(ipar, w) or weather:
+            wx = wy = wz = 0.0
+            if has_wind(ipar, w):
+                wx, wy, wz = wind_at(fpar, ipar, heights, w, x, y, z, t)
+            if weather:  # what an air-data system measures: the forecast plus the episode's gusts, now
+                gx, gy, gz = _episode_gust(fpar, ipar, heights, cfg, wst, e, w, x, y, z, psi, t)
+                wx += gx
+                wy += gy
+                wz += gz
             inv = 1.0 / fpar[w, F_SPEED]
             out[at] = _clip((wx * cf + wy * sf) * inv, -2.0, 2.0)
             out[at + 1] = _clip((wy * cf - wx * sf) * inv, -2.0, 2.0)
@@ -415,13 +425,13 @@ def _move_sensor(fpar, ipar, phi, w, x, y, z, psi, out, end):  # pragma: no cove
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def _observe_env(fpar, ipar, heights, objs, phi, cfg, fst, ist, obs, e, wf, wi):  # pragma: no cover - compiled
+def _observe_env(fpar, ipar, heights, objs, phi, cfg, fst, ist, wst, obs, e, wf, wi):  # pragma: no cover - compiled
     w = ist[e, IS_WORLD]
     x, y, z, psi, gamma, t = fst[e, 0], fst[e, 1], fst[e, 2], fst[e, 3], fst[e, 4], fst[e, FS_T]
     a0, a1 = fst[e, FS_A0], fst[e, FS_A1]
     observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, obs[e], wf, wi)
     if _has_options(cfg):
-        observe_options(fpar, ipar, heights, phi, cfg, w, x, y, z, psi, a0, a1, t, obs[e], wf, wi)
+        observe_options(fpar, ipar, heights, phi, cfg, wst, e, w, x, y, z, psi, a0, a1, t, obs[e], wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -429,24 +439,24 @@ def observe(tab, cfg, st, active, obs):  # pragma: no cover - compiled
     """Observations of the active envs (``tab``: :class:`Tables`, ``st``: :class:`State`) at their current flight
     time, into ``obs`` (n, size) float32."""
     fpar, ipar, heights, objs, phi = tab.fpar, tab.ipar, tab.heights, tab.objs, tab.phi
-    fst, ist = st.fst, st.ist
+    fst, ist, wst = st.fst, st.ist, st.wst
     wf, wi = scratch(cfg)
     for e in range(fst.shape[0]):
         if active[e]:
-            _observe_env(fpar, ipar, heights, objs, phi, cfg, fst, ist, obs, e, wf, wi)
+            _observe_env(fpar, ipar, heights, objs, phi, cfg, fst, ist, wst, obs, e, wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy", parallel=True)
 def observe_par(tab, cfg, st, active, obs):  # pragma: no cover - compiled
     """:func:`observe` with the envs spread over threads (for large batches), in chunks of ``CHUNK`` envs."""
     fpar, ipar, heights, objs, phi = tab.fpar, tab.ipar, tab.heights, tab.objs, tab.phi
-    fst, ist = st.fst, st.ist
+    fst, ist, wst = st.fst, st.ist, st.wst
     n = fst.shape[0]
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
         wf, wi = scratch(cfg)
         for e in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
             if active[e]:
-                _observe_env(fpar, ipar, heights, objs, phi, cfg, fst, ist, obs, e, wf, wi)
+                _observe_env(fpar, ipar, heights, objs, phi, cfg, fst, ist, wst, obs, e, wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -536,11 +546,42 @@ def _objective(fpar, w, isaa, duration, energy, flown, dz):  # pragma: no cover 
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def _turbulence_scales(fpar, ipar, heights, cfg, w, x, y, z):  # pragma: no cover - compiled
-    """(sigma_u, sigma_v, sigma_w, L_u, L_v, L_w) of the env's turbulence at (x, y, z) (its height above ground)."""
-    b = int(cfg[C_TURB])
+def _turbulence_scales(fpar, ipar, heights, cfg, wst, e, w, x, y, z):  # pragma: no cover - compiled
+    """(sigma_u, sigma_v, sigma_w, L_u, L_v, L_w) of env e's turbulence at (x, y, z) (its height above ground), at
+    the episode's severity (its block among the cfg's turbulence blocks, ``wst[e, WS_SEV]``)."""
+    b = int(cfg[C_TURB]) + int(wst[e, WS_SEV]) * (TURB_ROW + TURB_TABLE)
     h = z - ground(fpar, ipar, heights, w, x, y)
     return dryden_scales(cfg[b : b + TURB_ROW], cfg[b + TURB_ROW : b + TURB_ROW + TURB_TABLE], max(h, 0.0))
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _dryden_gust(wst, e, su, sv, sw, psi):  # pragma: no cover - compiled
+    """(east, north, up) m/s of env e's Dryden gust: along the track (u), to its left (v) and up (w) at heading
+    psi, from its state and the sigmas (uav_env.world.dryden.gust_of)."""
+    gu = su * wst[e, WS_D0]
+    gv = sv * (OUT_1 * wst[e, WS_D0 + 1] + OUT_2 * wst[e, WS_D0 + 2])
+    gw = sw * (OUT_1 * wst[e, WS_D0 + 3] + OUT_2 * wst[e, WS_D0 + 4])
+    c = math.cos(psi)
+    s = math.sin(psi)
+    return gu * c - gv * s, gu * s + gv * c, gw
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _episode_gust(fpar, ipar, heights, cfg, wst, e, w, x, y, z, psi, t):  # pragma: no cover - compiled
+    """(east, north, up) m/s of the episode's weather env e meets at (x, y, z), heading psi, time t: the Dryden
+    gust of its turbulence state plus the discrete gusts that have started by t (never a future one): what the
+    wind sensor adds to the forecast."""
+    gx = gy = gz = 0.0
+    if cfg[C_TURB] != 0.0:
+        su, sv, sw, _, _, _ = _turbulence_scales(fpar, ipar, heights, cfg, wst, e, w, x, y, z)
+        gx, gy, gz = _dryden_gust(wst, e, su, sv, sw, psi)
+    if cfg[C_GUST] != 0.0:
+        rows = wst[e, WS_G0 : WS_G0 + N_GUST_SLOTS * 12].reshape((N_GUST_SLOTS, 12))
+        ex, ey, ez = gusts_velocity(rows, x, y, z, t)
+        gx += ex
+        gy += ey
+        gz += ez
+    return gx, gy, gz
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -552,13 +593,8 @@ def _fly_in_weather(fpar, ipar, heights, cfg, wst, e, w, px, py, pz, qx, qy, qz,
     su = sv = sw = lu = lv = lw = 1.0
     turbulent = cfg[C_TURB] != 0.0
     if turbulent:  # the Dryden gust along the track (u), to its left (v) and up (w), in the world's axes
-        su, sv, sw, lu, lv, lw = _turbulence_scales(fpar, ipar, heights, cfg, w, px, py, pz)
-        gu = su * wst[e, WS_D0]
-        gv = sv * (OUT_1 * wst[e, WS_D0 + 1] + OUT_2 * wst[e, WS_D0 + 2])
-        gw = sw * (OUT_1 * wst[e, WS_D0 + 3] + OUT_2 * wst[e, WS_D0 + 4])
-        c = math.cos(psi)
-        s = math.sin(psi)
-        gx, gy, gz = gu * c - gv * s, gu * s + gv * c, gw
+        su, sv, sw, lu, lv, lw = _turbulence_scales(fpar, ipar, heights, cfg, wst, e, w, px, py, pz)
+        gx, gy, gz = _dryden_gust(wst, e, su, sv, sw, psi)
     if cfg[C_GUST] != 0.0:
         ex, ey, ez = _discrete_gusts(fpar, cfg, wst, e, w, px, py, pz, t, flown / fpar[w, F_SPEED])
         gx += ex
@@ -712,7 +748,7 @@ def _step_env(
     fst[e, FS_A1] = a1
     observe_one(fpar, ipar, heights, objs, cfg, w, qx, qy, qz, psi, gamma, t1, obs[e], wf, wi)
     if _has_options(cfg):
-        observe_options(fpar, ipar, heights, phi, cfg, w, qx, qy, qz, psi, a0, a1, t1, obs[e], wf, wi)
+        observe_options(fpar, ipar, heights, phi, cfg, wst, e, w, qx, qy, qz, psi, a0, a1, t1, obs[e], wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")

@@ -28,7 +28,7 @@ from uav_env.envs.reward import RewardConfig
 from uav_env.envs.world_table import State, StepOut, World, WorldTable, reset_states, with_potential, world_of
 from uav_env.io.dem_paths import DEM_DIR_VAR, dem_dir, resolve_dem
 from uav_env.io.dem_readers import SAMPLE_NAMES
-from uav_env.world.dryden import DrydenTurbulence, check_severity
+from uav_env.world.dryden import SEVERITIES, DrydenTurbulence, check_severity
 from uav_env.world.generator import generate_scenario
 from uav_env.world.gusts import DiscreteGusts
 from uav_env.world.metrics import path_metrics
@@ -123,8 +123,10 @@ class EnvConfig:
         turbulence: None (calm air), or the severity of the Dryden turbulence the UAV meets ("light", "moderate",
             "severe"; MIL-F-8785C, ``uav_env.world.dryden``): each leg is flown in the forecast wind plus the gust
             of the episode's turbulence state, which the kernel advances by the leg's duration with normals drawn
-            from the env's generator (same seed, same gusts). The masks, the shield and the planners know the
-            forecast only.
+            from the env's generator (same seed, same gusts). A sequence of distinct severities (e.g.
+            ``("light", "moderate", "severe")``) draws one uniformly for each episode at its reset, from the env's
+            generator (one integer draw after the turbulence's state; a single severity draws nothing). The masks,
+            the shield and the planners know the forecast only.
         gusts: None, or the discrete gusts the UAV meets (``uav_env.world.gusts.DiscreteGusts`` or a mapping of its
             fields, e.g. ``{"rate_per_min": 2, "amplitude_mps": (3, 8)}``): the 1 - cos gusts of MIL-F-8785C arriving
             as a Poisson process in time, each centred within ``gust_box_m`` of the UAV when it arrives (up to 4 at
@@ -144,15 +146,14 @@ class EnvConfig:
     render_size: tuple[int, int] = (720, 640)
     render_3d: bool = False
     wind: Any = None
-    turbulence: str | None = None
+    turbulence: str | Sequence[str] | None = None
     gusts: Any = None
     gust_box_m: float = 150.0
 
     def __post_init__(self) -> None:
         check_scenario_spec(self.scenario)
         self.wind_fields()
-        if self.turbulence is not None:
-            check_severity(self.turbulence, "turbulence")
+        self.severities()
         self.discrete_gusts()
         g = self.gust_box_m
         if isinstance(g, bool) or not isinstance(g, int | float) or not (math.isfinite(g) and g > 0):
@@ -239,13 +240,49 @@ class EnvConfig:
         if self.dead_end_masks and not discrete:
             raise ValueError("dead_end_masks=True is for UAVTerrainDiscrete-v0 (its action masks), not this env")
 
+    def severities(self) -> tuple[str, ...]:
+        """The ``turbulence`` option as a tuple of severities (empty in calm air); ValueError naming the value
+        unless it is None, a severity or a non-empty sequence of distinct severities."""
+        t = self.turbulence
+        if t is None:
+            return ()
+        if isinstance(t, str):
+            return (check_severity(t, "turbulence"),)
+        allowed = f"None, one of {list(SEVERITIES)} or a non-empty sequence of distinct ones (one drawn per episode)"
+        if not isinstance(t, Sequence) or not t:
+            raise ValueError(f"turbulence={t!r} must be {allowed}")
+        out = tuple(t)
+        if not all(isinstance(v, str) and v in SEVERITIES for v in out) or len(set(out)) != len(out):
+            raise ValueError(f"turbulence={t!r} must be {allowed}")
+        return out
+
+    def severity_draw(self, rng: np.random.Generator, n: int) -> np.ndarray | None:
+        """(n,) indices into :meth:`severities` of n new episodes' turbulence, drawn from ``rng`` (None, and no
+        draw, with at most one severity)."""
+        k = len(self.severities())
+        return rng.integers(k, size=n).astype(float) if k > 1 else None
+
+    def start_weather(self, wst: np.ndarray, rng: np.random.Generator) -> None:
+        """The weather state ``wst`` (rows of new episodes) reset: no gusts yet, a turbulence state from the
+        stationary law and the episode's severity, drawn from ``rng`` in that order."""
+        wst[:] = 0.0
+        n = len(wst)
+        turb = self.turbulence_state(rng, n)
+        if turb is not None:
+            wst[:, K.WS_D0 : K.WS_D0 + 5] = turb
+        sev = self.severity_draw(rng, n)
+        if sev is not None:
+            wst[:, K.WS_SEV] = sev
+
     def with_weather(self, cfg: np.ndarray) -> np.ndarray:
         """``cfg`` with the turbulence's and the gusts' blocks appended after the named entries (``cfg[C_TURB]``,
-        ``cfg[C_GUST]`` their starts; the same array when there are neither)."""
+        ``cfg[C_GUST]`` their starts; the same array when there are neither); one turbulence block per severity,
+        in the order of :meth:`severities`."""
         out = cfg
-        if self.turbulence is not None:
-            row, table = DrydenTurbulence(self.turbulence).pack()
-            out = np.concatenate([out, row, table])
+        severities = self.severities()
+        if severities:
+            blocks = [np.concatenate(DrydenTurbulence(s).pack()) for s in severities]
+            out = np.concatenate([out, *blocks])
             out[K.C_TURB] = len(cfg)
         gusts = self.discrete_gusts()
         if gusts is not None:
@@ -268,7 +305,8 @@ class EnvConfig:
 
     def turbulence_state(self, rng: np.random.Generator, n: int) -> np.ndarray | None:
         """(n, 5) Dryden states drawn from ``rng`` (the stationary law; None without turbulence)."""
-        return None if self.turbulence is None else DrydenTurbulence(self.turbulence).initial_state(rng, n)
+        severities = self.severities()  # the stationary law of the state does not depend on the severity
+        return DrydenTurbulence(severities[0]).initial_state(rng, n) if severities else None
 
     def set_action_options(self, cfg: np.ndarray) -> None:
         """Write the options of the actions (the shield's legs, the dead-end masks) into the kernels' ``cfg``."""
@@ -474,11 +512,8 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
             self._table = WorldTable([world])
         self.scenario = scenario
         reset_states(self._table, self._zero_ids, self.discrete, self._state, self._active)
-        self._state.wst[:] = 0.0  # new weather: no gusts yet, and a turbulence state from the stationary law
         self._weather_draws, self._weather_at = np.zeros((0, 17)), 0
-        turb = self.config.turbulence_state(self.np_random, 1)
-        if turb is not None:
-            self._state.wst[:, K.WS_D0 : K.WS_D0 + 5] = turb
+        self.config.start_weather(self._state.wst, self.np_random)  # no gusts yet, the turbulence's state and severity
         self.obs_type.observe(self._table, self._cfg, self._state, self._active, self._out.obs)
         self._path = [tuple(self._state.fst[0, :3].tolist())]
         self._done = None

@@ -289,15 +289,17 @@ OPTIONS: tuple[Option, ...] = (
         False,
         _is_bool,
         "True or False",
-        "append the wind at the UAV (the forecast the flight model uses) in the UAV's frame",
+        "append the wind the UAV meets (the forecast, plus the episode's turbulence and gusts) in the UAV's frame",
         groups=(
             SlotGroup(
                 "wind_sensor",
                 lambda o: 3 if o.wind_sensor else 0,
                 -2,
                 2,
-                "the wind at the UAV in its frame, over its airspeed: along the heading (+: a tailwind), to the "
-                "left, up (the packed forecast at the current time; 0 in still air)",
+                "the wind the UAV meets in its frame, over its airspeed: along the heading (+: a tailwind), to the "
+                "left, up (what an air-data system measures, ground velocity minus air velocity: the packed forecast "
+                "at the UAV and the current time, plus the gust of the episode's turbulence and the discrete gusts "
+                "that have begun; 0 in still, calm air)",
                 "3",
                 at="C_WIND",
             ),
@@ -319,7 +321,7 @@ OPTIONS: tuple[Option, ...] = (
                 2,
                 "a coarse wind patch: at c x c points `coarse_stride` legs apart around the UAV (rows ahead, "
                 "columns to the left) at its altitude, the forecast wind along the heading and to the left, over "
-                "the airspeed (two slots a point; 0 in still air)",
+                "the airspeed (two slots a point; the forecast only, never a gust; 0 in still air)",
                 "2*c*c",
                 at="C_WPATCH",
             ),

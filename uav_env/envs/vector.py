@@ -313,10 +313,9 @@ class UAVTerrainVectorEnv(VectorEnv):
         if self.config.turbulence is None and self.config.gusts is None:
             return
         idx = np.flatnonzero(mask)
-        self._state.wst[idx] = 0.0
-        turb = self.config.turbulence_state(self._weather_rng, len(idx))
-        if turb is not None:
-            self._state.wst[idx, K.WS_D0 : K.WS_D0 + 5] = turb
+        wst = self._state.wst[idx]
+        self.config.start_weather(wst, self._weather_rng)  # and each episode's severity, when there are several
+        self._state.wst[idx] = wst
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if self._table is None:
@@ -413,8 +412,9 @@ class UAVTerrainVectorEnv(VectorEnv):
             self._world_ids = np.asarray(state["world_ids"], dtype=np.int64).copy()
         self._state.fst[:] = state["fst"]
         self._state.ist[:] = state["ist"]
-        if "wst" in state:  # (states saved before the weather state have none)
-            self._state.wst[:] = state["wst"]
+        if "wst" in state:  # (states saved before the weather state have none; or before its severity column)
+            wst = np.asarray(state["wst"])
+            self._state.wst[:, : wst.shape[1]] = wst
         self._state.ist[:, K.IS_WORLD] = self._world_ids
         for r, s in zip(self._rngs, state["rngs"], strict=True):
             r.bit_generator.state = s

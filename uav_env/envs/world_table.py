@@ -38,8 +38,8 @@ class Tables(NamedTuple):
 class State(NamedTuple):
     """Per-env state: ``fst`` (n, N_FST) float64 and ``ist`` (n, N_IST) int64, columns ``FS_*`` and ``IS_*``; ``wst``
     (n, N_WST) float64 the weather the env meets (columns ``WS_*``: turbulence, gusts; the envs reset it at the
-    start of an episode when they have such weather; None where a kernel that does not fly legs is called, the
-    masks and the observation)."""
+    start of an episode when they have such weather; the observation's wind sensor reads it; None where a kernel
+    that neither flies legs nor observes is called, the masks)."""
 
     fst: np.ndarray
     ist: np.ndarray

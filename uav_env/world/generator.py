@@ -17,6 +17,7 @@ import numpy as np
 from uav_env.world.grid import grid_shape, planning_grid
 from uav_env.world.limits import UAVLimits
 from uav_env.world.memory import GRID_BYTES_PER_VOXEL, memory_budget_bytes
+from uav_env.world.objective import Objective, as_objective
 from uav_env.world.scenario import Scenario
 from uav_env.world.terrain import SAMPLE_NAMES, Terrain
 from uav_env.world.weather import WeatherCell
@@ -55,6 +56,10 @@ class GeneratorConfig:
         max_tries: draws before giving up.
         wind: how a wind is drawn (:class:`uav_env.world.wind.WindDraw`, or a mapping of its fields); None: still
             air, and no extra draws (the suites without wind do not change). It is drawn after everything else.
+        objective: what every drawn scenario's cost measures (``uav_env.world.objective``): None (the scenario's
+            default, the ISAA cost), an objective's kind (``"isaa"``, ``"time"``, ``"energy"``), an
+            :class:`Objective`, or a mapping of its fields (``{"kind": "mix", "weights": (0.5, 0.5, 0)}``); the
+            env's reward is then ``-cost / scale`` under it. It draws nothing.
     """
 
     size_m: tuple[float, float] = (10_000.0, 10_000.0)
@@ -67,8 +72,10 @@ class GeneratorConfig:
     drift_speed_mps: tuple[float, float] = (0.0, 0.0)
     max_tries: int = 50
     wind: WindDraw | None = None
+    objective: Objective | None = None
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "objective", as_objective(self.objective, "GeneratorConfig.objective"))
         if isinstance(self.wind, dict):
             object.__setattr__(self, "wind", WindDraw(**self.wind))
         if self.wind is not None and not isinstance(self.wind, WindDraw):
@@ -134,6 +141,8 @@ def generate_scenario(
         if grid.connected(scenario.start, scenario.goal):
             if cfg.wind is not None:  # drawn last, so that the rest of the scenario is the still-air draw's
                 scenario = scenario.replace(fields=(*scenario.fields, *cfg.wind.draw(rng)))
+            if cfg.objective is not None:
+                scenario = scenario.replace(objective=cfg.objective)
             return scenario
         scenario.clear_cache()
         reasons.append("start and goal not connected")

@@ -17,7 +17,9 @@ under any objective).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 
@@ -77,3 +79,24 @@ class Objective:
             return step_m * level_j_per_m
         a, b, c = self.weights
         return a * isaa + b * step_m + c * step_m
+
+
+def as_objective(value: Any, name: str = "objective") -> Objective | None:
+    """``value`` as an Objective: None stays None; a kind's name (``"time"``), an Objective, or a mapping of its
+    fields (``{"kind": "mix", "weights": [0.5, 0.5, 0]}``, as a YAML config gives it); anything else is a
+    ValueError naming ``name``, the value and what is allowed."""
+    if value is None or isinstance(value, Objective):
+        return value
+    if isinstance(value, str):
+        if value not in KINDS:
+            raise ValueError(f"{name}={value!r} must be one of {list(KINDS)}, an Objective or a mapping of its fields")
+        return Objective(value)
+    if isinstance(value, Mapping):
+        valid = [f.name for f in fields(Objective)]
+        unknown = sorted(set(value) - set(valid))
+        if unknown:
+            raise ValueError(f"{name}: unknown key(s) {unknown}; valid keys: {valid}")
+        return Objective(**dict(value))  # its own checks name a bad kind or weights
+    raise ValueError(
+        f"{name}={value!r} must be None, one of {list(KINDS)}, an Objective or a mapping of its fields (kind, weights)"
+    )

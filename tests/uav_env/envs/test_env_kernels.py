@@ -118,7 +118,7 @@ def test_observation_patches_equal_world_model(
     obs_type = EgocentricObservation(k, alt_scale, 10_000.0, coarse, stride, last)
     cfg = obs_type.cfg(0.0, 0.0)
     obs = np.zeros((n, obs_type.size), dtype=np.float32)
-    S.observe(_table(busy).tables, cfg, State(fst, ist), np.ones(n, dtype=np.bool_), obs)
+    S.observe(_table(busy).tables, cfg, State(fst, ist, np.zeros((n, K.N_WST))), np.ones(n, dtype=np.bool_), obs)
     px, py, inside = _patch_points(busy, pts, psi, k, busy.limits.step_m)
     terrain = np.clip((busy.terrain.height_at(px, py) - pts[:, 2:3]) / alt_scale, -10.0, 10.0)
     want_terrain = np.where(inside, terrain, 10.0)
@@ -209,7 +209,8 @@ def test_patch_samples_on_the_edge_count_as_inside(busy: Scenario, psi: float) -
     ist[0, 5] = 1
     obs_type = EgocentricObservation(k, 1000.0, 10_000.0)
     obs = np.zeros((1, obs_type.size), dtype=np.float32)
-    S.observe(_table(cell).tables, obs_type.cfg(0.0, 0.0), State(fst, ist), np.ones(1, dtype=np.bool_), obs)
+    st = State(fst, ist, np.zeros((1, K.N_WST)))
+    S.observe(_table(cell).tables, obs_type.cfg(0.0, 0.0), st, np.ones(1, dtype=np.bool_), obs)
     px, py, _ = _patch_points(cell, fst[:, :3], np.array([psi]), k, step)
     edge = (np.abs(px) < 1e-6) | (np.abs(py) < 1e-6)
     on = edge & (px > -1e-6) & (py > -1e-6)
