@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import re
+import warnings
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,6 +37,10 @@ MODELS_DIR = Path(__file__).resolve().parent / "models"
 OBSERVATION_KEYS = (*(f.name for f in dataclasses.fields(EgocentricObservation)), "dead_end_masks")
 # the env options of where an agent flies and of drawing: the caller's, never restored from the training run
 NOT_RESTORED = ("scenario", "dem", "generator", "render_size", "render_3d")
+# ... but the weather of the training pool's generator is how it was trained: restored (the caller's generator wins)
+GENERATOR_RESTORED = ("wind", "objective")
+# the env options that make the air move (with the generator's wind and a scenario's wind fields)
+WEATHER_KEYS = ("wind", "turbulence", "gusts")
 TRUST_NOTE = (
     "SB3 model files (model.zip) are pickles: load them only from trusted sources (this loader rebuilds the "
     "pickled entries from config.yaml instead of unpickling them, and refuses a file with others)"
@@ -51,8 +56,43 @@ def observation_kwargs(config: dict[str, Any]) -> dict[str, Any]:
 
 def restored_kwargs(config: dict[str, Any]) -> dict[str, Any]:
     """Every option of a run config's ``env_kwargs`` that ``load_agent(...).make_env()`` restores: all of them but
-    :data:`NOT_RESTORED` (the observation's, ``dead_end_masks``, ``shield_legs``, ``max_steps``, the reward's)."""
-    return {k: v for k, v in env_kwargs_of(config).items() if k not in NOT_RESTORED}
+    :data:`NOT_RESTORED` (the observation's, ``dead_end_masks``, ``shield_legs``, ``max_steps``, the reward's, the
+    weather: ``wind``, ``turbulence``, ``gusts``), and of the ``generator`` overrides the weather it drew
+    (:data:`GENERATOR_RESTORED`: its ``wind`` draw and ``objective``)."""
+    kw = env_kwargs_of(config)
+    out = {k: v for k, v in kw.items() if k not in NOT_RESTORED}
+    gen = kw.get("generator")
+    weather = {k: v for k, v in gen.items() if k in GENERATOR_RESTORED} if isinstance(gen, dict) else {}
+    if weather:
+        out["generator"] = weather
+    return out
+
+
+def weather_of(kwargs: dict[str, Any]) -> str:
+    """What moves the air in an env of options ``kwargs``, in words ("" for still, calm air): the ``wind`` option,
+    the generator's wind draw, the wind fields of a given Scenario, the turbulence and the gusts."""
+    parts = []
+    gen = kwargs.get("generator") or {}
+    wind = gen.get("wind") if isinstance(gen, dict) else None
+    if kwargs.get("wind") is not None:
+        parts.append(f"wind={kwargs['wind']!r}")
+    if wind is not None:
+        parts.append(f"a drawn wind {wind!r}")
+    scenario = kwargs.get("scenario")
+    if scenario is not None and not isinstance(scenario, str) and getattr(scenario, "wind_fields", ()):
+        parts.append(f"the wind of scenario {scenario.name!r}")
+    for key in ("turbulence", "gusts"):
+        if kwargs.get(key) is not None:
+            parts.append(f"{key}={kwargs[key]!r}")
+    return ", ".join(parts)
+
+
+def observation_default(key: str) -> Any:
+    """The env's default of an observation option (or ``dead_end_masks``): what a model trained without it saw."""
+    from uav_env.envs.env import EnvConfig
+
+    f = EnvConfig.__dataclass_fields__[key]
+    return f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[misc]
 
 
 def env_kwargs_of(config: dict[str, Any]) -> dict[str, Any]:
@@ -79,17 +119,37 @@ class Agent:
 
     def make_env(self, **kwargs: Any) -> gym.Env:
         """``gym.make(env_id, **training options, **kwargs)``: ``kwargs`` may set where it flies (``scenario``,
-        ``dem``, ...) and override ``max_steps``, ``shield_legs`` and the reward's terms; an observation option
-        (or ``dead_end_masks``) in ``kwargs`` that differs from the training one is an error (the policy would see
-        another scale)."""
+        ``dem``, ...) and override ``max_steps``, ``shield_legs``, the reward's terms and the weather (the training
+        pool's generator weather is merged under ``kwargs``' ``generator``); an observation option (or
+        ``dead_end_masks``) in ``kwargs`` that differs from the training one is an error naming it (the policy
+        would see another scale, or slots it was never trained with, e.g. ``wind_sensor=True`` for a model without
+        it). An env whose weather is not the training's (wind, turbulence, gusts) flies, with a warning saying what
+        the agent was trained on."""
         mine = self.env_kwargs
-        clash = {k: v for k, v in kwargs.items() if k in OBSERVATION_KEYS and k in mine and v != mine[k]}
+        trained = {k: mine[k] if k in mine else observation_default(k) for k in OBSERVATION_KEYS}
+        clash = {k: v for k, v in kwargs.items() if k in OBSERVATION_KEYS and not _same(v, trained[k])}
         if clash:
-            raise ValueError(
-                f"agent {self.name!r} was trained with { ({k: self.env_kwargs[k] for k in clash}) }; "
-                f"make_env got {clash}"
+            never = sorted(k for k in clash if k not in mine)
+            hint = (
+                f": it was never trained with the observation option(s) {never} (its policy reads a fixed "
+                "observation); leave them out"
+                if never
+                else ""
             )
-        return gym.make(self.env_id, **{**self.env_kwargs, **kwargs})
+            raise ValueError(
+                f"agent {self.name!r} was trained with { ({k: trained[k] for k in clash}) }; make_env got {clash}{hint}"
+            )
+        merged = {**mine, **kwargs}
+        if "generator" in kwargs and isinstance(mine.get("generator"), dict):
+            merged["generator"] = {**mine["generator"], **dict(kwargs["generator"] or {})}
+        flies, was = weather_of(merged), weather_of(mine)
+        if flies != was:
+            warnings.warn(
+                f"agent {self.name!r} was trained {('in ' + was) if was else 'in still, calm air'}; it flies here "
+                f"{('in ' + flies) if flies else 'in still, calm air'}",
+                stacklevel=2,
+            )
+        return gym.make(self.env_id, **merged)
 
     def predict(self, observation: np.ndarray, env: gym.Env | None = None, deterministic: bool = True) -> Any:
         """The model's action (MaskablePPO gets ``env``'s action masks)."""
@@ -100,6 +160,12 @@ class Agent:
                 observation, deterministic=deterministic, action_masks=env.unwrapped.action_masks()
             )[0]
         return self.model.predict(observation, deterministic=deterministic)[0]
+
+
+def _same(a: Any, b: Any) -> bool:
+    """Equal as plain values (a YAML config's lists equal the tuples of a call)."""
+    plain = lambda x: json.loads(json.dumps(x, default=str))  # noqa: E731
+    return bool(plain(a) == plain(b))
 
 
 def shipped_names() -> list[str]:

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from tqdm import tqdm
 
@@ -54,6 +54,18 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--checkpoint-freq", type=int, default=10_000)
     p.add_argument("--hyper", action="append", default=[], metavar="KEY=VALUE", help="hyperparameter override")
     p.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="gym.make option")
+    w = p.add_argument_group("training in wind (shorthands for --env-kwarg)")
+    w.add_argument(
+        "--wind",
+        metavar="LOW-HIGH",
+        help="the pool draws a wind of LOW to HIGH m/s at 10 m from any direction (generator wind: speed_mps)",
+    )
+    w.add_argument(
+        "--turbulence",
+        metavar="SEV[,SEV...]",
+        help="Dryden turbulence: a severity (light, moderate, severe), or several, one drawn per episode",
+    )
+    w.add_argument("--objective", metavar="KIND", help="every pooled scenario flies under it (isaa, time, energy)")
     p.add_argument("--export", type=Path, metavar="DIR", help="copy model, config and curve here when done")
     p.add_argument(
         "--vec",
@@ -71,7 +83,7 @@ def main(argv: list[str] | None = None) -> int:
             env_id=args.env,
             timesteps=args.timesteps,
             seed=args.seed,
-            env_kwargs=parse_key_values(args.env_kwarg, "--env-kwarg"),
+            env_kwargs=weather_kwargs(args, parse_key_values(args.env_kwarg, "--env-kwarg")),
             shaping=args.shaping,
             bc=args.bc,
             bc_episodes=args.bc_episodes,
@@ -112,6 +124,35 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     print(f"wrote {final}")
     return 0
+
+
+def weather_kwargs(args: argparse.Namespace, env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """``env_kwargs`` with the shorthands ``--wind``, ``--turbulence`` and ``--objective`` merged in (the wind and
+    the objective into the ``generator`` overrides); a shorthand given beside the same ``--env-kwarg`` is an
+    error naming both."""
+    out = dict(env_kwargs)
+    gen = dict(out.get("generator") or {})
+    if args.wind is not None:
+        low, sep, high = args.wind.partition("-")
+        try:
+            speeds = (float(low), float(high if sep else low))
+        except ValueError:
+            raise ValueError(f"--wind {args.wind!r} must be LOW-HIGH m/s (e.g. 0-15)") from None
+        if "wind" in gen:
+            raise ValueError("--wind and --env-kwarg generator={'wind': ...} both set the wind: give one")
+        gen["wind"] = {"speed_mps": speeds}
+    if args.objective is not None:
+        if "objective" in gen:
+            raise ValueError("--objective and --env-kwarg generator={'objective': ...} both set it: give one")
+        gen["objective"] = args.objective
+    if gen:
+        out["generator"] = gen
+    if args.turbulence is not None:
+        if "turbulence" in out:
+            raise ValueError("--turbulence and --env-kwarg turbulence=... both set it: give one")
+        sev = tuple(v.strip() for v in args.turbulence.split(","))
+        out["turbulence"] = sev[0] if len(sev) == 1 else sev
+    return out
 
 
 def probe_directory(path: Path, flag: str) -> None:

@@ -14,7 +14,7 @@ import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
 import agents.shaping  # noqa: F401  (registers the planner fields of field_sensor)
-from agents.benchmark.suites import suite
+from agents.benchmark.suites import SuiteEntry, suite
 from agents.training.config import TrainConfig
 from agents.training.outputs import save_checkpoint, write_curve
 from agents.training.run_state import capture
@@ -24,6 +24,7 @@ from uav_env.envs.pool import WorldPool
 from uav_env.envs.vector import UAVTerrainDiscreteVectorEnv, UAVTerrainVectorEnv
 from uav_env.io.atomic import atomic_path
 from uav_env.io.dem_paths import resolve_dem
+from uav_env.world.generator import GeneratorConfig
 
 
 class ValidationCallback(BaseCallback):
@@ -147,16 +148,41 @@ class TqdmCallback(BaseCallback):
         self.bar.close()
 
 
+VALIDATION_WIND_SEED = 1_001  # validation window k's wind: WindDraw.draw(default_rng([VALIDATION_WIND_SEED, k]))
+
+
 def validation_entries(cfg: TrainConfig) -> list[Any]:
     """The run's validation scenarios: ``eval_scenarios`` windows of the validation suite, pooled over the run's
-    DEMs (an equal share of each, the first windows of each DEM's suite): selection never sees a test window."""
+    DEMs (an equal share of each, the first windows of each DEM's suite): selection never sees a test window. A run
+    whose pool draws a wind or sets an objective (``generator``'s ``wind``, ``objective``) validates in the same
+    weather: :func:`with_run_weather`."""
     dem = cfg.env_kwargs.get("dem", "jacksboro")
     dems = [dem] if isinstance(dem, str | Path) else list(dem)
     if cfg.env_kwargs.get("scenario", "random") != "random" or dems == ["jacksboro"]:
-        return suite("validation", n=cfg.eval_scenarios)
+        return with_run_weather(suite("validation", n=cfg.eval_scenarios), cfg)
     share = -(-cfg.eval_scenarios // len(dems))
     pooled = [suite("validation", dem=resolve_dem(d), n=share) for d in dems]
-    return [e for k in range(share) for entries in pooled for e in entries[k : k + 1]][: cfg.eval_scenarios]
+    entries = [e for k in range(share) for entries in pooled for e in entries[k : k + 1]][: cfg.eval_scenarios]
+    return with_run_weather(entries, cfg)
+
+
+def with_run_weather(entries: list[SuiteEntry], cfg: TrainConfig) -> list[SuiteEntry]:
+    """The validation windows in the run's weather: with a ``generator`` wind draw, window k gets the wind
+    ``wind.draw(default_rng([VALIDATION_WIND_SEED, k]))`` (seeds the pool never draws); with a ``generator``
+    objective, it flies under it (the turbulence, gusts and sensors are env options, which validation flies with
+    already). Without either, the entries as they are."""
+    gen = GeneratorConfig(**dict(cfg.env_kwargs.get("generator") or {}))
+    if gen.wind is None and gen.objective is None:
+        return entries
+    out = []
+    for k, e in enumerate(entries):
+        s = e.scenario
+        if gen.wind is not None:
+            s = s.replace(fields=(*s.fields, *gen.wind.draw(np.random.default_rng([VALIDATION_WIND_SEED, k]))))
+        if gen.objective is not None:
+            s = s.replace(objective=gen.objective)
+        out.append(SuiteEntry(e.id, s))
+    return out
 
 
 def _eval_kwargs(cfg: TrainConfig) -> dict[str, Any]:

@@ -29,7 +29,7 @@ from uav_env.envs.world_table import State, StepOut, World, WorldTable, reset_st
 from uav_env.io.dem_paths import DEM_DIR_VAR, dem_dir, resolve_dem
 from uav_env.io.dem_readers import SAMPLE_NAMES
 from uav_env.world.dryden import SEVERITIES, DrydenTurbulence, check_severity
-from uav_env.world.generator import generate_scenario
+from uav_env.world.generator import GeneratorConfig, generate_scenario
 from uav_env.world.gusts import DiscreteGusts
 from uav_env.world.metrics import path_metrics
 from uav_env.world.presets import available_scenarios, load_scenario
@@ -194,6 +194,12 @@ class EnvConfig:
             raise ValueError(f"dead_end_masks={self.dead_end_masks!r} must be True or False")
         if not isinstance(self.generator, Mapping):
             raise ValueError(f"generator={self.generator!r} must be a mapping of GeneratorConfig overrides")
+        unknown = sorted(set(self.generator) - {f.name for f in fields(GeneratorConfig)})
+        if unknown:
+            raise ValueError(
+                f"generator: unknown option(s) {unknown}; valid: {[f.name for f in fields(GeneratorConfig)]}"
+            )
+        GeneratorConfig(**self.generator)  # its values (a wind draw, an objective) checked now, naming the field
 
     @classmethod
     def from_kwargs(cls, config: Mapping[str, Any]) -> EnvConfig:
