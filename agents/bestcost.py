@@ -32,31 +32,41 @@ from uav_env.world.grid import PlanningGrid
 from uav_env.world.scenario import Scenario
 
 MOVES = ((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1))  # the eight horizontal moves
+LAYER_SAMPLES = 6  # free layers a column's ground speed is sampled at: its lowest, then every nz // 6 layers
 
 
 def column_ground_speeds(scenario: Scenario, grid: PlanningGrid) -> np.ndarray:
     """(nx, ny, 8) m/s: the fastest ground speed over each column's free voxels along each of :data:`MOVES`
-    (level track) in the forecast wind at t = 0; the airspeed in still air; 0 where no free layer can hold the
-    track (or the column has no free voxel)."""
-    nx, ny, _ = grid.shape
+    (level track) in the forecast wind at t = 0, sampled at the column's lowest free voxel and the free voxels of
+    every ``nz // LAYER_SAMPLES``-th layer (the wind varies smoothly with height; every voxel would cost 0.8 s a
+    10 km window); the airspeed in still air; 0 where no sampled layer can hold the track (or the column has no
+    free voxel)."""
+    nx, ny, nz = grid.shape
     va = scenario.limits.speed_mps
     free = grid.free
     out = np.zeros((nx, ny, len(MOVES)))
     if not scenario.wind_fields:
         out[free.any(axis=2)] = va
         return out
-    i, j, k = np.nonzero(free)
-    pts = np.column_stack([grid.origin[0] + i * grid.cell[0], grid.origin[1] + j * grid.cell[1]])
-    pts = np.column_stack([pts, grid.origin[2] + k * grid.cell[2]])
-    wind = scenario.forecast_wind(pts, 0.0)
+    stride = max(1, nz // LAYER_SAMPLES)
+    sampled = free & (np.arange(nz) % stride == 0)
+    lowest = np.argmax(free, axis=2)
+    ci, cj = np.nonzero(free.any(axis=2))
+    sampled[ci, cj, lowest[ci, cj]] = True
+    i, j, k = np.nonzero(sampled)
+    xs = grid.origin[0] + np.arange(nx) * grid.cell[0]
+    ys = grid.origin[1] + np.arange(ny) * grid.cell[1]
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    ground = scenario.terrain.height_at(gx.ravel(), gy.ravel()).reshape(nx, ny)  # once a column
+    agl = grid.origin[2] + k * grid.cell[2] - ground[i, j]
+    wind = scenario.wind_grid().sample(xs[i], ys[j], agl, 0.0)  # Scenario.forecast_wind, its heights reused
     for m, (di, dj) in enumerate(MOVES):
         d = np.array([di * grid.cell[0], dj * grid.cell[1], 0.0])
         d /= np.linalg.norm(d)
         vg = ground_speed(np.broadcast_to(d, wind.shape), wind, va)
-        vg = np.where(np.isfinite(vg) & (vg > 0.0), vg, 0.0)
-        best = np.zeros((nx, ny))
-        np.maximum.at(best, (i, j), vg)
-        out[:, :, m] = best
+        dense = np.zeros((nx, ny, nz))
+        dense[i, j, k] = np.where(np.isfinite(vg) & (vg > 0.0), vg, 0.0)
+        out[:, :, m] = dense.max(axis=2)
     return out
 
 

@@ -75,15 +75,15 @@ def weather_of(kwargs: dict[str, Any]) -> str:
     gen = kwargs.get("generator") or {}
     wind = gen.get("wind") if isinstance(gen, dict) else None
     if kwargs.get("wind") is not None:
-        parts.append(f"wind={kwargs['wind']!r}")
+        parts.append(f"wind={_plain(kwargs['wind'])!r}")
     if wind is not None:
-        parts.append(f"a drawn wind {wind!r}")
+        parts.append(f"a drawn wind {_plain(wind)!r}")
     scenario = kwargs.get("scenario")
     if scenario is not None and not isinstance(scenario, str) and getattr(scenario, "wind_fields", ()):
         parts.append(f"the wind of scenario {scenario.name!r}")
     for key in ("turbulence", "gusts"):
         if kwargs.get(key) is not None:
-            parts.append(f"{key}={kwargs[key]!r}")
+            parts.append(f"{key}={_plain(kwargs[key])!r}")
     return ", ".join(parts)
 
 
@@ -162,10 +162,14 @@ class Agent:
         return self.model.predict(observation, deterministic=deterministic)[0]
 
 
+def _plain(x: Any) -> Any:
+    """``x`` as plain JSON values (a YAML config's lists and a call's tuples alike)."""
+    return json.loads(json.dumps(x, default=str))
+
+
 def _same(a: Any, b: Any) -> bool:
     """Equal as plain values (a YAML config's lists equal the tuples of a call)."""
-    plain = lambda x: json.loads(json.dumps(x, default=str))  # noqa: E731
-    return bool(plain(a) == plain(b))
+    return bool(_plain(a) == _plain(b))
 
 
 def shipped_names() -> list[str]:

@@ -7,6 +7,11 @@ Each case times ``--steps`` env steps after ``--warmup`` (evaluation off; random
 (default ``docs/results/training.md``) with the command, date and machine. Example:
 
     python scripts/bench_train.py --steps 100000 --warmup 20000
+
+``--wind``: training in wind instead (issue 28, target >= 4 x CartPole for PPO): the native cases over a pool that
+draws a wind of 0-15 m/s (:data:`WIND`: sheared, with its slope wind), moderate turbulence, discrete gusts, the
+wind sensor on and the flight-time objective, beside the same PPO case in still air; the table goes to
+``docs/results/training_wind.md``.
 """
 
 from __future__ import annotations
@@ -33,6 +38,18 @@ CASES = (  # (algo, env id, layout, shaping)
     ("maskable_ppo", "UAVTerrainDiscrete-v0", "native", None),
     ("maskable_ppo", "UAVTerrainDiscrete-v0", "native", "bestcost-field"),
 )
+WIND_CASES = (  # (algo, env id, layout, shaping, in wind)
+    ("ppo", "UAVTerrain-v0", "native", "bestcost-field", False),
+    ("ppo", "UAVTerrain-v0", "native", None, True),
+    ("ppo", "UAVTerrain-v0", "native", "bestcost-field", True),
+    ("maskable_ppo", "UAVTerrainDiscrete-v0", "native", "bestcost-field", True),
+)
+WIND = {  # the env options of the --wind cases
+    "generator": {"wind": {"speed_mps": (0.0, 15.0)}, "objective": "time"},
+    "turbulence": "moderate",
+    "gusts": {"rate_per_min": 2.0, "amplitude_mps": (2.0, 8.0)},
+    "wind_sensor": True,
+}
 # The old layout keeps the hyperparameters it was tuned with (8 envs, n_steps 256, batch 256, 10 epochs).
 OLD = {"n_envs": 8, "n_steps": 256, "batch_size": 256, "n_epochs": 10}
 # --sweep: the layouts tried for the native PPO config (n_envs, n_steps, batch_size, n_epochs, torch_threads)
@@ -58,6 +75,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--max-steps", type=int, default=300, help="episode limit (max_steps) of the UAV envs")
     p.add_argument("--out", type=Path, default=Path("docs/results/training.md"), help="Markdown table written here")
     p.add_argument("--sweep", action="store_true", help="instead: native PPO + bestcost-field over the SWEEP layouts")
+    p.add_argument("--wind", action="store_true", help="instead: the native cases in wind (WIND), beside still air")
     args = p.parse_args(argv)
 
     rows = []
@@ -67,7 +85,9 @@ def main(argv: list[str] | None = None) -> int:
     for n, v in carts.items():
         label = f"CartPole-v1 (SB3 PPO, 8 DummyVecEnv, {n} torch thread{'s' * (n > 1)})"
         rows.append((label, "-", "-", f"{v:,.0f}", f"{v / cart:.2f}"))
-    cases = [(None, *c) for c in CASES]
+    cases = [(None, *c, False) for c in CASES]
+    if args.wind:
+        cases = [(None, *c) for c in WIND_CASES]
     if args.sweep:
         cases = [
             (
@@ -76,11 +96,12 @@ def main(argv: list[str] | None = None) -> int:
                 "UAVTerrain-v0",
                 "native",
                 "bestcost-field",
+                False,
             )
             for s in SWEEP
         ]
     with tempfile.TemporaryDirectory() as tmp:
-        for layout, algo, env_id, vec, shaping in tqdm(cases, desc="cases"):
+        for layout, algo, env_id, vec, shaping, windy in tqdm(cases, desc="cases"):
             hyper = OLD if vec == "dummy" else (layout or {})
             cfg = TrainConfig(
                 algo=algo,
@@ -88,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
                 timesteps=10**9,
                 eval_freq=0,
                 checkpoint_freq=10**9,
-                env_kwargs={"max_steps": args.max_steps},
+                env_kwargs={"max_steps": args.max_steps, **(WIND if windy else {})},
                 shaping=shaping,
                 hyperparams=hyper,
                 vec=vec,
@@ -96,8 +117,11 @@ def main(argv: list[str] | None = None) -> int:
             steps = args.dummy_steps if vec == "dummy" else args.steps
             res = training_throughput(cfg, steps, min(args.warmup, steps), tmp)
             label = f"uav-train {algo} {env_id}" + (f" {layout}" if layout else "")
-            rows.append((label, vec, shaping or "none", f"{res.steps_per_s:,.0f}", f"{res.steps_per_s / cart:.2f}"))
-    head = ("run", "--vec", "shaping", "env-steps/s", "x CartPole")
+            air = "wind" if windy else "still"
+            rate = f"{res.steps_per_s:,.0f}"
+            rows.append((label, vec, shaping or "none", air, rate, f"{res.steps_per_s / cart:.2f}"))
+    rows = [r if len(r) == 6 else (*r[:3], "-", *r[3:]) for r in rows]
+    head = ("run", "--vec", "shaping", "air", "env-steps/s", "x CartPole")
     widths = [max(len(str(r[c])) for r in [*rows, head]) for c in range(len(head))]
     lines = [
         "| " + " | ".join(h.ljust(w) for h, w in zip(head, widths, strict=True)) + " |",
@@ -113,7 +137,10 @@ def main(argv: list[str] | None = None) -> int:
         "the config's torch_threads, the rollout on one thread, evaluation off, random jacksboro scenarios (the "
         "native layout draws them from a cached pool).\n\n" + "\n".join(lines) + "\n"
     )
-    out = args.out.with_name(args.out.stem + "_sweep.md") if args.sweep else args.out
+    if args.wind:
+        text += f"\nIn wind (air = wind): the env options `{WIND}` over the pool's scenarios.\n"
+    suffix = "_sweep" if args.sweep else "_wind" if args.wind else ""
+    out = args.out.with_name(args.out.stem + suffix + ".md") if suffix else args.out
     with atomic_path(out) as tmp_out:
         tmp_out.write_text(text)
     return 0

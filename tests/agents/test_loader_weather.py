@@ -24,7 +24,7 @@ def test_a_still_air_agent_flies_in_wind_with_a_warning() -> None:
         obs, _, te, tr, _ = env.step(agent.predict(obs, env))
         done, steps = te or tr, steps + 1
     assert steps > 1
-    with pytest.warns(UserWarning, match=r"it flies here in a drawn wind \{'speed_mps': \(0, 15\)\}"):
+    with pytest.warns(UserWarning, match=r"it flies here in a drawn wind \{'speed_mps': \[0, 15\]\}"):
         agent.make_env(generator={"wind": {"speed_mps": (0, 15)}})
     with warnings.catch_warnings():
         warnings.simplefilter("error")
