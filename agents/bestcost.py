@@ -27,20 +27,20 @@ import numpy as np
 from scipy import sparse
 from scipy.sparse.csgraph import dijkstra
 
-from uav_env.world.flight import ground_speed
+from agents._bestcost_kernel import column_speeds
 from uav_env.world.grid import PlanningGrid
 from uav_env.world.scenario import Scenario
 
 MOVES = ((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1))  # the eight horizontal moves
-LAYER_SAMPLES = 6  # free layers a column's ground speed is sampled at: its lowest, then every nz // 6 layers
+LAYER_SAMPLES = 8  # free layers a column's ground speed is sampled at: its lowest, then every nz // 8 layers
 
 
 def column_ground_speeds(scenario: Scenario, grid: PlanningGrid) -> np.ndarray:
     """(nx, ny, 8) m/s: the fastest ground speed over each column's free voxels along each of :data:`MOVES`
     (level track) in the forecast wind at t = 0, sampled at the column's lowest free voxel and the free voxels of
-    every ``nz // LAYER_SAMPLES``-th layer (the wind varies smoothly with height; every voxel would cost 0.8 s a
-    10 km window); the airspeed in still air; 0 where no sampled layer can hold the track (or the column has no
-    free voxel)."""
+    every ``nz // LAYER_SAMPLES``-th layer (the wind varies smoothly with height), by the compiled
+    :func:`agents._bestcost_kernel.column_speeds`; the airspeed in still air; 0 where no sampled layer can hold the
+    track (or the column has no free voxel)."""
     nx, ny, nz = grid.shape
     va = scenario.limits.speed_mps
     free = grid.free
@@ -49,24 +49,17 @@ def column_ground_speeds(scenario: Scenario, grid: PlanningGrid) -> np.ndarray:
         out[free.any(axis=2)] = va
         return out
     stride = max(1, nz // LAYER_SAMPLES)
-    sampled = free & (np.arange(nz) % stride == 0)
-    lowest = np.argmax(free, axis=2)
-    ci, cj = np.nonzero(free.any(axis=2))
-    sampled[ci, cj, lowest[ci, cj]] = True
-    i, j, k = np.nonzero(sampled)
     xs = grid.origin[0] + np.arange(nx) * grid.cell[0]
     ys = grid.origin[1] + np.arange(ny) * grid.cell[1]
     gx, gy = np.meshgrid(xs, ys, indexing="ij")
     ground = scenario.terrain.height_at(gx.ravel(), gy.ravel()).reshape(nx, ny)  # once a column
-    agl = grid.origin[2] + k * grid.cell[2] - ground[i, j]
-    wind = scenario.wind_grid().sample(xs[i], ys[j], agl, 0.0)  # Scenario.forecast_wind, its heights reused
-    for m, (di, dj) in enumerate(MOVES):
-        d = np.array([di * grid.cell[0], dj * grid.cell[1], 0.0])
-        d /= np.linalg.norm(d)
-        vg = ground_speed(np.broadcast_to(d, wind.shape), wind, va)
-        dense = np.zeros((nx, ny, nz))
-        dense[i, j, k] = np.where(np.isfinite(vg) & (vg > 0.0), vg, 0.0)
-        out[:, :, m] = dense.max(axis=2)
+    wg = scenario.wind_grid()  # what Scenario.forecast_wind samples
+    dirs = np.array([(di * grid.cell[0], dj * grid.cell[1]) for di, dj in MOVES], dtype=float)
+    dirs /= np.linalg.norm(dirs, axis=1)[:, None]
+    shape = np.array(wg.values.shape[:4], dtype=np.int64)
+    spacing = np.array([wg.dx, wg.dy], dtype=float)
+    origin, cell = np.asarray(grid.origin, dtype=float), np.asarray(grid.cell, dtype=float)
+    column_speeds(wg.flat(), shape, spacing, np.ascontiguousarray(free), ground, origin, cell, stride, dirs, va, out)
     return out
 
 

@@ -81,3 +81,34 @@ def test_energy_and_mix_are_priced_by_the_flight_model(kind: str) -> None:
     else:  # flat, no threat: the time and energy terms of a level still-air leg are its length, the ISAA one k1 x
         per_m = weights[0] * s.weights[0] + weights[1] + weights[2]
         np.testing.assert_allclose(h, per_m * best_cost_grid(grid, goal, (1.0, 0.0, 0.0)), rtol=1e-9)
+
+
+def test_the_compiled_column_speeds_are_the_world_models() -> None:
+    """Each column's fastest ground speed along each move equals the maximum, over its sampled free voxels, of
+    ``flight.ground_speed`` in ``Scenario.forecast_wind`` (the jacksboro window in a sheared, slope-lifted wind)."""
+    from agents.bestcost import LAYER_SAMPLES, MOVES, column_ground_speeds
+    from uav_env.world.flight import ground_speed
+    from uav_env.world.presets import load_scenario
+    from uav_env.world.wind import wind_fields
+
+    s = load_scenario("jacksboro")
+    s = s.replace(fields=wind_fields({"speed_mps": 14.0, "from_deg": 230.0}))
+    grid = planning_grid(s)
+    got = column_ground_speeds(s, grid)
+    nx, ny, nz = grid.shape
+    stride = max(1, nz // LAYER_SAMPLES)
+    rng = np.random.default_rng(0)
+    for i, j in zip(rng.integers(nx, size=40), rng.integers(ny, size=40), strict=True):
+        ks = np.flatnonzero(grid.free[i, j])
+        if ks.size == 0:
+            assert np.all(got[i, j] == 0.0)
+            continue
+        ks = np.unique(np.r_[ks[0], ks[ks % stride == 0]])
+        pts = np.column_stack([np.full(ks.size, i * grid.cell[0]), np.full(ks.size, j * grid.cell[1])])
+        pts = np.column_stack([pts + grid.origin[:2], grid.origin[2] + ks * grid.cell[2]])
+        wind = s.forecast_wind(pts)
+        for m, (di, dj) in enumerate(MOVES):
+            d = np.array([di * grid.cell[0], dj * grid.cell[1], 0.0])
+            vg = ground_speed(np.tile(d / np.linalg.norm(d), (ks.size, 1)), wind, s.limits.speed_mps)
+            want = np.nanmax(np.r_[vg, 0.0])
+            assert got[i, j, m] == pytest.approx(want, rel=1e-9, abs=1e-9)

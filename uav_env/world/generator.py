@@ -139,11 +139,10 @@ def generate_scenario(
             continue
         grid = planning_grid(scenario, cell_m=_check_cell(scenario))
         if grid.connected(scenario.start, scenario.goal):
+            extra: dict[str, object] = {} if cfg.objective is None else {"objective": cfg.objective}
             if cfg.wind is not None:  # drawn last, so that the rest of the scenario is the still-air draw's
-                scenario = scenario.replace(fields=(*scenario.fields, *cfg.wind.draw(rng)))
-            if cfg.objective is not None:
-                scenario = scenario.replace(objective=cfg.objective)
-            return scenario
+                extra["fields"] = (*scenario.fields, *cfg.wind.draw(rng))
+            return scenario.replace(**extra) if extra else scenario
         scenario.clear_cache()
         reasons.append("start and goal not connected")
     raise RuntimeError(
