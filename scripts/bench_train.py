@@ -76,15 +76,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, default=Path("docs/results/training.md"), help="Markdown table written here")
     p.add_argument("--sweep", action="store_true", help="instead: native PPO + bestcost-field over the SWEEP layouts")
     p.add_argument("--wind", action="store_true", help="instead: the native cases in wind (WIND), beside still air")
+    p.add_argument("--rounds", type=int, default=1, help="rounds of the reference and every case (a shared machine)")
     args = p.parse_args(argv)
 
     rows = []
-    # the reference: CartPole on 1 and on 2 torch threads (the update's count in the UAV configs); the faster
-    carts = {n: cartpole_throughput(args.steps, args.warmup, threads=n) for n in (1, 2)}
-    cart = max(carts.values())
-    for n, v in carts.items():
-        label = f"CartPole-v1 (SB3 PPO, 8 DummyVecEnv, {n} torch thread{'s' * (n > 1)})"
-        rows.append((label, "-", "-", f"{v:,.0f}", f"{v / cart:.2f}"))
     cases = [(None, *c, False) for c in CASES]
     if args.wind:
         cases = [(None, *c) for c in WIND_CASES]
@@ -101,25 +96,33 @@ def main(argv: list[str] | None = None) -> int:
             for s in SWEEP
         ]
     with tempfile.TemporaryDirectory() as tmp:
-        for layout, algo, env_id, vec, shaping, windy in tqdm(cases, desc="cases"):
-            hyper = OLD if vec == "dummy" else (layout or {})
-            cfg = TrainConfig(
-                algo=algo,
-                env_id=env_id,
-                timesteps=10**9,
-                eval_freq=0,
-                checkpoint_freq=10**9,
-                env_kwargs={"max_steps": args.max_steps, **(WIND if windy else {})},
-                shaping=shaping,
-                hyperparams=hyper,
-                vec=vec,
-            )
-            steps = args.dummy_steps if vec == "dummy" else args.steps
-            res = training_throughput(cfg, steps, min(args.warmup, steps), tmp)
-            label = f"uav-train {algo} {env_id}" + (f" {layout}" if layout else "")
-            air = "wind" if windy else "still"
-            rate = f"{res.steps_per_s:,.0f}"
-            rows.append((label, vec, shaping or "none", air, rate, f"{res.steps_per_s / cart:.2f}"))
+        for r in range(args.rounds):  # each round: the reference, then every case against it (a shared machine)
+            tag = f" [round {r + 1}]" if args.rounds > 1 else ""
+            # the reference: CartPole on 1 and on 2 torch threads (the update's count in the UAV configs); the faster
+            carts = {n: cartpole_throughput(args.steps, args.warmup, threads=n) for n in (1, 2)}
+            cart = max(carts.values())
+            for n, v in carts.items():
+                label = f"CartPole-v1 (SB3 PPO, 8 DummyVecEnv, {n} torch thread{'s' * (n > 1)}){tag}"
+                rows.append((label, "-", "-", f"{v:,.0f}", f"{v / cart:.2f}"))
+            for layout, algo, env_id, vec, shaping, windy in tqdm(cases, desc="cases"):
+                hyper = OLD if vec == "dummy" else (layout or {})
+                cfg = TrainConfig(
+                    algo=algo,
+                    env_id=env_id,
+                    timesteps=10**9,
+                    eval_freq=0,
+                    checkpoint_freq=10**9,
+                    env_kwargs={"max_steps": args.max_steps, **(WIND if windy else {})},
+                    shaping=shaping,
+                    hyperparams=hyper,
+                    vec=vec,
+                )
+                steps = args.dummy_steps if vec == "dummy" else args.steps
+                res = training_throughput(cfg, steps, min(args.warmup, steps), tmp)
+                label = f"uav-train {algo} {env_id}" + (f" {layout}" if layout else "") + tag
+                air = "wind" if windy else "still"
+                rate = f"{res.steps_per_s:,.0f}"
+                rows.append((label, vec, shaping or "none", air, rate, f"{res.steps_per_s / cart:.2f}"))
     rows = [r if len(r) == 6 else (*r[:3], "-", *r[3:]) for r in rows]
     head = ("run", "--vec", "shaping", "air", "env-steps/s", "x CartPole")
     widths = [max(len(str(r[c])) for r in [*rows, head]) for c in range(len(head))]
