@@ -105,6 +105,13 @@ class TrainConfig:
         if self.algo in algorithms():
             check_hyperparams(self.algo, self.hyperparams)
         check_env_kwargs(self.env_id, self.env_kwargs)
+        random = self.env_kwargs.get("scenario", "random") == "random"
+        if self.vec == "native" and random and self.env_kwargs.get("wind") is not None:
+            raise ValueError(
+                f"env_kwargs wind={self.env_kwargs['wind']!r}: the native layout's scenario pool draws its wind from "
+                "the generator (generator={'wind': {'speed_mps': (low, high)}}, uav-train --wind LOW-HIGH); the env "
+                "option wind= adds a fixed wind to fixed scenarios (or use vec='dummy')"
+            )
 
     def resolved(self) -> dict[str, Any]:
         """The YAML hyperparameters with this run's overrides applied."""

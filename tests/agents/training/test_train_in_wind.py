@@ -109,3 +109,9 @@ def test_bad_weather_flags_are_named(tmp_path, capsys, flags: list[str], message
     args = ["--algo", "ppo", "--env", "UAVTerrain-v0", "--timesteps", "64", "--out", str(tmp_path / "r"), *flags]
     assert uav_train(args) == 2
     assert pytest.importorskip("re").search(message, capsys.readouterr().err)
+
+
+def test_a_fixed_wind_option_over_the_pool_is_refused() -> None:
+    with pytest.raises(ValueError, match=r"env_kwargs wind=\{'speed_mps': 8\}: the native layout's scenario pool"):
+        TrainConfig(algo="ppo", env_id="UAVTerrain-v0", timesteps=10, env_kwargs={"wind": {"speed_mps": 8}})
+    TrainConfig(algo="ppo", env_id="UAVTerrain-v0", timesteps=10, env_kwargs={"wind": {"speed_mps": 8}}, vec="dummy")
