@@ -112,6 +112,7 @@ def test_bad_weather_flags_are_named(tmp_path, capsys, flags: list[str], message
 
 
 def test_a_fixed_wind_option_over_the_pool_is_refused() -> None:
-    with pytest.raises(ValueError, match=r"env_kwargs wind=\{'speed_mps': 8\}: the native layout's scenario pool"):
-        TrainConfig(algo="ppo", env_id="UAVTerrain-v0", timesteps=10, env_kwargs={"wind": {"speed_mps": 8}})
-    TrainConfig(algo="ppo", env_id="UAVTerrain-v0", timesteps=10, env_kwargs={"wind": {"speed_mps": 8}}, vec="dummy")
+    fixed = {"wind": {"speed_mps": 8.0, "from_deg": 90.0}}
+    with pytest.raises(ValueError, match=r"env_kwargs wind=\{'speed_mps': 8.0, 'from_deg': 90.0\}: the native layout"):
+        TrainConfig(algo="ppo", env_id="UAVTerrain-v0", timesteps=10, env_kwargs=fixed)
+    TrainConfig(algo="ppo", env_id="UAVTerrain-v0", timesteps=10, env_kwargs=fixed, vec="dummy")
