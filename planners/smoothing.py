@@ -29,7 +29,8 @@ from typing import TypedDict
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
-from uav_env.world.metrics import curvatures, leg_angles, move_cost, path_cost, turn_angles
+from uav_env.world.flight import fly_path
+from uav_env.world.metrics import curvatures, leg_angles, path_cost, turn_angles
 from uav_env.world.scenario import Scenario, as_points
 
 METHODS = ("cardinal", "natural")
@@ -193,13 +194,16 @@ def shortcut(scenario: Scenario, waypoints: np.ndarray, t: float = 0.0, window: 
 
     A chord i -> j is taken when it is clear by dense samples, within the climb and dive limits, turns at i by no
     more than ``max_turn_deg``, and costs no more than the waypoints it replaces (so simplifying never raises
-    the cost). Returns (K,) increasing indices with the first and last waypoint."""
+    the cost), each chord checked and costed departing when the path flown from t reaches waypoint i
+    (``uav_env.world.flight.fly_path``). Returns (K,) increasing indices with the first and last waypoint."""
     p = as_points(waypoints)
     n = len(p)
     lim = scenario.limits
     keep = [0]
     i = 0
-    leg_cost = np.concatenate([[0.0], np.cumsum(move_cost(scenario, p[:-1], p[1:], t))])
+    flight = fly_path(scenario, p[:-1], p[1:], t)
+    leg_cost = np.concatenate([[0.0], np.cumsum(flight.cost)])
+    depart = np.append(flight.depart_s, t)  # the time the path reaches each waypoint (the last one unused)
     while i < n - 1:
         best = i + 1
         for j in range(min(n - 1, i + window), i + 1, -1):
@@ -211,9 +215,9 @@ def shortcut(scenario: Scenario, waypoints: np.ndarray, t: float = 0.0, window: 
                 continue
             chord = np.vstack([p[i], p[j]])
             dense, _ = scenario.densify(chord)
-            if np.any(scenario.violations(dense, t)):
+            if np.any(scenario.violations(dense, depart[i])):
                 continue
-            if path_cost(scenario, dense, t) > leg_cost[j] - leg_cost[i] + 1e-9 * (1.0 + leg_cost[j]):
+            if path_cost(scenario, dense, depart[i]) > leg_cost[j] - leg_cost[i] + 1e-9 * (1.0 + leg_cost[j]):
                 continue
             best = j
             break

@@ -269,8 +269,9 @@ def leg_code(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t):  # pragma
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def leg_cost(fpar, ipar, objs, w, px, py, pz, qx, qy, qz, t):  # pragma: no cover - compiled
-    """move_cost = k1 L + k2 max(0, dz) + k3 L (W(p) + W(q)) / 2 with the threat at time t (the flight model's)."""
+def leg_cost(fpar, ipar, objs, w, px, py, pz, qx, qy, qz, t, t1):  # pragma: no cover - compiled
+    """move_cost = k1 L + k2 max(0, dz) + k3 L (W(p) + W(q)) / 2 with p's threat at the departure time t and q's at
+    the arrival time t1 (the flight model's rule, ``uav_env.world.flight``)."""
     ex = qx - px
     ey = qy - py
     ez = qz - pz
@@ -279,7 +280,7 @@ def leg_cost(fpar, ipar, objs, w, px, py, pz, qx, qy, qz, t):  # pragma: no cove
     wp = wq = 0.0
     if k3 > 0.0 and ipar[w, I_CN] > 0:
         wp = threat(fpar, ipar, objs, w, px, py, pz, t)
-        wq = threat(fpar, ipar, objs, w, qx, qy, qz, t)
+        wq = threat(fpar, ipar, objs, w, qx, qy, qz, t1)
     return move_cost(fpar[w, F_K1], fpar[w, F_K2], k3, length, max(0.0, ez), wp, wq)
 
 
@@ -313,6 +314,24 @@ def leg_flight_in_wind(fpar, ipar, heights, w, px, py, pz, qx, qy, qz, flown, t,
 @nb.njit(cache=True, error_model="numpy")
 def _leg_in_wind(fpar, ipar, heights, w, px, py, pz, qx, qy, qz, flown, t, gx, gy, gz):  # pragma: no cover
     """:func:`leg_flight_in_wind` in moving air (a call of its own, so that the still-air step stays small)."""
+    fx, fy, fz = mid_forecast(fpar, ipar, heights, w, px, py, pz, qx, qy, qz, t)
+    return leg_in_air(fpar, w, px, py, pz, qx, qy, qz, flown, fx + gx, fy + gy, fz + gz)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def mid_forecast(fpar, ipar, heights, w, px, py, pz, qx, qy, qz, t):  # pragma: no cover - compiled
+    """(wx, wy, wz) m/s of world w's forecast wind at the leg's midpoint at time t (0 in still air): the wind the
+    flight model flies the leg p -> q in."""
+    if not has_wind(ipar, w):
+        return 0.0, 0.0, 0.0
+    return wind_at(fpar, ipar, heights, w, px + 0.5 * (qx - px), py + 0.5 * (qy - py), pz + 0.5 * (qz - pz), t)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def leg_in_air(fpar, w, px, py, pz, qx, qy, qz, flown, wx, wy, wz):  # pragma: no cover - compiled
+    """(duration s, energy J, code) of the leg p -> q (``flown`` metres commanded) in world w through air moving
+    at (wx, wy, wz) m/s: the wind triangle, V_WIND (inf, inf) when the leg cannot be flown, the energy at the
+    air-relative climb (``uav_env.world.flight``)."""
     ex = qx - px
     ey = qy - py
     ez = qz - pz
@@ -320,14 +339,6 @@ def _leg_in_wind(fpar, ipar, heights, w, px, py, pz, qx, qy, qz, flown, t, gx, g
     if length <= 0.0:
         duration, energy = leg_flight(fpar, w, flown, ez)
         return duration, energy, V_FREE
-    wx = gx
-    wy = gy
-    wz = gz
-    if has_wind(ipar, w):
-        fx, fy, fz = wind_at(fpar, ipar, heights, w, px + 0.5 * ex, py + 0.5 * ey, pz + 0.5 * ez, t)
-        wx += fx
-        wy += fy
-        wz += fz
     va = fpar[w, F_SPEED]
     tz = ez / length
     vg = ground_speed(ex / length, ey / length, tz, wx, wy, wz, va)
@@ -369,11 +380,12 @@ def leg_codes(fpar, ipar, heights, objs, w, p, q, t):  # pragma: no cover - comp
 
 
 @nb.njit(cache=True, error_model="numpy")
-def threats_and_costs(fpar, ipar, objs, w, p, q, t):  # pragma: no cover - compiled
-    """((N,) threat at q, (N,) move cost p -> q) (for tests against threat_at and move_cost)."""
+def threats_and_costs(fpar, ipar, objs, w, p, q, t, t1):  # pragma: no cover - compiled
+    """((N,) threat at q at time t, (N,) move cost p -> q departing at t, arriving at (N,) times t1) (for tests
+    against threat_at and move_cost)."""
     th = np.empty(p.shape[0])
     co = np.empty(p.shape[0])
     for e in range(p.shape[0]):
         th[e] = threat(fpar, ipar, objs, w, q[e, 0], q[e, 1], q[e, 2], t)
-        co[e] = leg_cost(fpar, ipar, objs, w, p[e, 0], p[e, 1], p[e, 2], q[e, 0], q[e, 1], q[e, 2], t)
+        co[e] = leg_cost(fpar, ipar, objs, w, p[e, 0], p[e, 1], p[e, 2], q[e, 0], q[e, 1], q[e, 2], t, t1[e])
     return th, co

@@ -109,6 +109,8 @@ from uav_env.envs._env_kernels import (
     leg_end,
     leg_flight,
     leg_flight_in_wind,
+    leg_in_air,
+    mid_forecast,
     point_code,
     threat,
     wind_at,
@@ -450,9 +452,10 @@ def observe_par(tab, cfg, st, active, obs):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _grid_move(fpar, ipar, heights, objs, gbits, w, i, j, k, m, h, t):  # pragma: no cover - compiled
+def _grid_move(fpar, ipar, heights, objs, gbits, w, i, j, k, m, h, t, wind):  # pragma: no cover - compiled
     """(code, ni, nj, nk, nh) of the ISAA successor m of voxel (i, j, k) with heading h: code 0 when
-    PlanningGrid.move_ok allows it and (drifting weather) its target is not in a core at time t."""
+    PlanningGrid.move_ok allows it, (drifting weather) its target is not in a core at time t and (``wind``) the
+    UAV can fly it in the forecast wind (the step checks the wind itself, as it flies the leg)."""
     nh, di, dj, dk = isaa_move(h, m, 1)
     ni = i + di
     nj = j + dj
@@ -479,7 +482,7 @@ def _grid_move(fpar, ipar, heights, objs, gbits, w, i, j, k, m, h, t):  # pragma
         for c in range(c0, c0 + ipar[w, I_CN]):
             if in_core(objs, c, qx, qy, qz, t):
                 return V_CORE, ni, nj, nk, nh
-    if ok and has_wind(ipar, w):  # a move the UAV cannot fly in the wind (the flight model)
+    if ok and wind and has_wind(ipar, w):  # a move the UAV cannot fly in the wind (the flight model)
         px = i * fpar[w, F_GDX]
         py = j * fpar[w, F_GDY]
         pz = fpar[w, F_GZ0] + k * fpar[w, F_GDZ]
@@ -504,7 +507,7 @@ def masks(tab, cfg, st, out):  # pragma: no cover - compiled
         t = fst[e, FS_T]
         for m in range(9):
             code, ni, nj, nk, nh = _grid_move(
-                fpar, ipar, heights, objs, gbits, w, ist[e, 0], ist[e, 1], ist[e, 2], m, ist[e, 3], t
+                fpar, ipar, heights, objs, gbits, w, ist[e, 0], ist[e, 1], ist[e, 2], m, ist[e, 3], t, True
             )
             ok = code == 0
             if ok and dead:
@@ -544,10 +547,14 @@ def _turbulence_scales(fpar, ipar, heights, cfg, w, x, y, z):  # pragma: no cove
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _fly_in_weather(fpar, ipar, heights, cfg, wst, e, w, px, py, pz, qx, qy, qz, psi, flown, t):  # pragma: no cover
+def _fly_in_weather(
+    fpar, ipar, heights, cfg, wst, e, w, px, py, pz, qx, qy, qz, psi, flown, t, forecast
+):  # pragma: no cover - compiled
     """(duration s, energy J, code) of env e's leg p -> q in moving air: the forecast wind, the turbulence's gust
     and the discrete gusts it meets; the turbulence then evolves over the leg's duration (the exact Dryden step,
-    with the normals in WS_N0..). A call of its own, so that the still-air step stays small."""
+    with the normals in WS_N0..). With ``forecast`` (the lattice moves, which the masks check in the forecast
+    wind), a leg the forecast alone forbids is V_WIND too, from the same one sample of the forecast. A call of its
+    own, so that the still-air step stays small."""
     gx = gy = gz = 0.0
     su = sv = sw = lu = lv = lw = 1.0
     turbulent = cfg[C_TURB] != 0.0
@@ -564,7 +571,15 @@ def _fly_in_weather(fpar, ipar, heights, cfg, wst, e, w, px, py, pz, qx, qy, qz,
         gx += ex
         gy += ey
         gz += ez
-    duration, energy, code = leg_flight_in_wind(fpar, ipar, heights, w, px, py, pz, qx, qy, qz, flown, t, gx, gy, gz)
+    calm = gx == 0.0 and gy == 0.0 and gz == 0.0
+    if calm and not has_wind(ipar, w):  # no gust met, no forecast wind: still air
+        duration, energy = leg_flight(fpar, w, flown, qz - pz)
+        code = V_FREE
+    else:  # one sample of the forecast serves the leg and (lattice moves) the masks' forecast check
+        fx, fy, fz = mid_forecast(fpar, ipar, heights, w, px, py, pz, qx, qy, qz, t)
+        duration, energy, code = leg_in_air(fpar, w, px, py, pz, qx, qy, qz, flown, fx + gx, fy + gy, fz + gz)
+        if forecast and code == V_FREE and not calm:
+            code = leg_in_air(fpar, w, px, py, pz, qx, qy, qz, flown, fx, fy, fz)[2]
     if turbulent:  # a leg the UAV cannot fly takes no time
         dt = duration if duration < math.inf else 0.0
         n = wst[e, WS_N0 : WS_N0 + 5]
@@ -632,7 +647,7 @@ def _step_env(
     success = False
     if discrete:
         code, ni, nj, nk, nh = _grid_move(
-            fpar, ipar, heights, objs, gbits, w, ist[e, 0], ist[e, 1], ist[e, 2], act_i[e], ist[e, 3], t
+            fpar, ipar, heights, objs, gbits, w, ist[e, 0], ist[e, 1], ist[e, 2], act_i[e], ist[e, 3], t, False
         )
         qx = ni * fpar[w, F_GDX]
         qy = nj * fpar[w, F_GDY]
@@ -646,13 +661,13 @@ def _step_env(
         flown = math.sqrt((qx - px) ** 2 + (qy - py) ** 2 + (qz - pz) ** 2)  # a lattice move: its own length
         if has_wind(ipar, w) or cfg[C_TURB] != 0.0 or cfg[C_GUST] != 0.0:
             duration, energy, wcode = _fly_in_weather(
-                fpar, ipar, heights, cfg, wst, e, w, px, py, pz, qx, qy, qz, psi, flown, t
+                fpar, ipar, heights, cfg, wst, e, w, px, py, pz, qx, qy, qz, psi, flown, t, True
             )
         else:  # still air: the leg takes flown / airspeed
             duration, energy = leg_flight(fpar, w, flown, qz - pz)
             wcode = V_FREE
         if code == 0:
-            code = wcode  # the masks know the forecast; the turbulence may still make the move unflyable
+            code = wcode  # the masks' forecast check, or the turbulence that makes the move unflyable
         success = code == 0 and ni == ipar[w, I_GOALI] and nj == ipar[w, I_GOALJ] and nk == ipar[w, I_GOALK]
         a0 = float(act_i[e] // 3 - 1)
         a1 = float(act_i[e] % 3 - 1)
@@ -668,7 +683,7 @@ def _step_env(
         flown = sp  # a continuous leg is commanded step_m long
         if has_wind(ipar, w) or cfg[C_TURB] != 0.0 or cfg[C_GUST] != 0.0:
             duration, energy, wcode = _fly_in_weather(
-                fpar, ipar, heights, cfg, wst, e, w, px, py, pz, qx, qy, qz, psi, flown, t
+                fpar, ipar, heights, cfg, wst, e, w, px, py, pz, qx, qy, qz, psi, flown, t, False
             )
         else:  # still air: the leg takes flown / airspeed
             duration, energy = leg_flight(fpar, w, flown, qz - pz)
@@ -680,7 +695,10 @@ def _step_env(
             ey = qy - fpar[w, F_GY]
             ez = qz - fpar[w, F_GZ]
             success = math.sqrt(ex * ex + ey * ey + ez * ez) <= sp
-    cost = leg_cost(fpar, ipar, objs, w, px, py, pz, qx, qy, qz, t)
+    # The flight model timed the leg above (a leg it cannot fly takes inf and does not advance the clock); its end
+    # meets the weather at the arrival time.
+    t1 = t + duration if duration < math.inf else t
+    cost = leg_cost(fpar, ipar, objs, w, px, py, pz, qx, qy, qz, t, t1)
     if fpar[w, F_OBJ] != 0.0:  # the scenario's objective (uav_env.world.objective)
         cost = _objective(fpar, w, cost, duration, energy, flown, qz - pz)
     fst[e, 0] = qx
@@ -700,8 +718,6 @@ def _step_env(
     if ipar[w, I_PHIKIND] != PHI_NONE and cfg[C_SHAPE] != 0.0:
         terminal = success or code != 0
         _shape(fpar, ipar, phi, cfg, fst, outf, e, w, discrete, terminal, qx, qy, qz, psi, ni, nj, nk, nh)
-    # The flight model timed the leg above (a leg it cannot fly takes inf and does not advance the clock).
-    t1 = t + duration if duration < math.inf else t
     fst[e, FS_T] = t1
     outf[e, O_DURATION] = duration
     outf[e, O_ENERGY] = energy
@@ -751,8 +767,8 @@ def _step_envs(discrete, act_f, act_i, active, tab, cfg, st, out, e0, e1):  # pr
 def step(discrete, act_f, act_i, active, tab, cfg, st, out):  # pragma: no cover - compiled
     """Advance every active env by one leg, in place: ``tab`` the :class:`Tables`, ``st`` the :class:`State`,
     ``out`` the :class:`StepOut` (columns ``O_*``: reward, its cost, goal, crash and shaping terms, the threat at
-    the new point, the collision code and success). The leg is checked and costed with the weather at the
-    departure time; the observation is at the arrival time."""
+    the new point, the collision code and success). The leg is checked with the weather at the departure time and
+    costed with its start there and its end at the arrival time; the observation is at the arrival time."""
     _step_envs(discrete, act_f, act_i, active, tab, cfg, st, out, 0, st.fst.shape[0])
 
 

@@ -412,8 +412,9 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
     (row = ahead, column = left), and the optional slots; slot by slot in the slot table of
     :mod:`uav_env.envs.slots` (shown on the docs page "The Gymnasium environments").
 
-    Reward: -move_cost(previous, new) / (k1 * step_m) (the world model's cost with the threat at the departure time
-    t, so a return is the negative scaled planner cost of the flown path),
+    Reward: -move_cost(previous, new) / (k1 * step_m) (the world model's cost: the threat of the leg's start at the
+    departure time t, of its end at the arrival time, so a return is the negative scaled ``path_cost`` of the flown
+    path),
     + ``goal_bonus`` on success, - ``crash_penalty`` on a collision; the terms are in ``info["reward_terms"]``.
 
     Terminated: the goal is within one leg (3D), or the leg hits something (the dense check of
@@ -446,7 +447,9 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         self.config.set_action_options(self._cfg)
         self._cfg = self.config.with_weather(self._cfg)
         self._state = State.zeros(1)
-        self._weather_draws, self._weather_at = np.zeros((0, 17)), 0  # this episode's block of weather draws
+        self._weather_draws: list[tuple[np.ndarray, np.ndarray]] = []  # this episode's block of weather draws
+        self._weather_at = 0
+        self._weather_slots: tuple[np.ndarray | None, np.ndarray | None] | None = None  # views into the state
         self._out = StepOut.zeros(1, self.obs_type.size)
         self._act_f = np.zeros((1, 2))
         self._act_i = np.zeros(1, dtype=np.int64)
@@ -475,7 +478,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         self.scenario = scenario
         reset_states(self._table, self._zero_ids, self.discrete, self._state, self._active)
         self._state.wst[:] = 0.0  # new weather: no gusts yet, and a turbulence state from the stationary law
-        self._weather_draws, self._weather_at = np.zeros((0, 17)), 0
+        self._weather_draws, self._weather_at = [], 0
         turb = self.config.turbulence_state(self.np_random, 1)
         if turb is not None:
             self._state.wst[:, K.WS_D0 : K.WS_D0 + 5] = turb
@@ -528,17 +531,28 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _draw_weather(self) -> None:
         """The draws of this step's weather from the env's generator: the turbulence's normals and a gust's
-        uniforms, taken from blocks of 64 steps (one generator call per block; reset drops the rest)."""
-        if self._weather_at >= len(self._weather_draws):
+        uniforms, taken from blocks of 64 steps (one generator call per block; reset drops the rest), copied into
+        the state's slots of the models the env has (through views made once: this runs every step)."""
+        at = self._weather_at
+        if at >= len(self._weather_draws):
             n = 64
             normals = self.np_random.standard_normal((n, 5)) if self.config.turbulence is not None else np.zeros((n, 5))
             uniforms = self.np_random.random((n, 12)) if self.config.gusts is not None else np.zeros((n, 12))
-            self._weather_draws = np.concatenate([normals, uniforms], axis=1)
-            self._weather_at = 0
-        row = self._weather_draws[self._weather_at]
-        self._weather_at += 1
-        self._state.wst[0, K.WS_N0 : K.WS_N0 + 5] = row[:5]
-        self._state.wst[0, K.WS_GU : K.WS_GU + 12] = row[5:]
+            self._weather_draws = list(zip(normals, uniforms, strict=True))
+            at = 0
+        slots = self._weather_slots
+        if slots is None:  # (made again after unpickling: a view does not survive a copy)
+            wst = self._state.wst[0]
+            slots = self._weather_slots = (
+                wst[K.WS_N0 : K.WS_N0 + 5] if self.config.turbulence is not None else None,
+                wst[K.WS_GU : K.WS_GU + 12] if self.config.gusts is not None else None,
+            )
+        normals, uniforms = self._weather_draws[at]
+        self._weather_at = at + 1
+        if slots[0] is not None:
+            slots[0][:] = normals
+        if slots[1] is not None:
+            slots[1][:] = uniforms
 
     def _set_action(self, action: Any) -> None:
         if self.discrete:
@@ -591,6 +605,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
         state["_renderer"] = None  # figures do not pickle; a copy draws its own
+        state["_weather_slots"] = None  # views into the state: the copy makes its own
         return state
 
 

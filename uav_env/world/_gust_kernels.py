@@ -41,14 +41,20 @@ G_RADIUS = int(GustColumn.RADIUS)
 
 
 @nb.njit(cache=True, inline="always")
-def _second_order(z1, z2, s, n1, n2):  # pragma: no cover - compiled
-    """(z1, z2) of a second-order Dryden filter after s = V dt / L, driven by standard normals n1, n2."""
-    e = math.exp(-s)
-    e2 = e * e
+def _decay(s):  # pragma: no cover - compiled
+    """(e, q11, l11) = (exp(-s), 1 - exp(-2 s), sqrt(q11)) over s = V dt / L: the first-order filter's coefficients
+    (``dryden.first_order_coefficients``), which are also the first row of a second-order one's."""
     q11 = -math.expm1(-2.0 * s)
+    return math.exp(-s), q11, math.sqrt(q11)
+
+
+@nb.njit(cache=True, inline="always")
+def _second_order(z1, z2, s, e, q11, l11, n1, n2):  # pragma: no cover - compiled
+    """(z1, z2) of a second-order Dryden filter after s = V dt / L (``(e, q11, l11) = _decay(s)``), driven by
+    standard normals n1, n2 (``dryden.second_order_coefficients``)."""
+    e2 = e * e
     q12 = 0.5 * q11 - s * e2
     q22 = 0.5 * q11 - e2 * s * (s + 1.0)
-    l11 = math.sqrt(q11)
     l21 = q12 / l11 if l11 > 0.0 else 0.0
     l22 = math.sqrt(max(q22 - l21 * l21, 0.0))
     return e * z1 + l11 * n1, e * (s * z1 + z2) + l21 * n1 + l22 * n2
@@ -58,12 +64,18 @@ def _second_order(z1, z2, s, n1, n2):  # pragma: no cover - compiled
 def dryden_step(zu, zv1, zv2, zw1, zw2, dt, v, lu, lv, lw, su, sv, sw, n0, n1, n2, n3, n4):  # pragma: no cover
     """One exact Dryden step (``dryden.advance`` and ``dryden.gust_of``): the state ``zu, zv1, zv2, zw1, zw2``
     after ``dt`` s at airspeed ``v`` m/s, scale lengths ``lu, lv, lw`` m, intensities ``su, sv, sw`` m/s and five
-    standard normals; returns the new state (5 floats) and its gust u, v, w m/s (along track, left, up)."""
+    standard normals; returns the new state (5 floats) and its gust u, v, w m/s (along track, left, up). The spec's
+    L_v = L_u (below 1000 ft and above 2000 ft, the blend between them too) shares the u filter's exponentials."""
     d = dt * v
-    su_ = d / lu
-    zu = math.exp(-su_) * zu + math.sqrt(-math.expm1(-2.0 * su_)) * n0
-    zv1, zv2 = _second_order(zv1, zv2, d / lv, n1, n2)
-    zw1, zw2 = _second_order(zw1, zw2, d / lw, n3, n4)
+    s_u = d / lu
+    e_u, q_u, l_u = _decay(s_u)
+    zu = e_u * zu + l_u * n0
+    s_v = d / lv
+    e_v, q_v, l_v = (e_u, q_u, l_u) if lv == lu else _decay(s_v)
+    zv1, zv2 = _second_order(zv1, zv2, s_v, e_v, q_v, l_v, n1, n2)
+    s_w = d / lw
+    e_w, q_w, l_w = _decay(s_w)
+    zw1, zw2 = _second_order(zw1, zw2, s_w, e_w, q_w, l_w, n3, n4)
     return zu, zv1, zv2, zw1, zw2, su * zu, sv * (OUT_1 * zv1 + OUT_2 * zv2), sw * (OUT_1 * zw1 + OUT_2 * zw2)
 
 
@@ -77,8 +89,9 @@ def dryden_scales(row, high_sigma_ftps, h_m):  # pragma: no cover - compiled
     l_uv = hl / k**1.2
     s_w = 0.1 * (row[0] / FT)
     s_uv = s_w / k**0.4
-    s_high = np.interp(max(h, HIGH_BOTTOM_FT), _ALT_FT, high_sigma_ftps)
     g = min(max((h - LOW_TOP_FT) / (HIGH_BOTTOM_FT - LOW_TOP_FT), 0.0), 1.0)
+    # the medium/high-altitude table only above 1000 ft (below, its weight g is 0: the same numbers, no lookup)
+    s_high = np.interp(max(h, HIGH_BOTTOM_FT), _ALT_FT, high_sigma_ftps) if g > 0.0 else 0.0
     out = (
         ((1 - g) * s_uv + g * s_high) * FT,
         ((1 - g) * s_uv + g * s_high) * FT,

@@ -1,6 +1,7 @@
 """Compiled copy (numba) of the packed forecast wind's sampler (``uav_env.world.wind_grid.WindGrid.sample``) and of
 the wind triangle (``uav_env.world.flight.ground_speed``): the same arithmetic, for the env's kernels. ``flat`` is
-``WindGrid.flat()`` (levels, times, then the (nt, nx, ny, nz, 3) values raveled) starting at ``base``.
+``WindGrid.flat()`` (levels, times, then the (nt, nx, ny, nz, 3) values raveled) starting at ``base``. Outside the
+packed times the nearest holds, as in ``WindGrid.sample`` (the rule is in ``uav_env.world.wind_grid``).
 """
 
 from __future__ import annotations

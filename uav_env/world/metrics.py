@@ -3,7 +3,8 @@ benchmark use.
 
 move_cost = k1 * L + k2 * max(0, z_q - z_p) + k3 * L * (W(p) + W(q)) / 2, with L the Euclidean length of the
 move in metres and W the threat (ISAA eq. 4: distance, climb and threat costs); the cost, the duration and the
-energy of each leg come from the flight model, :mod:`uav_env.world.flight`.
+energy of each leg come from the flight model, :mod:`uav_env.world.flight`. A path is flown from its start time t:
+each leg departs when the one before it arrives (``flight.fly_path``), and is costed and checked at that time.
 """
 
 from __future__ import annotations
@@ -13,14 +14,14 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from uav_env.world.flight import fly_legs
+from uav_env.world.flight import fly_legs, fly_path
 from uav_env.world.scenario import Scenario, as_points
 from uav_env.world.violations import Violation
 
 
 def move_cost(scenario: Scenario, p: np.ndarray, q: np.ndarray, t: float = 0.0) -> np.ndarray | float:
-    """Cost of flying straight from p to q (each (3,) or (N, 3) metres) with the weather at time t seconds: the
-    cost of :func:`uav_env.world.flight.fly_legs`.
+    """Cost of flying straight from p to q (each (3,) or (N, 3) metres) departing at time t seconds (q meets the
+    weather at the arrival time): the cost of :func:`uav_env.world.flight.fly_legs`.
 
     Returns a float for single points, an (N,) array otherwise.
     """
@@ -30,11 +31,12 @@ def move_cost(scenario: Scenario, p: np.ndarray, q: np.ndarray, t: float = 0.0) 
 
 
 def path_cost(scenario: Scenario, path: np.ndarray, t: float = 0.0) -> float:
-    """Sum of :func:`move_cost` over the legs of an (N, 3) path."""
+    """Sum of the legs' costs of an (N, 3) path flown from time t seconds, each leg departing when the one before it
+    arrives (:func:`uav_env.world.flight.fly_path`; without drifting cells, the sum of :func:`move_cost` at t)."""
     p = as_points(path)
     if len(p) < 2:
         return 0.0
-    return float(np.sum(move_cost(scenario, p[:-1], p[1:], t)))
+    return float(np.sum(fly_path(scenario, p[:-1], p[1:], t).cost))
 
 
 @dataclass(frozen=True)
@@ -119,11 +121,13 @@ def path_metrics(
     manoeuvre_threshold_deg: float = 1.0,
     tol: float = 1e-6,
 ) -> PathMetrics:
-    """Metrics of an (N, 3) path (metres) in a scenario, with the weather at time t seconds.
+    """Metrics of an (N, 3) path (metres) in a scenario, flown from time t seconds.
 
-    Length and cost are over the path's own legs; clearance, threat exposure (integral of W ds) and collisions
-    come from dense samples (``scenario.densify``). Manoeuvre counts are the fluid paper's f3 and f4 (eq. 8):
-    vertices where the flight-path angle (f3) or the heading (f4) changes by more than the threshold.
+    Length and cost are over the path's own legs, each flown when the UAV gets there (``flight.fly_path``: leg k
+    departs at t plus the durations before it); clearance, threat exposure (integral of W ds) and collisions come
+    from dense samples (``scenario.densify``), each at the departure time of its leg (as the env checks a leg).
+    Manoeuvre counts are the fluid paper's f3 and f4 (eq. 8): vertices where the flight-path angle (f3) or the
+    heading (f4) changes by more than the threshold.
     ``feasible`` holds when nothing is hit and every limit of ``scenario.limits`` is met (``tol`` slack).
     The one-path case of :func:`path_metrics_many` (the same code).
     """
@@ -186,13 +190,19 @@ def _metrics(
     gamma_lo = np.minimum.reduceat(gamma[own], leg_first)
     interior = own[:-1] & own[1:]  # vertex j + 1 between legs j and j + 1 of one path
     kappa = _group_max(curvatures(allp)[interior], leg_path[:-1][interior], n)
-    flight = fly_legs(scenario, allp[:-1], allp[1:], t)
-    dense, _, offsets = scenario.densify_many(pts)
+    begins = np.zeros(len(allp) - 1, dtype=bool)
+    begins[first] = True
+    flight = fly_path(scenario, allp[:-1], allp[1:], t, begins)
+    dense, leg, offsets = scenario.densify_many(pts)
+    per_sample = np.diff(offsets)
+    # the leg each sample lies on among all legs (a path's last vertex: its last leg)
+    own_leg = np.repeat(first, per_sample) + np.minimum(leg, np.repeat(sizes - 2, per_sample))
+    when = flight.depart_s[own_leg]  # each sample at its leg's departure time
     clearance = np.minimum.reduceat(scenario.clearance_at(dense), offsets[:-1])
     seg = np.linalg.norm(np.diff(dense, axis=0), axis=1)
-    w = scenario.threat_at(dense, t)
+    w = scenario.threat_at(dense, when)
     w_ds = 0.5 * (w[1:] + w[:-1]) * seg  # trapezoids of integral W ds (the last of each path is a joint)
-    codes = scenario.violations(dense, t)
+    codes = scenario.violations(dense, when)
     out = []
     for i in range(n):
         legs_i = slice(first[i], first[i] + sizes[i] - 1)

@@ -9,7 +9,10 @@ samples it at the scenario's points through the terrain's geographic frame:
   terrain is *masked*, not extrapolated into the mountain); below the lowest valid level the wind is that level's,
   above the highest the highest's;
 - linear in time between analyses; within ``hold_s`` (default 3 h, half the 6-hourly cycle of the GFS and ECMWF
-  analyses) before the first or after the last analysis the nearest analysis holds; further out is an error.
+  analyses) before the first or after the last analysis the nearest analysis holds; further out is an error. The
+  mission's start (``start_time``) must lie in that range, checked when the analysis is built. The scenario's
+  packed forecast (``uav_env.world.wind_grid``: what the flight model and the env's kernels sample) needs only the
+  start covered: a mission that outlasts the last analysis flies in it (there the last analysis holds for ever).
 
 :meth:`WindAnalysis.pack` samples it once on a regular grid over the terrain's window in terrain-following levels
 (heights above ground): :class:`PackedWind`, whose ``sample`` (trilinear in x, y, height above ground, linear in time)

@@ -6,6 +6,14 @@ grid over its window (x every ``dx``, y every ``dy`` metres) at fixed heights ab
 and linear in time, clamped at the edges. The flight model (so ``path_metrics`` and the planners) samples it here,
 and the env's kernels sample the same grid with the same arithmetic (``uav_env.world._wind_kernels``), so a leg
 takes the same time in both. Terrain-following levels keep the shear near the ground, where it is strongest.
+
+Time: the mission's start (t = 0) must be covered by every analysis, which
+:class:`uav_env.world.wind_analysis.WindAnalysis` checks when it is built (its ``start_time`` within its times,
+``hold_s`` included; otherwise an error naming the field, the value and the range). Once flying, a mission never
+fails on its clock: before the first packed time the first holds, after the last the last holds, however long the
+mission lasts (a mission that outlasts the last analysis flies in it), in :meth:`WindGrid.sample` and in the
+compiled sampler alike. The analysis sampled directly (``WindAnalysis.at``) keeps its stricter rule: an error
+beyond ``hold_s``.
 """
 
 from __future__ import annotations
@@ -44,8 +52,9 @@ class WindGrid:
         """The grid as one float64 array for the kernels: levels, times, then the values raveled."""
         return np.concatenate([self.levels, self.times, self.values.ravel()])
 
-    def sample(self, x: np.ndarray, y: np.ndarray, agl: np.ndarray, t: float) -> np.ndarray:
-        """(N, 3) wind at points x, y (metres) and heights above ground ``agl`` (metres), time t (seconds)."""
+    def sample(self, x: np.ndarray, y: np.ndarray, agl: np.ndarray, t: np.ndarray | float) -> np.ndarray:
+        """(N, 3) wind at points x, y (metres) and heights above ground ``agl`` (metres), time t (seconds; a scalar
+        or (N,), one per point). Before the first and after the last time the nearest one holds (see the module)."""
         nt, nx, ny, nz, _ = self.values.shape
         u = np.clip(np.asarray(x, dtype=float) / self.dx, 0.0, nx - 1.0)
         v = np.clip(np.asarray(y, dtype=float) / self.dy, 0.0, ny - 1.0)
@@ -56,21 +65,22 @@ class WindGrid:
         h = np.clip(np.asarray(agl, dtype=float), self.levels[0], self.levels[-1])
         k0 = np.clip(np.searchsorted(self.levels, h, side="right") - 1, 0, nz - 2)
         fk = ((h - self.levels[k0]) / (self.levels[k0 + 1] - self.levels[k0]))[:, None]
+        layers: tuple[tuple[np.ndarray | int, np.ndarray | float], ...]
         if nt > 1:
-            tc = min(max(float(t), self.times[0]), self.times[-1])
-            n0 = min(int(np.searchsorted(self.times, tc, side="right")) - 1, nt - 2)
-            ft = (tc - self.times[n0]) / (self.times[n0 + 1] - self.times[n0])
+            tc = np.clip(np.broadcast_to(np.asarray(t, dtype=float), u.shape), self.times[0], self.times[-1])
+            n0 = np.minimum(np.searchsorted(self.times, tc, side="right") - 1, nt - 2)
+            ft = ((tc - self.times[n0]) / (self.times[n0 + 1] - self.times[n0]))[:, None]
             layers = ((n0, 1.0 - ft), (n0 + 1, ft))
         else:
             layers = ((0, 1.0),)
         i1 = np.minimum(i0 + 1, nx - 1)
         j1 = np.minimum(j0 + 1, ny - 1)
         out = np.zeros((len(u), 3))
+        g = self.values
         for n, wt in layers:
-            g = self.values[n]
 
-            def col(i: np.ndarray, j: np.ndarray, g: np.ndarray = g) -> np.ndarray:
-                return g[i, j, k0] + fk * (g[i, j, k0 + 1] - g[i, j, k0])
+            def col(i: np.ndarray, j: np.ndarray, n: np.ndarray | int = n) -> np.ndarray:
+                return g[n, i, j, k0] + fk * (g[n, i, j, k0 + 1] - g[n, i, j, k0])
 
             c00, c01, c10, c11 = col(i0, j0), col(i0, j1), col(i1, j0), col(i1, j1)
             a = c00 + fv * (c01 - c00)

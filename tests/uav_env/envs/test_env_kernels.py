@@ -75,10 +75,14 @@ def test_threat_and_cost_equal_world_model(busy: Scenario, t: float) -> None:
     p = _points(busy, rng, 20_000)
     q = p + rng.normal(0.0, 80.0, p.shape)
     fpar, ipar, _, objs, _ = _table(busy).args()
-    th, co = K.threats_and_costs(fpar, ipar, objs, 1, p, q, t)
+    arrive = t + np.linalg.norm(q - p, axis=1) / busy.limits.speed_mps  # still air: the leg's end is met then
+    th, co = K.threats_and_costs(fpar, ipar, objs, 1, p, q, t, arrive)
     np.testing.assert_allclose(th, busy.threat_at(q, t), rtol=0, atol=1e-12)
     np.testing.assert_allclose(co, move_cost(busy, p, q, t), rtol=1e-12, atol=1e-9)
     assert (th > 0).any() and (th == 0).any()
+    # the drifting cells moved while the UAV flew: q's threat at the departure time would give other costs
+    _, at_departure = K.threats_and_costs(fpar, ipar, objs, 1, p, q, t, np.full(len(p), t))
+    assert not np.allclose(at_departure, co, rtol=1e-9, atol=1e-6)
 
 
 def _patch_points(busy: Scenario, pts: np.ndarray, psi: np.ndarray, k: int, spacing_m: float):

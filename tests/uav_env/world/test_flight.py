@@ -8,6 +8,7 @@ code under test another way.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -123,7 +124,10 @@ def test_the_compiled_rules_equal_the_python_ones_on_random_legs() -> None:
 
 
 def test_the_env_kernels_fly_a_leg_as_the_flight_model() -> None:
-    s = load_scenario("jacksboro")
+    """Cost, duration and energy of the kernels' leg equal the flight model's, the end meeting the drifting cells at
+    the arrival time in both."""
+    base = load_scenario("jacksboro")
+    s = base.replace(weather=tuple(dataclasses.replace(c, velocity=(6.0, -4.0)) for c in base.weather))
     w = world_of(s, False)
     rng = np.random.default_rng(3)
     fpar = w.fpar[None, :]
@@ -133,11 +137,12 @@ def test_the_env_kernels_fly_a_leg_as_the_flight_model() -> None:
     q = p + rng.normal(0.0, 80.0, (500, 3))
     leg = fly_legs(s, p, q, t=30.0)
     for i in range(500):
-        cost = K.leg_cost(fpar, ipar, w.objs, 0, *p[i], *q[i], 30.0)
         duration, energy = K.leg_flight(fpar, 0, leg.length_m[i], q[i, 2] - p[i, 2])
+        cost = K.leg_cost(fpar, ipar, w.objs, 0, *p[i], *q[i], 30.0, 30.0 + duration)
         assert cost == pytest.approx(leg.cost[i], rel=1e-12)
         assert duration == pytest.approx(leg.duration_s[i], rel=1e-12)
         assert energy == pytest.approx(leg.energy_j[i], rel=1e-9, abs=1e-9)
+    assert not np.allclose(leg.cost, fly_legs(base, p, q, t=30.0).cost)  # the drift mattered
 
 
 def test_the_fluid_preset_flies_the_papers_aircraft() -> None:

@@ -79,8 +79,29 @@ def test_move_cost_follows_a_drifting_cell() -> None:
     p, q = np.array([700.0, 500.0, 200.0]), np.array([750.0, 500.0, 200.0])
     # t = 0: d = 400 and 450 >= R, W = 0: 0.6 * 50 = 30
     assert move_cost(sc, p, q, t=0.0) == pytest.approx(30.0)
-    # t = 20 s: the centre has moved 200 m east to (500, 500): the ring move above, 33.75
-    assert move_cost(sc, p, q, t=20.0) == pytest.approx(33.75)
+    # departing at t = 20 s: the centre has moved 200 m east to (500, 500), so p (d = 200) has W = 0.5; the leg
+    # takes 50 m / 25 m/s = 2 s and q is met at t = 22 s, when the centre is at 520: d = 230, W = 0.35, so
+    # 0.6 * 50 + 0.2 * 50 * (0.5 + 0.35) / 2 = 34.25 (the end at the departure time would give 33.75)
+    assert sc.limits.speed_mps == 25.0
+    assert move_cost(sc, p, q, t=20.0) == pytest.approx(34.25)
+
+
+def test_a_path_meets_drifting_cells_when_it_gets_there() -> None:
+    """path_cost and path_metrics fly leg k at t0 + d_0 + ... + d_{k-1}: the three 50 m legs of this path (2 s
+    each) depart at 20, 22 and 24 s, and each end is met 2 s later."""
+    drifting = WeatherCell(center=(300.0, 500.0), core_radius=100.0, influence_radius=300.0, velocity=(10.0, 0.0))
+    sc = scen(weights=(0.6, 0.2, 0.2), weather=(drifting,))
+    path = np.array([[700.0, 500.0, 200.0], [750.0, 500.0, 200.0], [800.0, 500.0, 200.0], [850.0, 500.0, 200.0]])
+    legs = [move_cost(sc, path[k], path[k + 1], t=20.0 + 2.0 * k) for k in range(3)]
+    # W at x, time t: (300 - (x - 300 - 10 t)) / 200 within R: legs (0.5, 0.35), (0.35, 0.2), (0.2, 0.05)
+    np.testing.assert_allclose(legs, [34.25, 32.75, 31.25], rtol=1e-12)
+    assert path_cost(sc, path, t=20.0) == pytest.approx(sum(legs), rel=1e-12)
+    m = path_metrics(sc, path, t=20.0)
+    assert m.cost == path_cost(sc, path, t=20.0)
+    assert m.duration_s == pytest.approx(6.0)
+    # still cells: the same path costs the sum of its moves at one time, whatever the time
+    still = scen(weights=(0.6, 0.2, 0.2), weather=(WeatherCell((500.0, 500.0), 100.0, 300.0),))
+    assert path_cost(still, path, t=20.0) == float(np.sum(move_cost(still, path[:-1], path[1:], 0.0)))
 
 
 def test_move_cost_vectorised_equals_the_single_moves() -> None:

@@ -254,3 +254,57 @@ def test_pickles_and_replaces() -> None:
     np.testing.assert_array_equal(b.at([-84.0], [36.6], [2000.0], t=3600.0), a.at([-84.0], [36.6], [2000.0], t=3600.0))
     later = dataclasses.replace(a, start_time=np.datetime64("2010-10-26T18:00"))
     assert later.at([-84.0], [36.6], [1500.0])[0, 0] == pytest.approx(11.0)
+
+
+def test_the_packed_forecast_holds_the_last_analysis_for_a_mission_that_outlasts_it() -> None:
+    """The rule of uav_env.world.wind_grid: the start must be covered (checked when the analysis is built); once
+    flying, the first analysis holds before it and the last after it, for ever, in the Python sampler and the
+    compiled one alike, while the analysis sampled directly refuses a time beyond hold_s."""
+    from uav_env.world import _wind_kernels as WK
+
+    a = _analysis(nt=2)  # analyses at 0 and 6 h from the start; u = level index + 10 * time index
+    s = load_scenario("jacksboro").replace(fields=(a,))
+    g = s.wind_grid()
+    np.testing.assert_allclose(g.times, [0.0, 6 * 3600.0])
+    flat = g.flat()
+    nt, nx, ny, nz, _ = g.values.shape
+    x, y, agl = np.array([3000.0, 20_000.0]), np.array([4000.0, 25_000.0]), np.array([80.0, 1500.0])
+    last = g.sample(x, y, agl, 6 * 3600.0)
+    first = g.sample(x, y, agl, 0.0)
+    assert np.all(last[:, 0] - first[:, 0] == pytest.approx(10.0))  # the two analyses differ by 10 m/s in u
+    for t, want in ((-7200.0, first), (10 * 3600.0, last), (30 * 86400.0, last)):
+        np.testing.assert_array_equal(g.sample(x, y, agl, t), want)
+        for i in range(2):
+            got = WK.sample_wind(flat, 0, nx, ny, nz, nt, g.dx, g.dy, x[i], y[i], agl[i], t)
+            np.testing.assert_allclose(got, want[i], rtol=1e-12, atol=1e-12)
+    # a time per point: each point's own time, as if sampled alone
+    per_point = g.sample(x, y, agl, np.array([3 * 3600.0, 30 * 86400.0]))
+    np.testing.assert_array_equal(per_point[0], g.sample(x[:1], y[:1], agl[:1], 3 * 3600.0)[0])
+    np.testing.assert_array_equal(per_point[1], last[1])
+    with pytest.raises(ValueError, match=r"t=36000.0 s \(2010-10-26T22:00\) is not covered by analysis 'array'"):
+        a.at([-84.0], [36.6], [1500.0], t=10 * 3600.0)
+    with pytest.raises(ValueError, match=r"WindAnalysis.start_time=.*2010-10-25T12:00.* is not covered by analysis"):
+        _analysis(nt=2, start_time="2010-10-25T12:00")
+
+
+def test_a_path_in_a_changing_analysis_flies_each_leg_at_its_own_time() -> None:
+    """fly_path's departure times are the sequential ones (each leg at the arrival of the one before it), though
+    the durations depend on those times (the analyses differ by 10 m/s in 6 h)."""
+    from uav_env.world.flight import fly_legs, fly_path
+
+    a = _analysis(nt=2, start_time=np.datetime64("2010-10-26T14:59"))  # 3 h 1 min before the second analysis
+    s = load_scenario("jacksboro").replace(fields=(a,))
+    rng = np.random.default_rng(4)
+    p = np.column_stack([rng.uniform(2000, 20_000, 40), rng.uniform(2000, 20_000, 40), rng.uniform(1500, 2000, 40)])
+    path = np.cumsum(np.vstack([p[:1], rng.normal(0.0, 400.0, (39, 3)) * [1.0, 1.0, 0.05]]), axis=0)
+    flight = fly_path(s, path[:-1], path[1:], 0.0)
+    t, times, durations = 0.0, [], []
+    for k in range(len(path) - 1):
+        leg = fly_legs(s, path[k], path[k + 1], t)
+        times.append(t)
+        durations.append(float(leg.duration_s[0]))
+        t = t + float(leg.duration_s[0])
+    np.testing.assert_allclose(flight.depart_s, times, rtol=1e-12)
+    np.testing.assert_allclose(flight.duration_s, durations, rtol=1e-12)
+    at_start = fly_legs(s, path[:-1], path[1:], 0.0).duration_s
+    assert not np.allclose(at_start, durations, rtol=1e-6)  # the time mattered
