@@ -9,6 +9,7 @@ are tested equal to :class:`Scenario` and :func:`uav_env.world.metrics.move_cost
 from __future__ import annotations
 
 import copy
+import functools
 import math
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, fields
@@ -80,6 +81,12 @@ class LazyPathMetrics(Mapping[str, Any]):
 
 
 MAX_SHIELD_LEGS = 20
+
+
+@functools.cache
+def dryden(severity: str) -> DrydenTurbulence:
+    """The Dryden turbulence of a severity, built once (every reset draws its initial state)."""
+    return DrydenTurbulence(severity)  # type: ignore[arg-type]
 
 
 def check_shield_legs(v: object) -> None:
@@ -244,7 +251,7 @@ class EnvConfig:
         ``cfg[C_GUST]`` their starts; the same array when there are neither)."""
         out = cfg
         if self.turbulence is not None:
-            row, table = DrydenTurbulence(self.turbulence).pack()
+            row, table = dryden(self.turbulence).pack()
             out = np.concatenate([out, row, table])
             out[K.C_TURB] = len(cfg)
         gusts = self.discrete_gusts()
@@ -268,7 +275,7 @@ class EnvConfig:
 
     def turbulence_state(self, rng: np.random.Generator, n: int) -> np.ndarray | None:
         """(n, 5) Dryden states drawn from ``rng`` (the stationary law; None without turbulence)."""
-        return None if self.turbulence is None else DrydenTurbulence(self.turbulence).initial_state(rng, n)
+        return None if self.turbulence is None else dryden(self.turbulence).initial_state(rng, n)
 
     def set_action_options(self, cfg: np.ndarray) -> None:
         """Write the options of the actions (the shield's legs, the dead-end masks) into the kernels' ``cfg``."""
@@ -447,8 +454,9 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         self.config.set_action_options(self._cfg)
         self._cfg = self.config.with_weather(self._cfg)
         self._state = State.zeros(1)
-        self._weather_draws: list[tuple[np.ndarray, np.ndarray]] = []  # this episode's block of weather draws
+        self._weather_draws = (np.zeros((0, 5)), np.zeros((0, 12)))  # a block of draws: normals, uniforms
         self._weather_at = 0
+        self._stochastic = self.config.turbulence is not None or self.config.gusts is not None  # draws per step
         self._weather_slots: tuple[np.ndarray | None, np.ndarray | None] | None = None  # views into the state
         self._out = StepOut.zeros(1, self.obs_type.size)
         self._act_f = np.zeros((1, 2))
@@ -478,7 +486,8 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         self.scenario = scenario
         reset_states(self._table, self._zero_ids, self.discrete, self._state, self._active)
         self._state.wst[:] = 0.0  # new weather: no gusts yet, and a turbulence state from the stationary law
-        self._weather_draws, self._weather_at = [], 0
+        if seed is not None:  # a new generator: the block drawn from the old one is dropped
+            self._weather_draws, self._weather_at = (np.zeros((0, 5)), np.zeros((0, 12))), 0
         turb = self.config.turbulence_state(self.np_random, 1)
         if turb is not None:
             self._state.wst[:, K.WS_D0 : K.WS_D0 + 5] = turb
@@ -497,7 +506,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
             gym.logger.warn("step() called after the episode ended (terminated or truncated); call reset() first")
             obs, info = self._last  # type: ignore[misc]
             return obs.copy(), 0.0, self._done[0], self._done[1], copy.deepcopy(info)
-        if self.config.turbulence is not None or self.config.gusts is not None:
+        if self._stochastic:
             self._draw_weather()
         S.step(
             self.discrete, self._act_f, self._act_i, self._active, self._table.tables, self._cfg, self._state, self._out
@@ -531,14 +540,15 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _draw_weather(self) -> None:
         """The draws of this step's weather from the env's generator: the turbulence's normals and a gust's
-        uniforms, taken from blocks of 64 steps (one generator call per block; reset drops the rest), copied into
-        the state's slots of the models the env has (through views made once: this runs every step)."""
+        uniforms, taken from blocks of 64 steps (one generator call per model and block; a reset with a seed
+        drops the rest of the block, a reset without one goes on with it), copied into the state's slots of the
+        models the env has (through views made once: this runs every step)."""
         at = self._weather_at
-        if at >= len(self._weather_draws):
+        if at >= len(self._weather_draws[0]):
             n = 64
             normals = self.np_random.standard_normal((n, 5)) if self.config.turbulence is not None else np.zeros((n, 5))
             uniforms = self.np_random.random((n, 12)) if self.config.gusts is not None else np.zeros((n, 12))
-            self._weather_draws = list(zip(normals, uniforms, strict=True))
+            self._weather_draws = (normals, uniforms)
             at = 0
         slots = self._weather_slots
         if slots is None:  # (made again after unpickling: a view does not survive a copy)
@@ -547,12 +557,11 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
                 wst[K.WS_N0 : K.WS_N0 + 5] if self.config.turbulence is not None else None,
                 wst[K.WS_GU : K.WS_GU + 12] if self.config.gusts is not None else None,
             )
-        normals, uniforms = self._weather_draws[at]
         self._weather_at = at + 1
         if slots[0] is not None:
-            slots[0][:] = normals
+            slots[0][:] = self._weather_draws[0][at]
         if slots[1] is not None:
-            slots[1][:] = uniforms
+            slots[1][:] = self._weather_draws[1][at]
 
     def _set_action(self, action: Any) -> None:
         if self.discrete:

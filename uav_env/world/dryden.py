@@ -206,8 +206,8 @@ class DrydenTurbulence:
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
             raise ValueError(f"n={n!r} must be an int >= 0 (the number of envs)")
         x = rng.standard_normal((int(n), N_STATE))
-        x[:, 2] = 0.5 * (x[:, 1] + x[:, 2])  # (z1, z2) = chol(P) (n1, n2), chol(P) = [[1, 0], [1/2, 1/2]]
-        x[:, 4] = 0.5 * (x[:, 3] + x[:, 4])
+        # (z1, z2) = chol(P) (n1, n2), chol(P) = [[1, 0], [1/2, 1/2]], for the v (columns 1, 2) and w (3, 4) filters
+        x[:, 2::2] = 0.5 * (x[:, 1::2] + x[:, 2::2])
         return x
 
     def gust(self, state: np.ndarray, h_agl_m: Any) -> np.ndarray:
