@@ -5,9 +5,11 @@ Rows: steps/s of ``gym.make(id, scenario=...)`` for CartPole-v1, UAVTerrain-v0 a
 envs at each ``--envs`` count (``benchmark_vector_step``); the median time of a reset that draws a new random
 scenario; and, per env, of a vector-env reset from a pool of ``--pool-size`` scenarios (with the first reset after
 8 of them are replaced). Each steps/s case is the best of ``--rounds`` runs (the CartPole runs interleaved with the
-others), so that a busy shared machine disturbs the ratio less. Targets (issue 6): single env >= 0.25 x CartPole,
+others), so that a busy shared machine disturbs the ratio less; ``--cpu-time`` times the single envs in this
+process's CPU time instead (the cores other people take away are not counted). The windy cases (``--wind``) also
+show their step time over the still-air step of the same id. Targets (issue 6): single env >= 0.25 x CartPole,
 vector env at 1024 envs >= 1,000,000 env-steps/s, random reset < 50 ms; (issue 16) reset from a pool < 20 us per
-env. Example:
+env; (issue 26) a step in wind, shear and moderate turbulence at most 1.15 x the still-air step. Example:
 
     python scripts/bench_env.py --duration 3 --rounds 3 --envs 1 64 256 1024
 """
@@ -25,6 +27,22 @@ from gymnasium.utils.performance import benchmark_step, benchmark_vector_step
 import uav_env  # noqa: F401  (registers the ids)
 
 IDS = ("UAVTerrain-v0", "UAVTerrainDiscrete-v0")
+
+
+def cpu_steps_per_s(env: gym.Env, duration: float, seed: int) -> float:
+    """Steps/s of ``env`` with random actions, resets included (as ``benchmark_step``), in this process's CPU time
+    (``time.process_time``), for at least ``duration`` CPU seconds."""
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    steps, t0, spent = 0, time.process_time(), 0.0
+    while spent < duration:
+        for _ in range(100):
+            _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+            if terminated or truncated:
+                env.reset()
+        steps += 100
+        spent = time.process_time() - t0
+    return steps / spent
 
 
 def reset_times(env_id: str, n: int, seed: int) -> float:
@@ -86,6 +104,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--shield", type=int, default=3, help="shield_legs of the shielded single-env case")
     parser.add_argument("--pool-size", type=int, default=64, help="random scenarios of the pool-reset case")
     parser.add_argument("--threads", action="store_true", help="vector envs spread over numba threads")
+    parser.add_argument(
+        "--cpu-time", action="store_true", help="time the single envs in CPU time (a shared, busy machine)"
+    )
     parser.add_argument("--rounds", type=int, default=3, help="repeats of each case; the best is reported")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
@@ -110,16 +131,21 @@ def main(argv: list[str] | None = None) -> int:
                 for env_id in IDS
             }
         )
+    timer = cpu_steps_per_s if args.cpu_time else benchmark_step
     for env_id in list(singles)[1:]:
-        benchmark_step(singles[env_id], target_duration=1, seed=args.seed)  # warm-up: numba, caches
+        timer(singles[env_id], 1, args.seed)  # warm-up: numba, caches
     best = dict.fromkeys(singles, 0.0)
     for _ in range(args.rounds):
         for name, env in singles.items():
-            best[name] = max(best[name], benchmark_step(env, target_duration=args.duration, seed=args.seed))
+            best[name] = max(best[name], timer(env, args.duration, args.seed))
     cart = best["CartPole-v1"]
     for name, sps in best.items():
         case = name if name == "CartPole-v1" else f"{name} ({args.scenario})"
-        rows.append(("single env", case, f"{sps:,.0f} steps/s", f"{sps / cart:.2f} x CartPole"))
+        note = f"{sps / cart:.2f} x CartPole"
+        still = name.split(" in ")[0]
+        if still != name:  # a windy case: its step over the still-air step of its id
+            note += f", step {best[still] / sps:.3f} x still air"
+        rows.append(("single env", case, f"{sps:,.0f} steps/s" + (" (CPU)" if args.cpu_time else ""), note))
     for env_id in IDS:
         for n in args.envs:
             venv = gym.make_vec(
