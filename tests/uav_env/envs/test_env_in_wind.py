@@ -153,6 +153,24 @@ def _durations(env: gym.Env, seed: int, n: int = 30) -> list[float]:
 
 
 @pytest.mark.parametrize("env_id", IDS)
+def test_a_copied_env_meets_the_same_turbulence_and_gusts(env_id: str) -> None:
+    """The env takes its weather draws in blocks, written into its state through views; a pickled or deep-copied
+    env mid-episode goes on with the same draws (its own views), and a reset without a seed goes on with the
+    block (a reset with the same seed gives the same legs again)."""
+    import copy
+    import pickle
+
+    weather = {"wind": {"speed_mps": 6.0, "from_deg": 0.0}, "turbulence": "severe", "gusts": {"rate_per_min": 6.0}}
+    env = gym.make(env_id, scenario="jacksboro", **weather).unwrapped
+    act = np.zeros(2, dtype=np.float32) if env_id == "UAVTerrain-v0" else 4
+    first = _durations(env, seed=3, n=3)
+    copies = [pickle.loads(pickle.dumps(env)), copy.deepcopy(env)]
+    legs = [[e.step(act)[4]["leg"]["duration_s"] for _ in range(5)] for e in (env, *copies)]
+    assert legs[0] == legs[1] == legs[2] and len(set(legs[0])) == 5
+    assert _durations(env, seed=3, n=3) == first
+
+
+@pytest.mark.parametrize("env_id", IDS)
 def test_turbulence_is_seeded_and_makes_the_legs_vary(env_id: str) -> None:
     kw = {"scenario": "jacksboro", "wind": {"speed_mps": 6.0, "from_deg": 0.0}}
     calm = _durations(gym.make(env_id, **kw), seed=5)
