@@ -9,6 +9,7 @@ are tested equal to :class:`Scenario` and :func:`uav_env.world.metrics.move_cost
 from __future__ import annotations
 
 import copy
+import functools
 import math
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, fields
@@ -80,6 +81,12 @@ class LazyPathMetrics(Mapping[str, Any]):
 
 
 MAX_SHIELD_LEGS = 20
+
+
+@functools.cache
+def dryden(severity: str) -> DrydenTurbulence:
+    """The Dryden turbulence of a severity, built once (every reset draws its initial state)."""
+    return DrydenTurbulence(severity)  # type: ignore[arg-type]
 
 
 def check_shield_legs(v: object) -> None:
@@ -287,7 +294,7 @@ class EnvConfig:
         out = cfg
         severities = self.severities()
         if severities:
-            blocks = [np.concatenate(DrydenTurbulence(s).pack()) for s in severities]
+            blocks = [np.concatenate(dryden(s).pack()) for s in severities]
             out = np.concatenate([out, *blocks])
             out[K.C_TURB] = len(cfg)
         gusts = self.discrete_gusts()
@@ -312,7 +319,7 @@ class EnvConfig:
     def turbulence_state(self, rng: np.random.Generator, n: int) -> np.ndarray | None:
         """(n, 5) Dryden states drawn from ``rng`` (the stationary law; None without turbulence)."""
         severities = self.severities()  # the stationary law of the state does not depend on the severity
-        return DrydenTurbulence(severities[0]).initial_state(rng, n) if severities else None
+        return dryden(severities[0]).initial_state(rng, n) if severities else None
 
     def set_action_options(self, cfg: np.ndarray) -> None:
         """Write the options of the actions (the shield's legs, the dead-end masks) into the kernels' ``cfg``."""
@@ -456,8 +463,9 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
     (row = ahead, column = left), and the optional slots; slot by slot in the slot table of
     :mod:`uav_env.envs.slots` (shown on the docs page "The Gymnasium environments").
 
-    Reward: -move_cost(previous, new) / (k1 * step_m) (the world model's cost with the threat at the departure time
-    t, so a return is the negative scaled planner cost of the flown path),
+    Reward: -move_cost(previous, new) / (k1 * step_m) (the world model's cost: the threat of the leg's start at the
+    departure time t, of its end at the arrival time, so a return is the negative scaled ``path_cost`` of the flown
+    path),
     + ``goal_bonus`` on success, - ``crash_penalty`` on a collision; the terms are in ``info["reward_terms"]``.
 
     Terminated: the goal is within one leg (3D), or the leg hits something (the dense check of
@@ -490,7 +498,10 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         self.config.set_action_options(self._cfg)
         self._cfg = self.config.with_weather(self._cfg)
         self._state = State.zeros(1)
-        self._weather_draws, self._weather_at = np.zeros((0, 17)), 0  # this episode's block of weather draws
+        self._weather_draws = (np.zeros((0, 5)), np.zeros((0, 12)))  # a block of draws: normals, uniforms
+        self._weather_at = 0
+        self._stochastic = self.config.turbulence is not None or self.config.gusts is not None  # draws per step
+        self._weather_slots: tuple[np.ndarray | None, np.ndarray | None] | None = None  # views into the state
         self._out = StepOut.zeros(1, self.obs_type.size)
         self._act_f = np.zeros((1, 2))
         self._act_i = np.zeros(1, dtype=np.int64)
@@ -518,7 +529,8 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
             self._table = WorldTable([world])
         self.scenario = scenario
         reset_states(self._table, self._zero_ids, self.discrete, self._state, self._active)
-        self._weather_draws, self._weather_at = np.zeros((0, 17)), 0
+        if seed is not None:  # a new generator: the block drawn from the old one is dropped
+            self._weather_draws, self._weather_at = (np.zeros((0, 5)), np.zeros((0, 12))), 0
         self.config.start_weather(self._state.wst, self.np_random)  # no gusts yet, the turbulence's state and severity
         self.obs_type.observe(self._table, self._cfg, self._state, self._active, self._out.obs)
         self._path = [tuple(self._state.fst[0, :3].tolist())]
@@ -535,7 +547,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
             gym.logger.warn("step() called after the episode ended (terminated or truncated); call reset() first")
             obs, info = self._last  # type: ignore[misc]
             return obs.copy(), 0.0, self._done[0], self._done[1], copy.deepcopy(info)
-        if self.config.turbulence is not None or self.config.gusts is not None:
+        if self._stochastic:
             self._draw_weather()
         S.step(
             self.discrete, self._act_f, self._act_i, self._active, self._table.tables, self._cfg, self._state, self._out
@@ -569,17 +581,28 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _draw_weather(self) -> None:
         """The draws of this step's weather from the env's generator: the turbulence's normals and a gust's
-        uniforms, taken from blocks of 64 steps (one generator call per block; reset drops the rest)."""
-        if self._weather_at >= len(self._weather_draws):
+        uniforms, taken from blocks of 64 steps (one generator call per model and block; a reset with a seed
+        drops the rest of the block, a reset without one goes on with it), copied into the state's slots of the
+        models the env has (through views made once: this runs every step)."""
+        at = self._weather_at
+        if at >= len(self._weather_draws[0]):
             n = 64
             normals = self.np_random.standard_normal((n, 5)) if self.config.turbulence is not None else np.zeros((n, 5))
             uniforms = self.np_random.random((n, 12)) if self.config.gusts is not None else np.zeros((n, 12))
-            self._weather_draws = np.concatenate([normals, uniforms], axis=1)
-            self._weather_at = 0
-        row = self._weather_draws[self._weather_at]
-        self._weather_at += 1
-        self._state.wst[0, K.WS_N0 : K.WS_N0 + 5] = row[:5]
-        self._state.wst[0, K.WS_GU : K.WS_GU + 12] = row[5:]
+            self._weather_draws = (normals, uniforms)
+            at = 0
+        slots = self._weather_slots
+        if slots is None:  # (made again after unpickling: a view does not survive a copy)
+            wst = self._state.wst[0]
+            slots = self._weather_slots = (
+                wst[K.WS_N0 : K.WS_N0 + 5] if self.config.turbulence is not None else None,
+                wst[K.WS_GU : K.WS_GU + 12] if self.config.gusts is not None else None,
+            )
+        self._weather_at = at + 1
+        if slots[0] is not None:
+            slots[0][:] = self._weather_draws[0][at]
+        if slots[1] is not None:
+            slots[1][:] = self._weather_draws[1][at]
 
     def _set_action(self, action: Any) -> None:
         if self.discrete:
@@ -632,6 +655,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
         state["_renderer"] = None  # figures do not pickle; a copy draws its own
+        state["_weather_slots"] = None  # views into the state: the copy makes its own
         return state
 
 
