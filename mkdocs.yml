@@ -86,6 +86,7 @@ nav:
       - "What shaping and warm starts buy": results/shaping-study.md
       - Training speed against CartPole: results/training.md
       - Training speed by PPO layout: results/training_sweep.md
+      - Training speed in wind: results/training_wind.md
       - Planning on any DEM, in bounded memory: results/resolution.md
       - The fluid planner over mountains: results/fluid.md
       - Experiment log:
