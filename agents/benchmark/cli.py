@@ -34,7 +34,8 @@ def main(argv: list[str] | None = None) -> int:
 
     p = argparse.ArgumentParser(prog="uav-compare", description=__doc__)
     p.add_argument("--quick", action="store_true", help="the 6-scenario quick suite (about two minutes)")
-    p.add_argument("--suite", default="test", choices=["test", "validation", "quick", "drift", "wind", "presets"])
+    suites = ["test", "validation", "quick", "drift", "wind", "drift-wind", "presets", "gfs"]
+    p.add_argument("--suite", default="test", choices=suites)
     p.add_argument("--n", type=int, help="only the first n scenarios of the suite")
     dem_help = f"DEM of the suite's windows (a sample name or a file; default {DEFAULT_DEM}); not with presets"
     p.add_argument("--dem", help=dem_help)
@@ -90,23 +91,24 @@ def main(argv: list[str] | None = None) -> int:
             plotly_go()
         except ImportError as exc:
             raise ImportError(f"--html: {exc}") from None
-    if name == "presets" and args.dem is not None:
+    fixed = name in ("presets", "gfs")  # suites of presets, each on its own terrain
+    if fixed and args.dem is not None:
         raise ValueError(
-            f"--dem {args.dem!r} does not apply to --suite presets (each preset has its own terrain); "
-            "leave --dem out, or use a generated suite (test, validation, quick, drift, wind)"
+            f"--dem {args.dem!r} does not apply to --suite {name} (each preset has its own terrain); "
+            "leave --dem out, or use a generated suite (test, validation, quick, drift, wind, drift-wind)"
         )
     dem = args.dem if args.dem is not None else DEFAULT_DEM
     window = None if args.window_km is None else _window_km(args.window_km)
-    if name == "presets" and window is not None:
+    if fixed and window is not None:
         raise ValueError(f"--window-km {args.window_km!r} does not apply to --suite presets (each has its terrain)")
-    if name != "presets":
+    if not fixed:
         from agents.benchmark.suites import window_for
 
         window_m, note = window_for(name, dem, window)
         if note:
             print(f"note: {note}")
         window = window_m if (window is not None or note) else None
-    entries = suite(name, dem=None if name == "presets" else dem, n=args.n, window_m=window)
+    entries = suite(name, dem=None if fixed else dem, n=args.n, window_m=window)
     windy = any(e.scenario.wind_fields for e in entries)
     specs = _policy_specs(args, name in SUITES and SUITES[name].drift_speed_mps[1] > 0, windy)
     bar: tqdm | None = None
@@ -132,7 +134,7 @@ def main(argv: list[str] | None = None) -> int:
         summaries = write_report(records, out)
         if windy:
             print(f"wrote {write_wind_table(records, entries, out)}")
-        where = "each preset's own terrain" if name == "presets" else dem
+        where = "each preset's own terrain" if fixed else dem
         print(f"suite {name}: {len(entries)} scenarios over {where}")
         print(to_markdown(summaries))
         _plots(out, summaries, entries, paths, args.models if not args.no_agents else None)

@@ -55,8 +55,15 @@ SUITES: dict[str, SuiteSpec] = {
     # wind: a sheared wind of 0-15 m/s at 10 m (more aloft) from any direction, with its slope-induced vertical part;
     # the cost is the flight time (what the wind changes most)
     "wind": SuiteSpec(n=30, seed=5_000, wind=WindDraw(speed_mps=(0.0, 15.0)), objective="time"),
+    # the two at once: cells drifting across the route in a wind of 0-15 m/s, under the time objective
+    "drift-wind": SuiteSpec(
+        n=30, seed=6_000, drift_speed_mps=(4.0, 8.0), wind=WindDraw(speed_mps=(0.0, 15.0)), objective="time"
+    ),
 }
 PRESET_SUITE = ("jacksboro", "eaco-simple", "eaco-complex", "fluid-paper")
+GFS_SUITE = ("jacksboro-gfs", "white-mountains-gfs")
+"""Suite ``gfs``: the presets in the real GFS analysis (``uav_env.io.weather_presets``; they need the shared weather
+file), flown under the time objective."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,22 +110,27 @@ def suite(
     n: int | None = None,
     window_m: tuple[float, float] | None = None,
 ) -> list[SuiteEntry]:
-    """The scenarios of suite ``name`` ("validation", "test", "quick", "drift", "wind" or "presets"), at most ``n``.
+    """The scenarios of suite ``name`` ("validation", "test", "quick", "drift", "wind", "drift-wind", "presets" or
+    "gfs"), at most ``n``.
 
     ``dem`` is the DEM the generated suites draw their windows from (None: the embedded ``"jacksboro"``); the
     presets have their own terrains, so a ``dem`` with ``"presets"`` is an error (it would be ignored).
     ``window_m``: the windows' (width, height) in metres (default: the suite's, fitted to a smaller DEM, see
     :func:`window_for`)."""
-    if name == "presets":
+    if name in ("presets", "gfs"):
+        presets = PRESET_SUITE if name == "presets" else GFS_SUITE
         if dem is not None or window_m is not None:
             what = f"dem={str(dem)!r}" if dem is not None else f"window_m={window_m!r}"
-            raise ValueError(f"{what} does not apply to suite 'presets' (each preset has its own terrain)")
-        if n is not None and not 1 <= n <= len(PRESET_SUITE):
-            raise ValueError(f"n={n!r} must lie in [1, {len(PRESET_SUITE)}] for suite 'presets'")
-        names = PRESET_SUITE[: n if n is not None else None]
-        return [SuiteEntry(f"presets/{p}", load_scenario(p)) for p in names]
+            raise ValueError(f"{what} does not apply to suite {name!r} (each preset has its own terrain)")
+        if n is not None and not 1 <= n <= len(presets):
+            raise ValueError(f"n={n!r} must lie in [1, {len(presets)}] for suite {name!r}")
+        names = presets[: n if n is not None else None]
+        scenarios = [load_scenario(p) for p in names]
+        if name == "gfs":
+            scenarios = [s.replace(objective=Objective("time")) for s in scenarios]
+        return [SuiteEntry(f"{name}/{p}", s) for p, s in zip(names, scenarios, strict=True)]
     if name not in SUITES or SUITES[name].n == 0:
-        valid = [k for k, v in SUITES.items() if v.n > 0] + ["presets"]
+        valid = [k for k, v in SUITES.items() if v.n > 0] + ["presets", "gfs"]
         raise ValueError(f"unknown suite {name!r}; valid suites: {valid}")
     spec = SUITES[name]
     if n is not None and (isinstance(n, bool) or not isinstance(n, (int, np.integer))):

@@ -62,3 +62,15 @@ def test_the_weather_options_reach_every_policy_and_its_fingerprint():
     assert {"isaa-blind", "isaa-replan"} <= {s.name for s in specs}
     with pytest.raises(ValueError, match=r"--gusts -1\.0 must be a rate > 0"):
         weather_options(None, -1.0)
+
+
+def test_the_drift_wind_suite_has_both_and_the_gfs_suite_its_real_analysis(weather_file):
+    [e] = suite("drift-wind", n=1)
+    sc = e.scenario
+    assert sc.wind_fields and any(c.velocity != (0.0, 0.0) for c in sc.weather) and sc.objective.kind == "time"
+    weather_file("GFS_test.nc")  # skips without the shared analysis
+    entries = suite("gfs")
+    assert [x.id for x in entries] == ["gfs/jacksboro-gfs", "gfs/white-mountains-gfs"]
+    assert all(x.scenario.objective.kind == "time" and x.scenario.wind_fields for x in entries)
+    with pytest.raises(ValueError, match="does not apply to suite 'gfs'"):
+        suite("gfs", dem="jacksboro")
