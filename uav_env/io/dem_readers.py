@@ -4,7 +4,7 @@ Every reader returns a :class:`~uav_env.world.terrain.Terrain` in a local metric
 its south-west sample). A north-up lon/lat grid (SRTM, a geographic GeoTIFF, the sample) is cropped to the
 requested box in index space, its voids are filled, and it is projected once: a transverse Mercator centred
 on the window, metric nodes at the native spacing inside the box, heights sampled bilinearly from the
-lon/lat grid. A projected GeoTIFF is already metric and is only re-ordered to ``[x, y]``.
+lon/lat grid. A projected GeoTIFF is only re-ordered to ``[x, y]`` (and scaled to metres when its CRS is in feet).
 
 Voids are the file's nodata samples (SRTM: -32768) and, in SRTM tiles, any sample outside
 :data:`HGT_VALID_RANGE_M` (-1500 to 9000 m: the lowest and highest land, -430 and 8849 m, with a margin; a
@@ -237,12 +237,41 @@ def _box_inside(bounds: Bounds, full: Bounds, source: str) -> Bounds:
 
 
 # ---------------------------------------------------------------------------------------------- GeoTIFF
+_METRE_NAMES = frozenset({"m", "metre", "metres", "meter", "meters"})
+_FOOT_M = {"ft": 0.3048, "foot": 0.3048, "feet": 0.3048, "international foot": 0.3048}
+_FOOT_M |= {"us-ft": 1200 / 3937, "ftus": 1200 / 3937, "us survey foot": 1200 / 3937, "foot_us": 1200 / 3937}
+
+
+def _height_unit_m(band_unit: str, crs_unit: str, crs_unit_m: float, source: str) -> float:
+    """Metres of one unit of a projected GeoTIFF's heights.
+
+    The band's unit (GDAL's unit type: ``m``, ``ft``, ``US survey foot``, ...) when the file names one; else the
+    assumption that the heights are in the CRS's linear unit ``crs_unit`` (``crs_unit_m`` metres each), as in the
+    usual DEMs of a state-plane CRS in feet: a 2D CRS carries no vertical unit. An unknown band unit is an error."""
+    name = band_unit.strip().lower()
+    if not name:
+        return crs_unit_m
+    if name in _METRE_NAMES:
+        return 1.0
+    if name in _FOOT_M:
+        return _FOOT_M[name]
+    known = sorted(_METRE_NAMES | set(_FOOT_M))
+    raise ValueError(
+        f"{source}: its heights are in {band_unit!r}, a unit this reader does not know (its CRS is in {crs_unit!r}); "
+        f"known height units: {known}"
+    )
+
+
 def _read_geotiff(path: Path, bounds: Bounds | None) -> Terrain:
-    """First band of a GeoTIFF: geographic CRS -> projected like SRTM; projected CRS -> re-ordered as is."""
+    """First band of a GeoTIFF: geographic CRS -> projected like SRTM; projected CRS -> re-ordered as is.
+
+    A projected CRS whose linear unit is not the metre (US survey feet, EPSG:2229) is converted by its
+    ``crs.linear_units_factor``: the cell size and the origin, and the heights by the band's unit when the file
+    names one, else by the CRS's unit (assumed the same as the horizontal one; see :func:`_height_unit_m`)."""
     rasterio = import_rasterio()
     try:
         with rasterio.open(path) as ds:
-            crs, t, nodata = ds.crs, ds.transform, ds.nodata
+            crs, t, nodata, band_unit = ds.crs, ds.transform, ds.nodata, (ds.units or ("",))[0] or ""
             if crs is None:
                 raise ValueError(f"{path.name}: GeoTIFF has no CRS; a geographic or projected CRS is required")
             if t.b != 0 or t.d != 0:
@@ -262,34 +291,31 @@ def _read_geotiff(path: Path, bounds: Bounds | None) -> Terrain:
             grid, lon_first, lat_first, (abs(t.a), abs(t.e)), bounds, nodata, path.name, valid_range=EARTH_RANGE_M
         )
 
-    # projected: heights[i, j] with i east, j north, in metres (a CRS in feet is refused, naming its unit)
+    # projected: heights[i, j] with i east, j north, converted to metres by the CRS's linear unit
     unit, factor = crs.linear_units_factor if crs.is_projected else ("metre", 1.0)
-    if abs(float(factor) - 1.0) > 1e-9:
-        raise ValueError(
-            f"{path.name}: its CRS {crs.to_string()} has linear units {unit!r} ({float(factor):.7g} m), and this "
-            "reader reads metres only (a grid in feet would be read 3.28 times too large, its heights too): "
-            "reproject it to a metric CRS first (e.g. gdalwarp -t_srs EPSG:32611 in.tif out.tif)"
-        )
-    hxy = np.asarray(grid, dtype=float).T
+    unit_m, z_m = float(factor), _height_unit_m(band_unit, unit, float(factor), path.name)
+    raw = np.asarray(grid, dtype=float).T
     if t.a < 0:
-        hxy = hxy[::-1, :]
+        raw = raw[::-1, :]
     if t.e < 0:
-        hxy = hxy[:, ::-1]
-    e0 = t.c + ((0 if t.a > 0 else ncols - 1) + 0.5) * t.a  # the south-west pixel centre (no rotation)
+        raw = raw[:, ::-1]
+    hxy = raw * z_m if z_m != 1.0 else raw
+    e0 = t.c + ((0 if t.a > 0 else ncols - 1) + 0.5) * t.a  # the south-west pixel centre (no rotation), CRS units
     n0 = t.f + ((nrows - 1 if t.e < 0 else 0) + 0.5) * t.e
     epsg = crs.to_epsg()
-    projection = utm_projection(epsg) if epsg is not None else None
-    georef = GeoReference(projection if projection is not None else ProjCRS(crs.to_wkt()), float(e0), float(n0))
+    projection = utm_projection(epsg) if epsg is not None and unit_m == 1.0 else None
+    projection = projection if projection is not None else ProjCRS(crs.to_wkt(), unit_m)
+    georef = GeoReference(projection, float(e0) * unit_m, float(n0) * unit_m)
     void = ~np.isfinite(hxy) | (hxy < EARTH_RANGE_M[0]) | (hxy > EARTH_RANGE_M[1])
     if nodata is not None and np.isfinite(nodata):
-        void |= hxy == nodata
+        void |= raw == nodata  # nodata is a value of the file, in its own unit
     void_fraction = float(void.mean())
     if void_fraction > MAX_VOID_FRACTION:
         raise ValueError(
             f"{path.name}: the raster is (nearly) all void ({100 * void_fraction:.2f} % of {void.size} samples, "
             f"more than {100 * MAX_VOID_FRACTION:.0f} %): too little terrain to interpolate from"
         )
-    cell = (abs(t.a), abs(t.e))
+    cell = (abs(t.a) * unit_m, abs(t.e) * unit_m)
     terrain = Terrain(fill_voids(hxy, void), cell, georef, void_fraction, path.name)
     if bounds is None:
         return terrain

@@ -128,9 +128,13 @@ def utm_projection(epsg: int) -> TransverseMercator | None:
 
 @dataclass(frozen=True)
 class ProjCRS:
-    """Any projected CRS, through PROJ (rasterio, the ``geo`` extra); used for non-UTM GeoTIFFs."""
+    """Any projected CRS, through PROJ (rasterio, the ``geo`` extra); used for non-UTM GeoTIFFs.
+
+    ``forward`` / ``inverse`` work in metres: a CRS whose linear unit is not the metre (US survey feet, EPSG:2229)
+    is scaled by ``unit_m``, the metres of one of its units (``crs.linear_units_factor``)."""
 
     wkt: str
+    unit_m: float = 1.0
 
     def _transform(self, src: str, dst: str, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         warp = import_rasterio("rasterio.warp")
@@ -139,10 +143,11 @@ class ProjCRS:
         return np.reshape(xs, shape), np.reshape(ys, shape)
 
     def forward(self, lon: np.ndarray, lat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return self._transform("EPSG:4326", self.wkt, lon, lat)
+        e, n = self._transform("EPSG:4326", self.wkt, lon, lat)
+        return e * self.unit_m, n * self.unit_m
 
     def inverse(self, e: np.ndarray, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return self._transform(self.wkt, "EPSG:4326", e, n)
+        return self._transform(self.wkt, "EPSG:4326", np.asarray(e) / self.unit_m, np.asarray(n) / self.unit_m)
 
 
 @dataclass(frozen=True)
