@@ -295,32 +295,14 @@ def check_dead_ends(config: EnvConfig, worlds: Sequence[World]) -> None:
         )
 
 
-class NoMoveLeftError(ValueError):
-    """Every move is masked by the dead-end masks: the goal cannot be reached from where the UAV is."""
-
-
-def check_moves_left(
-    config: EnvConfig, masks: np.ndarray, state: State, scenarios: Sequence[Any], warn: bool = False
-) -> None:
-    """:class:`NoMoveLeftError` naming the first env whose dead-end masks leave no move (``masks`` (n, 9)); with
-    ``warn`` (the vector env of a training run, which must not die mid-run), the same message as a warning."""
+def stuck_envs(config: EnvConfig, masks: np.ndarray) -> np.ndarray:
+    """(n,) bool: the envs whose dead-end masks (``masks`` (n, 9), with ``dead_end_masks=True``) leave no move:
+    every move leads where ISAA's cost-to-go is infinite or is not allowed, so the goal is unreachable from there
+    (e.g. ringed by no-fly zones or weather cores). Their episode ends at the next step (truncated, nothing flown,
+    ``info["no_move_left"]``) instead of flying a masked move; all False without dead-end masks."""
     if not config.dead_end_masks:
-        return
-    stuck = np.flatnonzero(~masks.any(axis=1))
-    if stuck.size:
-        e = int(stuck[0])
-        i, j, k, h = (int(v) for v in state.ist[e, :4])
-        name = getattr(scenarios[e] if e < len(scenarios) else None, "name", "?")
-        error = NoMoveLeftError(
-            f"no move is left (env {e}, voxel ({i}, {j}, {k}), heading {h}, scenario {name!r}): with "
-            "dead_end_masks=True every move leads where ISAA's cost-to-go is infinite, so the goal is unreachable "
-            "from here (e.g. ringed by no-fly zones or weather cores); fix the scenario, or fly it with "
-            "dead_end_masks=False to see the crash"
-        )
-        if warn:
-            gym.logger.warn(f"{error} (its masked move 0 is flown)")
-            return
-        raise error
+        return np.zeros(len(masks), dtype=np.bool_)
+    return ~masks.any(axis=1)
 
 
 def _resolved(dem: str | Path) -> str | Path | None:
@@ -418,7 +400,9 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
 
     Terminated: the goal is within one leg (3D), or the leg hits something (the dense check of
     :meth:`Scenario.first_violation`: outside the area, terrain + clearance, ceiling, a weather core at the
-    departure time, a no-fly zone, a sphere). Truncated: ``max_steps``. ``info``: ``is_success``, ``collision``
+    departure time, a no-fly zone, a sphere). Truncated: ``max_steps``, or (discrete env with ``dead_end_masks``) no
+    move is left: the goal is unreachable from the UAV's state, and the step flies nothing and says so in
+    ``info["no_move_left"]`` (True; the key is absent otherwise). ``info``: ``is_success``, ``collision``
     ("" or what was hit), ``threat`` (at the new point, current time), ``reward_terms``, ``step``, ``time_s``
     (the simulated flight time t, also ``env.unwrapped.time_s``: the sum of the legs' durations from the flight
     model, :mod:`uav_env.world.flight`; in still air a continuous leg takes step_m / speed_mps, a lattice move its
@@ -494,16 +478,15 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
             gym.logger.warn("step() called after the episode ended (terminated or truncated); call reset() first")
             obs, info = self._last  # type: ignore[misc]
             return obs.copy(), 0.0, self._done[0], self._done[1], copy.deepcopy(info)
-        if self.config.turbulence is not None or self.config.gusts is not None:
-            self._draw_weather()
-        S.step(
-            self.discrete, self._act_f, self._act_i, self._active, self._table.tables, self._cfg, self._state, self._out
-        )
+        stuck = self.discrete and self.config.dead_end_masks and not self._masks().any()
+        if stuck:  # no move is left (the goal is unreachable): the episode ends here, nothing flown
+            self._out.outf[0], self._out.outi[0] = 0.0, 0
+        else:
+            self._fly()
         outf, outi = self._out.outf[0], self._out.outi[0]
         code, steps, success = int(outi[K.O_CODE]), int(self._state.ist[0, K.IS_STEP]), bool(outi[K.O_SUCCESS])
         terminated = success or code != 0
-        truncated = not terminated and steps >= self.config.max_steps
-        self._path.append(tuple(self._state.fst[0, :3].tolist()))
+        truncated = not terminated and (stuck or steps >= self.config.max_steps)
         info: dict[str, Any] = {
             "is_success": success,
             "collision": COLLISIONS[code],
@@ -517,14 +500,31 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
             "time_s": self.time_s,
             "leg": {"duration_s": float(outf[K.O_DURATION]), "energy_j": float(outf[K.O_ENERGY])},
         }
+        if stuck:
+            info["no_move_left"] = True
         obs = self._out.obs[0].copy()
-        if terminated or truncated:
+        if (terminated or truncated) and len(self._path) > 1:  # (none when nothing was flown: no move was left)
             info["path_metrics"] = LazyPathMetrics(self.scenario, self.path)  # type: ignore[arg-type]
+        if terminated or truncated:
             self._done = (terminated, truncated)
             self._last = (obs, info)
         if self.render_mode == "human":
             self.render()
         return obs, float(outf[K.O_REWARD]), terminated, truncated, info
+
+    def _fly(self) -> None:
+        """Fly the set action: this step's weather draws, the compiled step, the new point on the path."""
+        if self.config.turbulence is not None or self.config.gusts is not None:
+            self._draw_weather()
+        tables = self._table.tables  # type: ignore[union-attr]
+        S.step(self.discrete, self._act_f, self._act_i, self._active, tables, self._cfg, self._state, self._out)
+        self._path.append(tuple(self._state.fst[0, :3].tolist()))
+
+    def _masks(self) -> np.ndarray:
+        """(9,) bool: the discrete moves allowed from the current state (the compiled mask)."""
+        out = np.zeros((1, 9), dtype=np.bool_)
+        S.masks(self._table.tables, self._cfg, self._state, out)  # type: ignore[union-attr]
+        return out[0]
 
     def _draw_weather(self) -> None:
         """The draws of this step's weather from the env's generator: the turbulence's normals and a gust's
@@ -610,11 +610,8 @@ class UAVTerrainDiscreteEnv(UAVTerrainEnv):
 
     def action_masks(self) -> np.ndarray:
         """(9,) bool: the moves allowed from the current voxel and heading. With ``dead_end_masks``, a state from
-        which no move is left (the goal is unreachable from it) raises :class:`NoMoveLeftError` instead of masking
-        every move (a masked policy would then fly move 0)."""
+        which no move is left (the goal is unreachable from it) has every move masked, and the next :meth:`step`
+        ends the episode there (truncated, ``info["no_move_left"]``) instead of flying the action."""
         if self._table is None:
             raise gym.error.ResetNeeded("call reset() before action_masks()")
-        out = np.zeros((1, 9), dtype=np.bool_)
-        S.masks(self._table.tables, self._cfg, self._state, out)
-        check_moves_left(self.config, out, self._state, [self.scenario])
-        return out[0]
+        return self._masks()

@@ -28,10 +28,10 @@ from uav_env.envs.env import (
     EnvConfig,
     action_space,
     check_dead_ends,
-    check_moves_left,
     draw_scenario,
     options_switch_scenario,
     resolve_scenario,
+    stuck_envs,
 )
 from uav_env.envs.pool import WorldPool
 from uav_env.envs.potentials import PotentialFn
@@ -73,7 +73,9 @@ class UAVTerrainVectorEnv(VectorEnv):
     ``collision_code`` (index into ``uav_env.envs.env.COLLISIONS``), ``threat``, ``reward_terms`` (``cost``,
     ``goal``, ``crash``, and ``shaping`` for shaped worlds), ``step``, ``time_s`` (each env's simulated flight
     time, as the single env's), ``leg`` (``duration_s`` and ``energy_j`` of each env's leg); with SAME_STEP,
-    ``final_obs`` ((n, size) array, rows of the envs that ended).
+    ``final_obs`` ((n, size) array, rows of the envs that ended); ``no_move_left`` (discrete env with
+    ``dead_end_masks``, only in a step where it happens: the envs whose masks left no move, truncated there with
+    nothing flown: the goal is unreachable from their state).
     """
 
     metadata: ClassVar[dict[str, Any]] = {
@@ -323,21 +325,28 @@ class UAVTerrainVectorEnv(VectorEnv):
             raise gym.error.ResetNeeded("call reset() before step()")
         self._set_actions(actions)
         # A fresh array each step (every row is written below: stepped or reset), instead of copying a buffer.
-        out = self._out = StepOut(np.empty_like(self._out.obs), self._out.outf, self._out.outi)
+        previous = self._out.obs
+        out = self._out = StepOut(np.empty_like(previous), self._out.outf, self._out.outi)
         resetting = self._autoreset
         if resetting.any():
             self._reset_envs(resetting, out.obs)
         active = ~resetting
+        stuck = self._stuck(active)  # no move left: these envs end here, nothing flown
         if self.config.turbulence is not None:  # the normals of every env's turbulence step
             self._state.wst[:, K.WS_N0 : K.WS_N0 + 5] = self._weather_rng.standard_normal((self.num_envs, 5))
         if self.config.gusts is not None:  # the uniforms of every env's gust arrival and shape
             self._state.wst[:, K.WS_GU : K.WS_GU + 12] = self._weather_rng.random((self.num_envs, 12))
-        self._step_fn(self.discrete, self._act_f, self._act_i, active, self._table.tables, self._cfg, self._state, out)
+        flown = active & ~stuck if stuck is not None else active
+        self._step_fn(self.discrete, self._act_f, self._act_i, flown, self._table.tables, self._cfg, self._state, out)
         outf, outi, fst = out.outf, out.outi, self._state.fst
+        if stuck is not None:
+            outf[stuck], outi[stuck], out.obs[stuck] = 0.0, 0, previous[stuck]
         success = active & (outi[:, K.O_SUCCESS] != 0)
         terminated = active & (success | (outi[:, K.O_CODE] != 0))
         steps = self._state.ist[:, K.IS_STEP]
         truncated = active & ~terminated & (steps >= self.max_episode_steps)
+        if stuck is not None:
+            truncated |= stuck
         rewards = np.where(active, outf[:, K.O_REWARD], 0.0)
         terms = {"cost": outf[:, K.O_COST].copy(), "goal": outf[:, K.O_GOAL].copy(), "crash": outf[:, K.O_CRASH].copy()}
         if self._shape:
@@ -358,16 +367,19 @@ class UAVTerrainVectorEnv(VectorEnv):
             "leg": {"duration_s": outf[:, K.O_DURATION].copy(), "energy_j": outf[:, K.O_ENERGY].copy()},
             "_leg": active,
         }
+        if stuck is not None and stuck.any():
+            infos["no_move_left"], infos["_no_move_left"] = stuck, stuck.copy()
         done = terminated | truncated
         if self._paths is not None:
             idx = np.flatnonzero(active)
             self._paths[idx, steps[idx]] = fst[idx, :3]
-            if done.any():
+            flew = done & (steps > 0)  # (an env whose first step found no move left has no path)
+            if flew.any():
                 metrics = np.full(self.num_envs, None, dtype=object)
                 scenarios = self.scenarios
-                for i in np.flatnonzero(done):
+                for i in np.flatnonzero(flew):
                     metrics[i] = path_metrics(scenarios[i], self._paths[i, : steps[i] + 1]).as_dict()
-                infos["path_metrics"], infos["_path_metrics"] = metrics, done.copy()
+                infos["path_metrics"], infos["_path_metrics"] = metrics, flew
         if self.autoreset_mode == AutoresetMode.SAME_STEP:
             if done.any():
                 infos["final_obs"], infos["_final_obs"] = out.obs.copy(), done
@@ -425,15 +437,21 @@ class UAVTerrainVectorEnv(VectorEnv):
 
     def action_masks(self) -> np.ndarray:
         """(num_envs, 9) bool allowed discrete moves (all True for continuous actions); an env whose dead-end masks
-        leave no move is named in a warning (the single env raises :class:`uav_env.envs.env.NoMoveLeftError`; a
-        training run goes on, flying the masked move 0 into its crash)."""
+        leave no move (the goal is unreachable from its state) has every move masked, and the next :meth:`step`
+        ends its episode there (truncated, ``infos["no_move_left"]``), as the single env does."""
         if self._table is None:
             raise gym.error.ResetNeeded("call reset() before action_masks()")
         out = np.ones((self.num_envs, 9), dtype=np.bool_)
         if self.discrete:
             S.masks(self._table.tables, self._cfg, self._state, out)
-            check_moves_left(self.config, out, self._state, self.scenarios, warn=True)
         return out
+
+    def _stuck(self, active: np.ndarray) -> np.ndarray | None:
+        """(num_envs,) bool: the ``active`` envs whose dead-end masks leave no move; None without dead-end masks
+        (the discrete env's option), so that the step costs nothing more then."""
+        if not (self.discrete and self.config.dead_end_masks):
+            return None
+        return active & stuck_envs(self.config, self.action_masks())
 
     def render(self) -> tuple[np.ndarray, ...] | None:
         """A tuple with env 0's frame (``rgb_array``): its scenario, weather and the current position."""

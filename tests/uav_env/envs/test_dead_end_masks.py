@@ -88,11 +88,11 @@ def test_dead_below_is_checked() -> None:
         with_potential(world, np.zeros(grid.shape[:2]), 0.0, -1.0)
 
 
-def test_a_goal_ringed_by_no_fly_zones_says_no_move_is_left() -> None:
-    """Every dead-end mask False would fly move 0: the env names the dead end instead (single and vector env)."""
+def test_a_goal_ringed_by_no_fly_zones_ends_the_episode_saying_no_move_is_left() -> None:
+    """Every dead-end mask False would fly move 0: the step ends the episode there instead (truncated, nothing
+    flown, ``info["no_move_left"]``), in the single and the vector env alike."""
     import math
 
-    from uav_env.envs.env import NoMoveLeftError
     from uav_env.world.obstacles import NoFlyZone
 
     s = load_scenario("eaco-simple")
@@ -105,13 +105,35 @@ def test_a_goal_ringed_by_no_fly_zones_says_no_move_is_left() -> None:
     ringed = s.replace(no_fly=ring, goal=goal, name="ringed")
     kw = {"scenario": ringed, "field_sensor": "isaa-field", "dead_end_masks": True}
     env = gym.make("UAVTerrainDiscrete-v0", **kw)
-    env.reset(seed=0)
-    with pytest.raises(NoMoveLeftError, match=r"no move is left .*scenario 'ringed'.*the goal is unreachable"):
-        env.unwrapped.action_masks()
+    obs0, _ = env.reset(seed=0)
+    assert not env.unwrapped.action_masks().any()
+    obs, reward, terminated, truncated, info = env.step(0)
+    assert (terminated, truncated, reward) == (False, True, 0.0)
+    assert info["no_move_left"] is True and info["collision"] == "" and not info["is_success"]
+    assert info["step"] == 0 and info["time_s"] == 0.0 and np.array_equal(obs, obs0)
+    assert "path_metrics" not in info  # nothing was flown
     venv = UAVTerrainDiscreteVectorEnv(num_envs=2, **kw)
-    venv.reset(seed=0)
-    with pytest.warns(UserWarning, match=r"no move is left \(env 0.*its masked move 0 is flown"):
-        venv.action_masks()
+    vobs0, _ = venv.reset(seed=0)
+    assert not venv.action_masks().any()
+    vobs, rewards, terms, truncs, infos = venv.step(np.zeros(2, dtype=np.int64))
+    assert truncs.all() and not terms.any() and (rewards == 0.0).all() and np.array_equal(vobs, vobs0)
+    assert infos["no_move_left"].all() and infos["_no_move_left"].all() and (infos["step"] == 0).all()
+    np.testing.assert_array_equal(vobs[0], obs)  # env 0 = the single env seeded 0
+    assert (infos["collision_code"] == 0).all() and "path_metrics" not in infos
     plain = gym.make("UAVTerrainDiscrete-v0", scenario=ringed)
     plain.reset(seed=0)
     assert plain.unwrapped.action_masks().any()  # without dead-end masks the moves are there (into the ring)
+    assert "no_move_left" not in plain.step(int(np.argmax(plain.unwrapped.action_masks())))[4]
+
+
+def test_a_reachable_goal_never_says_no_move_is_left() -> None:
+    kw = {"scenario": "eaco-simple", "field_sensor": "isaa-field", "dead_end_masks": True}
+    venv = UAVTerrainDiscreteVectorEnv(num_envs=4, **kw)
+    venv.reset(seed=0)
+    rng = np.random.default_rng(0)
+    for _ in range(40):
+        masks = venv.action_masks()
+        assert masks.any(axis=1).all()
+        actions = np.array([rng.choice(np.flatnonzero(m)) for m in masks])
+        infos = venv.step(actions)[4]
+        assert "no_move_left" not in infos
