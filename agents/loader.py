@@ -9,15 +9,19 @@ are not restored: they are the caller's to choose.
 Trust: SB3 model files are pickles, and a crafted one can run code when SB3 unpickles it. Load model files only
 from trusted sources. This loader never unpickles the pickled entries of a model's ``data``: it rebuilds each one
 it needs from the run's ``config.yaml`` and the env (the spaces, the policy class among SB3's own aliases, the
-schedules from their readable value), leaves the run-time ones (last observation, episode buffers) empty, and
-refuses a file that holds any other pickled entry; the weights are read by ``torch.load(weights_only=True)``.
+schedules as constants: the config's or their readable value; a schedule that is not constant, a ``lambda``, by
+the config's number or the algorithm's default, with a warning, as inference does not use it), leaves the
+run-time ones (last observation, episode buffers) empty, and refuses a file that holds any other pickled entry;
+the weights are read by ``torch.load(weights_only=True)``.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import json
 import re
+import warnings
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -207,14 +211,38 @@ def _check_space(zip_file: Path, what: str, saved: Any, space: gym.Space) -> Non
         )
 
 
-def _schedule_value(zip_file: Path, key: str, entry: dict[str, Any]) -> float:
+def _schedule_value(
+    algo: str, zip_file: Path, key: str, entry: dict[str, Any], hyper: dict[str, Any], config_wins: bool
+) -> float | None:
+    """The constant that replaces the pickled schedule ``key`` (``learning_rate``, ``clip_range``, ...): the
+    config's number (``resolved_hyperparams`` of ``config.yaml``), else the schedule's own readable constant
+    (``ConstantSchedule(val=...)``). A schedule that is not a constant (a ``lambda`` of the progress) is replaced
+    by the config's number or, without one, by the algorithm's default, with a warning: for inference the schedules
+    do not matter; training on from the model (``config_wins``, a resume) needs the config's number."""
+    value = hyper.get(key)
+    number = float(value) if isinstance(value, int | float) and not isinstance(value, bool) else None
     m = _CONSTANT.search(str(entry.get("value_schedule", "")))
-    if m is None:
+    if m is not None:
+        return number if number is not None else float(m.group(1))
+    if number is None and config_wins:
         raise ValueError(
             f"{zip_file}: its {key} is a pickled schedule that is not a constant ({entry.get('value_schedule')!r}); "
             "this loader does not unpickle it: set the value in config.yaml's hyperparameters"
         )
-    return float(m.group(1))
+    source = "config.yaml's hyperparameters"
+    if number is None:
+        default = inspect.signature(algorithms()[algo]).parameters.get(key)
+        number = default.default if default is not None and isinstance(default.default, int | float) else None
+        source = f"{algo}'s default"
+    warnings.warn(
+        f"{zip_file}: its {key} is a schedule that is not a constant "
+        f"({entry.get('value_schedule') or entry.get(':type:', '?')}, not unpickled); "
+        f"it is replaced by the constant {number} ({source}): the model predicts as trained, but training it "
+        "further would use that constant",
+        UserWarning,
+        stacklevel=4,
+    )
+    return number
 
 
 def safe_custom_objects(
@@ -229,7 +257,9 @@ def safe_custom_objects(
     ``data`` (so that SB3 unpickles none): the spaces (checked against the readable facts SB3 wrote beside
     them: a model of other spaces is a ValueError naming both), the policy class (the config's ``policy`` among
     the algorithm's aliases, checked against the module SB3 wrote), ``policy_kwargs`` and ``action_noise`` from
-    the config, the schedules from their readable constant; a pickled entry of any other kind is refused.
+    the config, the schedules from the config's number or their readable constant (a schedule that is not a
+    constant, with a warning, by the algorithm's default where the config has none: :func:`_schedule_value`); a
+    pickled entry of any other kind is refused.
     ``config_wins``: the config's hyperparameters replace the checkpoint's plain ones too (a resumed run trains
     with what its config says)."""
     try:
@@ -273,8 +303,7 @@ def safe_custom_objects(
         elif key == "action_noise":
             out[key] = action_noise(hyper.get("action_noise"), action_space)
         elif key in _SCHEDULE_ENTRIES:
-            value = hyper.get(key) if isinstance(hyper.get(key), int | float) else None
-            out[key] = float(value) if value is not None else _schedule_value(zip_file, key, entry)
+            out[key] = _schedule_value(algo, zip_file, key, entry, hyper, config_wins)
         elif key in _EMPTY_ENTRIES:
             out[key] = None
         else:

@@ -142,3 +142,67 @@ def test_the_trust_note_is_in_the_docs_and_help(capsys: pytest.CaptureFixture[st
     with pytest.raises(SystemExit):
         main(["--help"])
     assert "trusted sources" in " ".join(capsys.readouterr().out.split())
+
+
+def _lambda_schedule_model(tmp_path: Path, marker: Path, keep_config_rates: bool) -> Path:
+    """A copy of ppo-continuous saved by SB3 with lambda schedules of the progress (learning rate and clip range)
+    that also touch ``marker`` when called; without ``keep_config_rates`` its config.yaml has no such numbers."""
+    from stable_baselines3.common.utils import FloatSchedule
+
+    d = tmp_path / f"lambda-{keep_config_rates}"
+    shutil.copytree(MODELS_DIR / "ppo-continuous", d)
+    model = load_agent(d).model
+
+    def rate(progress: float) -> float:
+        marker.touch()
+        return 3e-4 * progress
+
+    model.learning_rate = rate  # as PPO(..., learning_rate=rate, clip_range=lambda ...) and its _setup_model
+    model.clip_range = FloatSchedule(lambda progress: 0.2 * progress)
+    model._setup_lr_schedule()
+    model.save(d / "model.zip")
+    with zipfile.ZipFile(d / "model.zip") as z:
+        data = json.loads(z.read("data"))
+    assert data["learning_rate"][":type:"] == "<class 'function'>"
+    assert "lambda" in data["clip_range"]["value_schedule"]
+    if not keep_config_rates:
+        record = yaml.safe_load((d / "config.yaml").read_text())
+        for part in (record.get("resolved_hyperparams") or {}, record["config"].get("hyperparams") or {}):
+            part.pop("learning_rate", None)
+            part.pop("clip_range", None)
+        (d / "config.yaml").write_text(yaml.safe_dump(record))
+    return d
+
+
+@pytest.mark.parametrize("keep_config_rates", [True, False])
+def test_a_model_with_lambda_schedules_loads_with_constants_and_a_warning(tmp_path: Path, keep_config_rates) -> None:
+    marker = tmp_path / "schedule-called"
+    d = _lambda_schedule_model(tmp_path, marker, keep_config_rates)
+    hyper = yaml.safe_load((d / "config.yaml").read_text()).get("resolved_hyperparams") or {}
+    source = "config.yaml's hyperparameters" if keep_config_rates else "ppo's default"
+    with pytest.warns(UserWarning) as caught:
+        agent = load_agent(d)
+    said = [str(w.message) for w in caught]
+    for key in ("learning_rate", "clip_range"):
+        assert any(f"its {key} is a schedule that is not a constant" in m and f"({source})" in m for m in said), said
+    assert not marker.exists(), "the pickled schedule was unpickled and called"
+    lr = float(hyper["learning_rate"]) if keep_config_rates else 3e-4
+    clip = float(hyper.get("clip_range", 0.2)) if keep_config_rates else 0.2
+    assert agent.model.learning_rate == lr and agent.model.lr_schedule(0.5) == lr
+    assert agent.model.clip_range(0.5) == clip
+    plain = load_agent("ppo-continuous")
+    obs = np.random.default_rng(0).uniform(-1, 1, agent.model.observation_space.shape).astype(np.float32)
+    np.testing.assert_array_equal(
+        agent.model.predict(obs, deterministic=True)[0], plain.model.predict(obs, deterministic=True)[0]
+    )
+
+
+def test_a_resume_still_refuses_a_lambda_schedule_without_a_number_in_its_config(tmp_path: Path) -> None:
+    from agents.loader import load_sb3, read_model_config
+
+    d = _lambda_schedule_model(tmp_path, tmp_path / "schedule-called", keep_config_rates=False)
+    cfg = read_model_config(d)
+    cfg["resolved_hyperparams"].pop("learning_rate", None)
+    spaces = load_agent("ppo-continuous").model.observation_space, load_agent("ppo-continuous").model.action_space
+    with pytest.raises(ValueError, match=r"its learning_rate is a pickled schedule that is not a constant"):
+        load_sb3("ppo", d / "model.zip", cfg["resolved_hyperparams"], *spaces, config_wins=True)
