@@ -1,7 +1,8 @@
 """Collect ``uav-compare`` reports of several tiles into one held-out table: per tile and policy, success with its
 95 % CI, the share of ISAA's successes, and the cost ratio against ISAA on the windows both solve. Example:
 
-    uav-compare --suite test --n 20 --dem N44W072.hgt --out cmp/N44W072   # one per held-out tile
+    uav-compare --suite test --n 20 --dem ../shared/data/dem/N44W072.hgt --out cmp/N44W072   # one per held-out tile
+    uav-compare --suite test --n 20 --dem ../shared/data/dem/N46E008.tif --out cmp/N46E008
     python scripts/heldout_table.py --run N44W072=cmp/N44W072 --run N46E008=cmp/N46E008 \\
         --out docs/results/agents.md --title "Held-out tiles"
 

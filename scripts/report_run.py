@@ -2,7 +2,8 @@
 Markdown table with the run's config, so that results pages quote the run itself rather than numbers copied by
 hand. Example:
 
-    python scripts/report_run.py RUN_DIR --title "Recipe on the native layout" --out docs/results/recipe.md
+    uav-train --algo ppo --env UAVTerrain-v0 --timesteps 100000 --out runs/recipe
+    python scripts/report_run.py runs/recipe --title "Recipe on the native layout" --out docs/results/recipe.md
 """
 
 from __future__ import annotations

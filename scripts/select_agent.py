@@ -3,8 +3,8 @@ run directory on the first ``--n`` validation scenarios, print the table, and ex
 rate, then highest mean return) with ``agents.training.outputs.export_run``. ``--dem`` pools the validation
 windows of several DEMs (for agents trained over several).
 
-    python scripts/select_agent.py runs/best-ppo runs/study/ppo+dagger+bestcost-field/seed_* --n 30 \\
-        --export agents/models/ppo-continuous
+    uav-train --algo ppo --env UAVTerrain-v0 --timesteps 100000 --seeds 0-1 --out runs/ppo
+    python scripts/select_agent.py runs/ppo/seed_* --n 30 --export agents/models/ppo-continuous
 """
 
 from __future__ import annotations

@@ -3,7 +3,11 @@ plots, in a local process pool (``--workers N``) or as Ray tasks (``--ray ADDRES
 
 A user's error (a bad argument value, a missing or corrupt input file, an output that cannot be written, a run
 directory in use by another run) is one line on stderr and exit status 2; every output path is checked before
-any episode runs."""
+any episode runs.
+
+Examples: ``uav-compare --quick``; ``uav-compare --suite test --n 20 --dem ../shared/data/dem/N44W072.hgt
+--policies isaa ppo-continuous random --out runs/compare-n44w072`` (a held-out tile);
+``uav-compare --suite presets --no-agents``. Each example is run by ``tests/scripts/test_help_examples.py``."""
 
 from __future__ import annotations
 
@@ -36,7 +40,9 @@ def main(argv: list[str] | None = None) -> int:
     from agents.benchmark.suites import SUITES, suite
     from agents.loader import TRUST_NOTE
 
-    p = argparse.ArgumentParser(prog="uav-compare", description=__doc__)
+    p = argparse.ArgumentParser(
+        prog="uav-compare", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     p.add_argument("--quick", action="store_true", help="the 6-scenario quick suite (about two minutes)")
     p.add_argument("--suite", default="test", choices=["test", "validation", "quick", "drift", "wind", "presets"])
     p.add_argument("--n", type=int, help="only the first n scenarios of the suite")

@@ -1,5 +1,10 @@
 """``uav-train``: train an SB3 agent from the YAML configs (``--seeds`` for one run per seed, in a local process
-pool with ``--workers N`` or as Ray tasks with ``--ray ADDRESS``)."""
+pool with ``--workers N`` or as Ray tasks with ``--ray ADDRESS``).
+
+Examples: ``uav-train --algo ppo --env UAVTerrain-v0 --timesteps 200000 --out runs/ppo``;
+``uav-train --algo maskable_ppo --env UAVTerrainDiscrete-v0 --shaping bestcost-field --timesteps 200000
+--seeds 0-2 --workers 2 --out runs/mppo`` (three seeds, two at a time, into ``runs/mppo/seed_<k>/``).
+Each example is run by ``tests/scripts/test_help_examples.py``."""
 
 from __future__ import annotations
 
@@ -25,7 +30,9 @@ def main(argv: list[str] | None = None) -> int:
     from agents.training.outputs import export_run
     from agents.training.run import train
 
-    p = argparse.ArgumentParser(prog="uav-train", description=__doc__)
+    p = argparse.ArgumentParser(
+        prog="uav-train", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     p.add_argument("--algo", required=True, choices=sorted(algorithms()))
     p.add_argument("--env", required=True, choices=ENV_IDS)
     p.add_argument("--shaping", choices=SHAPINGS, help="potential-based reward shaping from a planner")
