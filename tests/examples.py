@@ -28,6 +28,7 @@ from __future__ import annotations
 import ast
 import glob
 import importlib.util
+import itertools
 import os
 import re
 import shlex
@@ -225,4 +226,16 @@ def run(example: Example, tmp: Path, timeout: float = 900.0) -> tuple[int, list[
         )
         tail = (done.stdout + done.stderr)[-4000:]
         assert done.returncode == 0, f"{example}: {shlex.join(argv)} exited {done.returncode}:\n{tail}"
+        unwritten = [
+            p for p in outputs(argv) if not glob.glob(f"{glob.escape(p.stem)}*{p.suffix}", root_dir=work / p.parent)
+        ]
+        assert not unwritten, f"{example}: {shlex.join(argv)} exited 0 but wrote no {unwritten}:\n{tail}"
     return len(runs), skipped
+
+
+def outputs(argv: list[str]) -> list[Path]:
+    """The files and folders a command is told to write (``--out``: its last one; every ``--export``, ``--html``,
+    ``--json``); with several planners ``uav-plan`` inserts each one's name before the suffix."""
+    named = [(a, b) for a, b in itertools.pairwise(argv) if a in ("--out", "--export", "--html", "--json")]
+    outs = [b for a, b in named if a == "--out"][-1:]
+    return [Path(b) for b in outs + [b for a, b in named if a != "--out"]]
