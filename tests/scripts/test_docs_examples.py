@@ -14,13 +14,14 @@ EXAMPLES = doc_examples()
 # the examples of the default run (a few seconds each); the others are slow (trainings, suites, benchmarks)
 FAST = {f"docs/world.md:{line}" for line in (9, 91, 130, 197)}
 FAST |= {"docs/interop.md:17", "docs/planners/search.md:6", "docs/planners/aco.md:7", "docs/planners/fluid.md:7"}
-FAST |= {"docs/guide/add-an-effect.md:48"}
+FAST |= {"docs/guide/add-an-effect.md:50"}
 
 
 def test_the_docs_have_shell_and_python_examples() -> None:
     kinds = [e.kind for e in EXAMPLES]
     assert kinds.count("python") >= 10 and kinds.count("shell") >= 10
     assert {e.source.split(":")[0] for e in EXAMPLES} >= {"README.md", "docs/envs.md", "docs/agents.md"}
+    assert FAST <= {e.source for e in EXAMPLES}, "a fast example moved: name it by its new line"
 
 
 @pytest.mark.parametrize("example", params(EXAMPLES, FAST))

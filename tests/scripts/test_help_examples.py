@@ -33,6 +33,7 @@ def test_every_console_command_and_script_has_help_examples() -> None:
     assert set(console_commands()) <= sources
     scripts = {p.name for p in (Path(__file__).resolve().parents[2] / "scripts").glob("*.py")}
     assert {f"scripts/{s}" for s in scripts} <= sources
+    assert FAST <= {e.source for e in EXAMPLES}
 
 
 @pytest.mark.parametrize("example", params(EXAMPLES, FAST))
