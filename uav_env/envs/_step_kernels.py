@@ -102,6 +102,7 @@ from uav_env.envs._env_kernels import (
     WS_G0,
     WS_GU,
     WS_N0,
+    WS_SEV,
     ground,
     has_wind,
     leg_code,
@@ -109,6 +110,8 @@ from uav_env.envs._env_kernels import (
     leg_end,
     leg_flight,
     leg_flight_in_wind,
+    leg_in_air,
+    mid_forecast,
     point_code,
     threat,
     wind_at,
@@ -329,11 +332,12 @@ def _has_options(cfg):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=_FAST)
-def observe_options(fpar, ipar, heights, phi, cfg, w, x, y, z, psi, a0, a1, t, out, wf, wi):  # pragma: no cover
+def observe_options(fpar, ipar, heights, phi, cfg, wst, e, w, x, y, z, psi, a0, a1, t, out, wf, wi):  # pragma: no cover
     """The optional observation slots after the two patches: the coarse patch, the last action (``a0``, ``a1``),
-    the field sensor, the move sensor, each at the first slot its cfg entry carries (0: off; the slot table of
-    :mod:`uav_env.envs.slots` sets them). A call of its own, made only when an option is on: inside
-    :func:`observe_one` it cost the default observation 3-5 % (measured)."""
+    the field sensor, the move sensor, the wind patch and the wind sensor (env e's weather state ``wst``), each at
+    the first slot its cfg entry carries (0: off; the slot table of :mod:`uav_env.envs.slots` sets them). A call of
+    its own, made only when an option is on: inside :func:`observe_one` it cost the default observation 3-5 %
+    (measured)."""
     cf = math.cos(psi)
     sf = math.sin(psi)
     c = int(cfg[C_CK])
@@ -360,10 +364,18 @@ def observe_options(fpar, ipar, heights, phi, cfg, w, x, y, z, psi, a0, a1, t, o
         _move_sensor(fpar, ipar, phi, w, x, y, z, psi, out, int(cfg[C_MOVES]))
     if cfg[C_WPATCH] != 0.0:  # the coarse wind patch around the UAV, in its frame
         _wind_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, t, out)
-    if cfg[C_WIND] != 0.0:  # the wind at the UAV in its frame, over the airspeed
+    if cfg[C_WIND] != 0.0:  # the wind the UAV meets, in its frame, over the airspeed
         at = int(cfg[C_WIND])
-        if has_wind(ipar, w):
-            wx, wy, wz = wind_at(fpar, ipar, heights, w, x, y, z, t)
+        weather = cfg[C_TURB] != 0.0 or cfg[C_GUST] != 0.0
+        if has_wind(ipar, w) or weather:
+            wx = wy = wz = 0.0
+            if has_wind(ipar, w):
+                wx, wy, wz = wind_at(fpar, ipar, heights, w, x, y, z, t)
+            if weather:  # what an air-data system measures: the forecast plus the episode's gusts, now
+                gx, gy, gz = _episode_gust(fpar, ipar, heights, cfg, wst, e, w, x, y, z, psi, t)
+                wx += gx
+                wy += gy
+                wz += gz
             inv = 1.0 / fpar[w, F_SPEED]
             out[at] = _clip((wx * cf + wy * sf) * inv, -2.0, 2.0)
             out[at + 1] = _clip((wy * cf - wx * sf) * inv, -2.0, 2.0)
@@ -415,13 +427,13 @@ def _move_sensor(fpar, ipar, phi, w, x, y, z, psi, out, end):  # pragma: no cove
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def _observe_env(fpar, ipar, heights, objs, phi, cfg, fst, ist, obs, e, wf, wi):  # pragma: no cover - compiled
+def _observe_env(fpar, ipar, heights, objs, phi, cfg, fst, ist, wst, obs, e, wf, wi):  # pragma: no cover - compiled
     w = ist[e, IS_WORLD]
     x, y, z, psi, gamma, t = fst[e, 0], fst[e, 1], fst[e, 2], fst[e, 3], fst[e, 4], fst[e, FS_T]
     a0, a1 = fst[e, FS_A0], fst[e, FS_A1]
     observe_one(fpar, ipar, heights, objs, cfg, w, x, y, z, psi, gamma, t, obs[e], wf, wi)
     if _has_options(cfg):
-        observe_options(fpar, ipar, heights, phi, cfg, w, x, y, z, psi, a0, a1, t, obs[e], wf, wi)
+        observe_options(fpar, ipar, heights, phi, cfg, wst, e, w, x, y, z, psi, a0, a1, t, obs[e], wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -429,30 +441,31 @@ def observe(tab, cfg, st, active, obs):  # pragma: no cover - compiled
     """Observations of the active envs (``tab``: :class:`Tables`, ``st``: :class:`State`) at their current flight
     time, into ``obs`` (n, size) float32."""
     fpar, ipar, heights, objs, phi = tab.fpar, tab.ipar, tab.heights, tab.objs, tab.phi
-    fst, ist = st.fst, st.ist
+    fst, ist, wst = st.fst, st.ist, st.wst
     wf, wi = scratch(cfg)
     for e in range(fst.shape[0]):
         if active[e]:
-            _observe_env(fpar, ipar, heights, objs, phi, cfg, fst, ist, obs, e, wf, wi)
+            _observe_env(fpar, ipar, heights, objs, phi, cfg, fst, ist, wst, obs, e, wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy", parallel=True)
 def observe_par(tab, cfg, st, active, obs):  # pragma: no cover - compiled
     """:func:`observe` with the envs spread over threads (for large batches), in chunks of ``CHUNK`` envs."""
     fpar, ipar, heights, objs, phi = tab.fpar, tab.ipar, tab.heights, tab.objs, tab.phi
-    fst, ist = st.fst, st.ist
+    fst, ist, wst = st.fst, st.ist, st.wst
     n = fst.shape[0]
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
         wf, wi = scratch(cfg)
         for e in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
             if active[e]:
-                _observe_env(fpar, ipar, heights, objs, phi, cfg, fst, ist, obs, e, wf, wi)
+                _observe_env(fpar, ipar, heights, objs, phi, cfg, fst, ist, wst, obs, e, wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _grid_move(fpar, ipar, heights, objs, gbits, w, i, j, k, m, h, t):  # pragma: no cover - compiled
+def _grid_move(fpar, ipar, heights, objs, gbits, w, i, j, k, m, h, t, wind):  # pragma: no cover - compiled
     """(code, ni, nj, nk, nh) of the ISAA successor m of voxel (i, j, k) with heading h: code 0 when
-    PlanningGrid.move_ok allows it and (drifting weather) its target is not in a core at time t."""
+    PlanningGrid.move_ok allows it, (drifting weather) its target is not in a core at time t and (``wind``) the
+    UAV can fly it in the forecast wind (the step checks the wind itself, as it flies the leg)."""
     nh, di, dj, dk = isaa_move(h, m, 1)
     ni = i + di
     nj = j + dj
@@ -479,7 +492,7 @@ def _grid_move(fpar, ipar, heights, objs, gbits, w, i, j, k, m, h, t):  # pragma
         for c in range(c0, c0 + ipar[w, I_CN]):
             if in_core(objs, c, qx, qy, qz, t):
                 return V_CORE, ni, nj, nk, nh
-    if ok and has_wind(ipar, w):  # a move the UAV cannot fly in the wind (the flight model)
+    if ok and wind and has_wind(ipar, w):  # a move the UAV cannot fly in the wind (the flight model)
         px = i * fpar[w, F_GDX]
         py = j * fpar[w, F_GDY]
         pz = fpar[w, F_GZ0] + k * fpar[w, F_GDZ]
@@ -504,7 +517,7 @@ def masks(tab, cfg, st, out):  # pragma: no cover - compiled
         t = fst[e, FS_T]
         for m in range(9):
             code, ni, nj, nk, nh = _grid_move(
-                fpar, ipar, heights, objs, gbits, w, ist[e, 0], ist[e, 1], ist[e, 2], m, ist[e, 3], t
+                fpar, ipar, heights, objs, gbits, w, ist[e, 0], ist[e, 1], ist[e, 2], m, ist[e, 3], t, True
             )
             ok = code == 0
             if ok and dead:
@@ -536,35 +549,73 @@ def _objective(fpar, w, isaa, duration, energy, flown, dz):  # pragma: no cover 
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def _turbulence_scales(fpar, ipar, heights, cfg, w, x, y, z):  # pragma: no cover - compiled
-    """(sigma_u, sigma_v, sigma_w, L_u, L_v, L_w) of the env's turbulence at (x, y, z) (its height above ground)."""
-    b = int(cfg[C_TURB])
+def _turbulence_scales(fpar, ipar, heights, cfg, wst, e, w, x, y, z):  # pragma: no cover - compiled
+    """(sigma_u, sigma_v, sigma_w, L_u, L_v, L_w) of env e's turbulence at (x, y, z) (its height above ground), at
+    the episode's severity (its block among the cfg's turbulence blocks, ``wst[e, WS_SEV]``)."""
+    b = int(cfg[C_TURB]) + int(wst[e, WS_SEV]) * (TURB_ROW + TURB_TABLE)
     h = z - ground(fpar, ipar, heights, w, x, y)
     return dryden_scales(cfg[b : b + TURB_ROW], cfg[b + TURB_ROW : b + TURB_ROW + TURB_TABLE], max(h, 0.0))
 
 
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _dryden_gust(wst, e, su, sv, sw, psi):  # pragma: no cover - compiled
+    """(east, north, up) m/s of env e's Dryden gust: along the track (u), to its left (v) and up (w) at heading
+    psi, from its state and the sigmas (uav_env.world.dryden.gust_of)."""
+    gu = su * wst[e, WS_D0]
+    gv = sv * (OUT_1 * wst[e, WS_D0 + 1] + OUT_2 * wst[e, WS_D0 + 2])
+    gw = sw * (OUT_1 * wst[e, WS_D0 + 3] + OUT_2 * wst[e, WS_D0 + 4])
+    c = math.cos(psi)
+    s = math.sin(psi)
+    return gu * c - gv * s, gu * s + gv * c, gw
+
+
 @nb.njit(cache=True, error_model="numpy")
-def _fly_in_weather(fpar, ipar, heights, cfg, wst, e, w, px, py, pz, qx, qy, qz, psi, flown, t):  # pragma: no cover
+def _episode_gust(fpar, ipar, heights, cfg, wst, e, w, x, y, z, psi, t):  # pragma: no cover - compiled
+    """(east, north, up) m/s of the episode's weather env e meets at (x, y, z), heading psi, time t: the Dryden
+    gust of its turbulence state plus the discrete gusts that have started by t (never a future one): what the
+    wind sensor adds to the forecast."""
+    gx = gy = gz = 0.0
+    if cfg[C_TURB] != 0.0:
+        su, sv, sw, _, _, _ = _turbulence_scales(fpar, ipar, heights, cfg, wst, e, w, x, y, z)
+        gx, gy, gz = _dryden_gust(wst, e, su, sv, sw, psi)
+    if cfg[C_GUST] != 0.0:
+        rows = wst[e, WS_G0 : WS_G0 + N_GUST_SLOTS * 12].reshape((N_GUST_SLOTS, 12))
+        ex, ey, ez = gusts_velocity(rows, x, y, z, t)
+        gx += ex
+        gy += ey
+        gz += ez
+    return gx, gy, gz
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _fly_in_weather(
+    fpar, ipar, heights, cfg, wst, e, w, px, py, pz, qx, qy, qz, psi, flown, t, forecast
+):  # pragma: no cover - compiled
     """(duration s, energy J, code) of env e's leg p -> q in moving air: the forecast wind, the turbulence's gust
     and the discrete gusts it meets; the turbulence then evolves over the leg's duration (the exact Dryden step,
-    with the normals in WS_N0..). A call of its own, so that the still-air step stays small."""
+    with the normals in WS_N0..). With ``forecast`` (the lattice moves, which the masks check in the forecast
+    wind), a leg the forecast alone forbids is V_WIND too, from the same one sample of the forecast. A call of its
+    own, so that the still-air step stays small."""
     gx = gy = gz = 0.0
     su = sv = sw = lu = lv = lw = 1.0
     turbulent = cfg[C_TURB] != 0.0
     if turbulent:  # the Dryden gust along the track (u), to its left (v) and up (w), in the world's axes
-        su, sv, sw, lu, lv, lw = _turbulence_scales(fpar, ipar, heights, cfg, w, px, py, pz)
-        gu = su * wst[e, WS_D0]
-        gv = sv * (OUT_1 * wst[e, WS_D0 + 1] + OUT_2 * wst[e, WS_D0 + 2])
-        gw = sw * (OUT_1 * wst[e, WS_D0 + 3] + OUT_2 * wst[e, WS_D0 + 4])
-        c = math.cos(psi)
-        s = math.sin(psi)
-        gx, gy, gz = gu * c - gv * s, gu * s + gv * c, gw
+        su, sv, sw, lu, lv, lw = _turbulence_scales(fpar, ipar, heights, cfg, wst, e, w, px, py, pz)
+        gx, gy, gz = _dryden_gust(wst, e, su, sv, sw, psi)
     if cfg[C_GUST] != 0.0:
         ex, ey, ez = _discrete_gusts(fpar, cfg, wst, e, w, px, py, pz, t, flown / fpar[w, F_SPEED])
         gx += ex
         gy += ey
         gz += ez
-    duration, energy, code = leg_flight_in_wind(fpar, ipar, heights, w, px, py, pz, qx, qy, qz, flown, t, gx, gy, gz)
+    calm = gx == 0.0 and gy == 0.0 and gz == 0.0
+    if calm and not has_wind(ipar, w):  # no gust met, no forecast wind: still air
+        duration, energy = leg_flight(fpar, w, flown, qz - pz)
+        code = V_FREE
+    else:  # one sample of the forecast serves the leg and (lattice moves) the masks' forecast check
+        fx, fy, fz = mid_forecast(fpar, ipar, heights, w, px, py, pz, qx, qy, qz, t)
+        duration, energy, code = leg_in_air(fpar, w, px, py, pz, qx, qy, qz, flown, fx + gx, fy + gy, fz + gz)
+        if forecast and code == V_FREE and not calm:
+            code = leg_in_air(fpar, w, px, py, pz, qx, qy, qz, flown, fx, fy, fz)[2]
     if turbulent:  # a leg the UAV cannot fly takes no time
         dt = duration if duration < math.inf else 0.0
         n = wst[e, WS_N0 : WS_N0 + 5]
@@ -632,7 +683,7 @@ def _step_env(
     success = False
     if discrete:
         code, ni, nj, nk, nh = _grid_move(
-            fpar, ipar, heights, objs, gbits, w, ist[e, 0], ist[e, 1], ist[e, 2], act_i[e], ist[e, 3], t
+            fpar, ipar, heights, objs, gbits, w, ist[e, 0], ist[e, 1], ist[e, 2], act_i[e], ist[e, 3], t, False
         )
         qx = ni * fpar[w, F_GDX]
         qy = nj * fpar[w, F_GDY]
@@ -646,13 +697,13 @@ def _step_env(
         flown = math.sqrt((qx - px) ** 2 + (qy - py) ** 2 + (qz - pz) ** 2)  # a lattice move: its own length
         if has_wind(ipar, w) or cfg[C_TURB] != 0.0 or cfg[C_GUST] != 0.0:
             duration, energy, wcode = _fly_in_weather(
-                fpar, ipar, heights, cfg, wst, e, w, px, py, pz, qx, qy, qz, psi, flown, t
+                fpar, ipar, heights, cfg, wst, e, w, px, py, pz, qx, qy, qz, psi, flown, t, True
             )
         else:  # still air: the leg takes flown / airspeed
             duration, energy = leg_flight(fpar, w, flown, qz - pz)
             wcode = V_FREE
         if code == 0:
-            code = wcode  # the masks know the forecast; the turbulence may still make the move unflyable
+            code = wcode  # the masks' forecast check, or the turbulence that makes the move unflyable
         success = code == 0 and ni == ipar[w, I_GOALI] and nj == ipar[w, I_GOALJ] and nk == ipar[w, I_GOALK]
         a0 = float(act_i[e] // 3 - 1)
         a1 = float(act_i[e] % 3 - 1)
@@ -668,7 +719,7 @@ def _step_env(
         flown = sp  # a continuous leg is commanded step_m long
         if has_wind(ipar, w) or cfg[C_TURB] != 0.0 or cfg[C_GUST] != 0.0:
             duration, energy, wcode = _fly_in_weather(
-                fpar, ipar, heights, cfg, wst, e, w, px, py, pz, qx, qy, qz, psi, flown, t
+                fpar, ipar, heights, cfg, wst, e, w, px, py, pz, qx, qy, qz, psi, flown, t, False
             )
         else:  # still air: the leg takes flown / airspeed
             duration, energy = leg_flight(fpar, w, flown, qz - pz)
@@ -680,7 +731,10 @@ def _step_env(
             ey = qy - fpar[w, F_GY]
             ez = qz - fpar[w, F_GZ]
             success = math.sqrt(ex * ex + ey * ey + ez * ez) <= sp
-    cost = leg_cost(fpar, ipar, objs, w, px, py, pz, qx, qy, qz, t)
+    # The flight model timed the leg above (a leg it cannot fly takes inf and does not advance the clock); its end
+    # meets the weather at the arrival time.
+    t1 = t + duration if duration < math.inf else t
+    cost = leg_cost(fpar, ipar, objs, w, px, py, pz, qx, qy, qz, t, t1)
     if fpar[w, F_OBJ] != 0.0:  # the scenario's objective (uav_env.world.objective)
         cost = _objective(fpar, w, cost, duration, energy, flown, qz - pz)
     fst[e, 0] = qx
@@ -700,8 +754,6 @@ def _step_env(
     if ipar[w, I_PHIKIND] != PHI_NONE and cfg[C_SHAPE] != 0.0:
         terminal = success or code != 0
         _shape(fpar, ipar, phi, cfg, fst, outf, e, w, discrete, terminal, qx, qy, qz, psi, ni, nj, nk, nh)
-    # The flight model timed the leg above (a leg it cannot fly takes inf and does not advance the clock).
-    t1 = t + duration if duration < math.inf else t
     fst[e, FS_T] = t1
     outf[e, O_DURATION] = duration
     outf[e, O_ENERGY] = energy
@@ -712,7 +764,7 @@ def _step_env(
     fst[e, FS_A1] = a1
     observe_one(fpar, ipar, heights, objs, cfg, w, qx, qy, qz, psi, gamma, t1, obs[e], wf, wi)
     if _has_options(cfg):
-        observe_options(fpar, ipar, heights, phi, cfg, w, qx, qy, qz, psi, a0, a1, t1, obs[e], wf, wi)
+        observe_options(fpar, ipar, heights, phi, cfg, wst, e, w, qx, qy, qz, psi, a0, a1, t1, obs[e], wf, wi)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -751,8 +803,8 @@ def _step_envs(discrete, act_f, act_i, active, tab, cfg, st, out, e0, e1):  # pr
 def step(discrete, act_f, act_i, active, tab, cfg, st, out):  # pragma: no cover - compiled
     """Advance every active env by one leg, in place: ``tab`` the :class:`Tables`, ``st`` the :class:`State`,
     ``out`` the :class:`StepOut` (columns ``O_*``: reward, its cost, goal, crash and shaping terms, the threat at
-    the new point, the collision code and success). The leg is checked and costed with the weather at the
-    departure time; the observation is at the arrival time."""
+    the new point, the collision code and success). The leg is checked with the weather at the departure time and
+    costed with its start there and its end at the arrival time; the observation is at the arrival time."""
     _step_envs(discrete, act_f, act_i, active, tab, cfg, st, out, 0, st.fst.shape[0])
 
 

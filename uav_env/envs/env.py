@@ -9,6 +9,7 @@ are tested equal to :class:`Scenario` and :func:`uav_env.world.metrics.move_cost
 from __future__ import annotations
 
 import copy
+import functools
 import math
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, fields
@@ -28,8 +29,8 @@ from uav_env.envs.reward import RewardConfig
 from uav_env.envs.world_table import State, StepOut, World, WorldTable, reset_states, with_potential, world_of
 from uav_env.io.dem_paths import DEM_DIR_VAR, dem_dir, resolve_dem
 from uav_env.io.dem_readers import SAMPLE_NAMES
-from uav_env.world.dryden import DrydenTurbulence, check_severity
-from uav_env.world.generator import generate_scenario
+from uav_env.world.dryden import SEVERITIES, DrydenTurbulence, check_severity
+from uav_env.world.generator import GeneratorConfig, generate_scenario
 from uav_env.world.gusts import DiscreteGusts
 from uav_env.world.metrics import path_metrics
 from uav_env.world.presets import available_scenarios, load_scenario
@@ -82,6 +83,12 @@ class LazyPathMetrics(Mapping[str, Any]):
 MAX_SHIELD_LEGS = 20
 
 
+@functools.cache
+def dryden(severity: str) -> DrydenTurbulence:
+    """The Dryden turbulence of a severity, built once (every reset draws its initial state)."""
+    return DrydenTurbulence(severity)  # type: ignore[arg-type]
+
+
 def check_shield_legs(v: object) -> None:
     """ValueError unless ``v`` is an integer number of shield legs in [0, MAX_SHIELD_LEGS]."""
     if not (isinstance(v, int | np.integer) and not isinstance(v, bool) and 0 <= v <= MAX_SHIELD_LEGS):
@@ -123,8 +130,10 @@ class EnvConfig:
         turbulence: None (calm air), or the severity of the Dryden turbulence the UAV meets ("light", "moderate",
             "severe"; MIL-F-8785C, ``uav_env.world.dryden``): each leg is flown in the forecast wind plus the gust
             of the episode's turbulence state, which the kernel advances by the leg's duration with normals drawn
-            from the env's generator (same seed, same gusts). The masks, the shield and the planners know the
-            forecast only.
+            from the env's generator (same seed, same gusts). A sequence of distinct severities (e.g.
+            ``("light", "moderate", "severe")``) draws one uniformly for each episode at its reset, from the env's
+            generator (one integer draw after the turbulence's state; a single severity draws nothing). The masks,
+            the shield and the planners know the forecast only.
         gusts: None, or the discrete gusts the UAV meets (``uav_env.world.gusts.DiscreteGusts`` or a mapping of its
             fields, e.g. ``{"rate_per_min": 2, "amplitude_mps": (3, 8)}``): the 1 - cos gusts of MIL-F-8785C arriving
             as a Poisson process in time, each centred within ``gust_box_m`` of the UAV when it arrives (up to 4 at
@@ -144,15 +153,14 @@ class EnvConfig:
     render_size: tuple[int, int] = (720, 640)
     render_3d: bool = False
     wind: Any = None
-    turbulence: str | None = None
+    turbulence: str | Sequence[str] | None = None
     gusts: Any = None
     gust_box_m: float = 150.0
 
     def __post_init__(self) -> None:
         check_scenario_spec(self.scenario)
         self.wind_fields()
-        if self.turbulence is not None:
-            check_severity(self.turbulence, "turbulence")
+        self.severities()
         self.discrete_gusts()
         g = self.gust_box_m
         if isinstance(g, bool) or not isinstance(g, int | float) or not (math.isfinite(g) and g > 0):
@@ -193,6 +201,12 @@ class EnvConfig:
             raise ValueError(f"dead_end_masks={self.dead_end_masks!r} must be True or False")
         if not isinstance(self.generator, Mapping):
             raise ValueError(f"generator={self.generator!r} must be a mapping of GeneratorConfig overrides")
+        unknown = sorted(set(self.generator) - {f.name for f in fields(GeneratorConfig)})
+        if unknown:
+            raise ValueError(
+                f"generator: unknown option(s) {unknown}; valid: {[f.name for f in fields(GeneratorConfig)]}"
+            )
+        GeneratorConfig(**self.generator)  # its values (a wind draw, an objective) checked now, naming the field
 
     @classmethod
     def from_kwargs(cls, config: Mapping[str, Any]) -> EnvConfig:
@@ -239,13 +253,49 @@ class EnvConfig:
         if self.dead_end_masks and not discrete:
             raise ValueError("dead_end_masks=True is for UAVTerrainDiscrete-v0 (its action masks), not this env")
 
+    def severities(self) -> tuple[str, ...]:
+        """The ``turbulence`` option as a tuple of severities (empty in calm air); ValueError naming the value
+        unless it is None, a severity or a non-empty sequence of distinct severities."""
+        t = self.turbulence
+        if t is None:
+            return ()
+        if isinstance(t, str):
+            return (check_severity(t, "turbulence"),)
+        allowed = f"None, one of {list(SEVERITIES)} or a non-empty sequence of distinct ones (one drawn per episode)"
+        if not isinstance(t, Sequence) or not t:
+            raise ValueError(f"turbulence={t!r} must be {allowed}")
+        out = tuple(t)
+        if not all(isinstance(v, str) and v in SEVERITIES for v in out) or len(set(out)) != len(out):
+            raise ValueError(f"turbulence={t!r} must be {allowed}")
+        return out
+
+    def severity_draw(self, rng: np.random.Generator, n: int) -> np.ndarray | None:
+        """(n,) indices into :meth:`severities` of n new episodes' turbulence, drawn from ``rng`` (None, and no
+        draw, with at most one severity)."""
+        k = len(self.severities())
+        return rng.integers(k, size=n).astype(float) if k > 1 else None
+
+    def start_weather(self, wst: np.ndarray, rng: np.random.Generator) -> None:
+        """The weather state ``wst`` (rows of new episodes) reset: no gusts yet, a turbulence state from the
+        stationary law and the episode's severity, drawn from ``rng`` in that order."""
+        wst[:] = 0.0
+        n = len(wst)
+        turb = self.turbulence_state(rng, n)
+        if turb is not None:
+            wst[:, K.WS_D0 : K.WS_D0 + 5] = turb
+        sev = self.severity_draw(rng, n)
+        if sev is not None:
+            wst[:, K.WS_SEV] = sev
+
     def with_weather(self, cfg: np.ndarray) -> np.ndarray:
         """``cfg`` with the turbulence's and the gusts' blocks appended after the named entries (``cfg[C_TURB]``,
-        ``cfg[C_GUST]`` their starts; the same array when there are neither)."""
+        ``cfg[C_GUST]`` their starts; the same array when there are neither); one turbulence block per severity,
+        in the order of :meth:`severities`."""
         out = cfg
-        if self.turbulence is not None:
-            row, table = DrydenTurbulence(self.turbulence).pack()
-            out = np.concatenate([out, row, table])
+        severities = self.severities()
+        if severities:
+            blocks = [np.concatenate(dryden(s).pack()) for s in severities]
+            out = np.concatenate([out, *blocks])
             out[K.C_TURB] = len(cfg)
         gusts = self.discrete_gusts()
         if gusts is not None:
@@ -268,7 +318,8 @@ class EnvConfig:
 
     def turbulence_state(self, rng: np.random.Generator, n: int) -> np.ndarray | None:
         """(n, 5) Dryden states drawn from ``rng`` (the stationary law; None without turbulence)."""
-        return None if self.turbulence is None else DrydenTurbulence(self.turbulence).initial_state(rng, n)
+        severities = self.severities()  # the stationary law of the state does not depend on the severity
+        return dryden(severities[0]).initial_state(rng, n) if severities else None
 
     def set_action_options(self, cfg: np.ndarray) -> None:
         """Write the options of the actions (the shield's legs, the dead-end masks) into the kernels' ``cfg``."""
@@ -394,8 +445,9 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
     (row = ahead, column = left), and the optional slots; slot by slot in the slot table of
     :mod:`uav_env.envs.slots` (shown on the docs page "The Gymnasium environments").
 
-    Reward: -move_cost(previous, new) / (k1 * step_m) (the world model's cost with the threat at the departure time
-    t, so a return is the negative scaled planner cost of the flown path),
+    Reward: -move_cost(previous, new) / (k1 * step_m) (the world model's cost: the threat of the leg's start at the
+    departure time t, of its end at the arrival time, so a return is the negative scaled ``path_cost`` of the flown
+    path),
     + ``goal_bonus`` on success, - ``crash_penalty`` on a collision; the terms are in ``info["reward_terms"]``.
 
     Terminated: the goal is within one leg (3D), or the leg hits something (the dense check of
@@ -430,7 +482,10 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
         self.config.set_action_options(self._cfg)
         self._cfg = self.config.with_weather(self._cfg)
         self._state = State.zeros(1)
-        self._weather_draws, self._weather_at = np.zeros((0, 17)), 0  # this episode's block of weather draws
+        self._weather_draws = (np.zeros((0, 5)), np.zeros((0, 12)))  # a block of draws: normals, uniforms
+        self._weather_at = 0
+        self._stochastic = self.config.turbulence is not None or self.config.gusts is not None  # draws per step
+        self._weather_slots: tuple[np.ndarray | None, np.ndarray | None] | None = None  # views into the state
         self._out = StepOut.zeros(1, self.obs_type.size)
         self._act_f = np.zeros((1, 2))
         self._act_i = np.zeros(1, dtype=np.int64)
@@ -458,11 +513,9 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
             self._table = WorldTable([world])
         self.scenario = scenario
         reset_states(self._table, self._zero_ids, self.discrete, self._state, self._active)
-        self._state.wst[:] = 0.0  # new weather: no gusts yet, and a turbulence state from the stationary law
-        self._weather_draws, self._weather_at = np.zeros((0, 17)), 0
-        turb = self.config.turbulence_state(self.np_random, 1)
-        if turb is not None:
-            self._state.wst[:, K.WS_D0 : K.WS_D0 + 5] = turb
+        if seed is not None:  # a new generator: the block drawn from the old one is dropped
+            self._weather_draws, self._weather_at = (np.zeros((0, 5)), np.zeros((0, 12))), 0
+        self.config.start_weather(self._state.wst, self.np_random)  # no gusts yet, the turbulence's state and severity
         self.obs_type.observe(self._table, self._cfg, self._state, self._active, self._out.obs)
         self._path = [tuple(self._state.fst[0, :3].tolist())]
         self._done = None
@@ -514,7 +567,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _fly(self) -> None:
         """Fly the set action: this step's weather draws, the compiled step, the new point on the path."""
-        if self.config.turbulence is not None or self.config.gusts is not None:
+        if self._stochastic:
             self._draw_weather()
         tables = self._table.tables  # type: ignore[union-attr]
         S.step(self.discrete, self._act_f, self._act_i, self._active, tables, self._cfg, self._state, self._out)
@@ -528,17 +581,28 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _draw_weather(self) -> None:
         """The draws of this step's weather from the env's generator: the turbulence's normals and a gust's
-        uniforms, taken from blocks of 64 steps (one generator call per block; reset drops the rest)."""
-        if self._weather_at >= len(self._weather_draws):
+        uniforms, taken from blocks of 64 steps (one generator call per model and block; a reset with a seed
+        drops the rest of the block, a reset without one goes on with it), copied into the state's slots of the
+        models the env has (through views made once: this runs every step)."""
+        at = self._weather_at
+        if at >= len(self._weather_draws[0]):
             n = 64
             normals = self.np_random.standard_normal((n, 5)) if self.config.turbulence is not None else np.zeros((n, 5))
             uniforms = self.np_random.random((n, 12)) if self.config.gusts is not None else np.zeros((n, 12))
-            self._weather_draws = np.concatenate([normals, uniforms], axis=1)
-            self._weather_at = 0
-        row = self._weather_draws[self._weather_at]
-        self._weather_at += 1
-        self._state.wst[0, K.WS_N0 : K.WS_N0 + 5] = row[:5]
-        self._state.wst[0, K.WS_GU : K.WS_GU + 12] = row[5:]
+            self._weather_draws = (normals, uniforms)
+            at = 0
+        slots = self._weather_slots
+        if slots is None:  # (made again after unpickling: a view does not survive a copy)
+            wst = self._state.wst[0]
+            slots = self._weather_slots = (
+                wst[K.WS_N0 : K.WS_N0 + 5] if self.config.turbulence is not None else None,
+                wst[K.WS_GU : K.WS_GU + 12] if self.config.gusts is not None else None,
+            )
+        self._weather_at = at + 1
+        if slots[0] is not None:
+            slots[0][:] = self._weather_draws[0][at]
+        if slots[1] is not None:
+            slots[1][:] = self._weather_draws[1][at]
 
     def _set_action(self, action: Any) -> None:
         if self.discrete:
@@ -591,6 +655,7 @@ class UAVTerrainEnv(gym.Env[np.ndarray, np.ndarray]):
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
         state["_renderer"] = None  # figures do not pickle; a copy draws its own
+        state["_weather_slots"] = None  # views into the state: the copy makes its own
         return state
 
 

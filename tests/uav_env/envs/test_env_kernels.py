@@ -75,10 +75,14 @@ def test_threat_and_cost_equal_world_model(busy: Scenario, t: float) -> None:
     p = _points(busy, rng, 20_000)
     q = p + rng.normal(0.0, 80.0, p.shape)
     fpar, ipar, _, objs, _ = _table(busy).args()
-    th, co = K.threats_and_costs(fpar, ipar, objs, 1, p, q, t)
+    arrive = t + np.linalg.norm(q - p, axis=1) / busy.limits.speed_mps  # still air: the leg's end is met then
+    th, co = K.threats_and_costs(fpar, ipar, objs, 1, p, q, t, arrive)
     np.testing.assert_allclose(th, busy.threat_at(q, t), rtol=0, atol=1e-12)
     np.testing.assert_allclose(co, move_cost(busy, p, q, t), rtol=1e-12, atol=1e-9)
     assert (th > 0).any() and (th == 0).any()
+    # the drifting cells moved while the UAV flew: q's threat at the departure time would give other costs
+    _, at_departure = K.threats_and_costs(fpar, ipar, objs, 1, p, q, t, np.full(len(p), t))
+    assert not np.allclose(at_departure, co, rtol=1e-9, atol=1e-6)
 
 
 def _patch_points(busy: Scenario, pts: np.ndarray, psi: np.ndarray, k: int, spacing_m: float):
@@ -118,7 +122,7 @@ def test_observation_patches_equal_world_model(
     obs_type = EgocentricObservation(k, alt_scale, 10_000.0, coarse, stride, last)
     cfg = obs_type.cfg(0.0, 0.0)
     obs = np.zeros((n, obs_type.size), dtype=np.float32)
-    S.observe(_table(busy).tables, cfg, State(fst, ist), np.ones(n, dtype=np.bool_), obs)
+    S.observe(_table(busy).tables, cfg, State(fst, ist, np.zeros((n, K.N_WST))), np.ones(n, dtype=np.bool_), obs)
     px, py, inside = _patch_points(busy, pts, psi, k, busy.limits.step_m)
     terrain = np.clip((busy.terrain.height_at(px, py) - pts[:, 2:3]) / alt_scale, -10.0, 10.0)
     want_terrain = np.where(inside, terrain, 10.0)
@@ -209,7 +213,8 @@ def test_patch_samples_on_the_edge_count_as_inside(busy: Scenario, psi: float) -
     ist[0, 5] = 1
     obs_type = EgocentricObservation(k, 1000.0, 10_000.0)
     obs = np.zeros((1, obs_type.size), dtype=np.float32)
-    S.observe(_table(cell).tables, obs_type.cfg(0.0, 0.0), State(fst, ist), np.ones(1, dtype=np.bool_), obs)
+    st = State(fst, ist, np.zeros((1, K.N_WST)))
+    S.observe(_table(cell).tables, obs_type.cfg(0.0, 0.0), st, np.ones(1, dtype=np.bool_), obs)
     px, py, _ = _patch_points(cell, fst[:, :3], np.array([psi]), k, step)
     edge = (np.abs(px) < 1e-6) | (np.abs(py) < 1e-6)
     on = edge & (px > -1e-6) & (py > -1e-6)
