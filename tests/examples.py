@@ -53,9 +53,10 @@ class Example:
     kind: str
     text: str
     setup: str = ""
+    line: int = 0  # of a docs block's fence
 
     def __str__(self) -> str:
-        return self.source
+        return f"{self.source} (line {self.line})" if self.line else self.source
 
 
 def console_commands() -> dict[str, str]:
@@ -96,18 +97,20 @@ def doc_examples() -> list[Example]:
     """The fenced bash and python blocks of README.md and docs/**/*.md (but the no-run ones and includes)."""
     out = []
     for page in [REPO / "README.md", *sorted((REPO / "docs").rglob("*.md"))]:
-        text = page.read_text()
+        text, k = page.read_text(), 0
         for m in _FENCE.finditer(text):
             lang, body = m.group(1), m.group(2)
             before = text[: m.start()].rstrip("\n").rsplit("\n", 1)[-1]
             if lang not in ("bash", "python") or NO_RUN.search(before) or body.lstrip().startswith("--8<--"):
                 continue
-            line = text[: m.start()].count("\n") + 1
             setup = SETUP.search(before)
             kind = "shell" if lang == "bash" else "python"
             if kind == "shell" and not commands(body):
                 continue  # install commands and the test suite only
-            out.append(Example(f"{page.relative_to(REPO)}:{line}", kind, body, setup.group(1) if setup else ""))
+            k += 1
+            line = text[: m.start()].count("\n") + 1
+            where = f"{page.relative_to(REPO)} #{k}"  # (the k-th example of the page: prose edits keep it)
+            out.append(Example(where, kind, body, setup.group(1) if setup else "", line))
     return out
 
 

@@ -4,6 +4,7 @@ temporary folder, shrunk where it is long (``tests/examples.py``: what is run, h
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -16,7 +17,12 @@ FAST = {"scripts/bench_weather.py --help #1"}
 
 
 def params(examples: list[Example], fast: set[str]) -> list:
-    return [pytest.param(e, id=e.source, marks=() if e.source in fast else pytest.mark.slow) for e in examples]
+    """One test per example, its id the source in words that ``-k`` takes (``docs/world.md-1``), slow unless in
+    ``fast``."""
+    return [
+        pytest.param(e, id=re.sub(r"[^\w./:-]+", "-", e.source), marks=() if e.source in fast else pytest.mark.slow)
+        for e in examples
+    ]
 
 
 def run_or_skip(example: Example, tmp_path: Path, request: pytest.FixtureRequest) -> None:
