@@ -153,6 +153,7 @@ SHRINK: dict[str, list[str]] = {
     "scripts/bench_resolution.py": ["--seeds", "1", "--groups", "30m", "--out", "resolution.md"],
     "scripts/bench_train.py": ["--steps", "512", "--warmup", "256", "--dummy-steps", "256", "--out", "training.md"],
     "scripts/bench_weather.py": ["--repeat", "1"],
+    "scripts/bench_wind_planners.py": ["--n", "1"],
     "scripts/bench_world.py": ["--repeat", "1"],
     "scripts/select_agent.py": ["--n", "1"],
     "scripts/shaping_study.py": ["--timesteps", "256", "--seeds", "0", "--conditions", "ppo"],

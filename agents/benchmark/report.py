@@ -187,6 +187,32 @@ def success_by_group(
     return "\n".join(lines)
 
 
+def paired_savings(
+    records: Sequence[EpisodeRecord], pairs: Sequence[tuple[str, str]], group_of: dict[str, str], groups: Sequence[str]
+) -> str:
+    """A Markdown table of paired flight times and energies: for each (policy, baseline) pair (a wind-aware planner
+    and its wind-blind self, an agent and the replanning planner), over the scenarios of each group where both
+    succeed, the mean flight time (s) and energy (kJ) of each and the share of the baseline's the policy saves
+    (negative: it spends more; ``n`` the scenarios both succeed on)."""
+    by = {(r.policy, r.scenario): r for r in records}
+    lines = ["| policy vs baseline | wind | n | flight s | saved | energy kJ | saved |"]
+    lines.append("|---|---|---:|---:|---:|---:|---:|")
+    for aware, blind in pairs:
+        for g in [*groups, "all"]:
+            ids = [s for s, grp in group_of.items() if g in ("all", grp)]
+            both = [(by[(aware, s)], by[(blind, s)]) for s in ids if (aware, s) in by and (blind, s) in by]
+            both = [(a, b) for a, b in both if a.success and b.success]
+            if not both:
+                continue
+            ta, tb = (float(np.mean([x.duration_s for x in side])) for side in zip(*both, strict=True))
+            ea, eb = (float(np.mean([x.energy_j for x in side])) / 1000 for side in zip(*both, strict=True))
+            lines.append(
+                f"| {aware} vs {blind} | {g} | {len(both)} | {ta:.1f} vs {tb:.1f} | {1 - ta / tb:+.1%} "
+                f"| {ea:.1f} vs {eb:.1f} | {1 - ea / eb:+.1%} |"
+            )
+    return "\n".join(lines)
+
+
 def write_tables(summaries: Sequence[PolicySummary], out_dir: Path) -> tuple[Path, Path]:
     """Write ``report.md`` and ``report.csv`` into ``out_dir`` atomically; returns their paths."""
     md, cs = Path(out_dir) / "report.md", Path(out_dir) / "report.csv"

@@ -172,13 +172,19 @@ def wind_bin(speed_mps: float) -> str:
 def write_wind_table(records: Sequence[EpisodeRecord], entries: Sequence[SuiteEntry], out_dir: Path) -> Path:
     """Write ``report_by_wind.md`` into ``out_dir`` (atomically): each policy's success by the scenarios' mean wind
     speed (:func:`mean_wind_mps`, :data:`WIND_BINS`); returns its path."""
-    from agents.benchmark.report import success_by_group
+    from agents.benchmark.report import paired_savings, success_by_group
 
     group = {e.id: wind_bin(mean_wind_mps(e.scenario)) for e in entries}
     labels = [wind_bin(lo) for lo, _ in WIND_BINS]
     used = [g for g in labels if g in group.values()]
+    names = sorted({r.policy for r in records})
+    pairs = [(n.replace("-blind", ""), n) for n in names if "-blind" in n and n.replace("-blind", "") in names]
+    if "isaa-replan" in names:  # the agents against the wind-aware planner that replans
+        pairs += [(n, "isaa-replan") for n in names if n.startswith(("ppo", "maskable"))]
     path = Path(out_dir) / "report_by_wind.md"
     title = "Success by mean wind speed (10 m above ground, along the start-goal line)"
+    saved = "What knowing the wind is worth, and the agents against ISAA replanning (the scenarios where both succeed)"
+    text = f"{title}\n\n{success_by_group(records, group, used)}\n\n{saved}\n\n"
     with atomic_path(path) as tmp:
-        tmp.write_text(f"{title}\n\n{success_by_group(records, group, used)}\n")
+        tmp.write_text(text + paired_savings(records, pairs, group, used) + "\n")
     return path
