@@ -18,7 +18,6 @@ So the cost of a path found equals ``path_cost`` of its waypoints (to rounding),
 
 from __future__ import annotations
 
-import heapq
 import math
 
 import numba as nb
@@ -26,7 +25,6 @@ import numpy as np
 
 from uav_env.world._flight_kernel import leg_energy, move_cost, objective_cost
 from uav_env.world._wind_kernels import ground_speed, sample_wind
-from uav_env.world.move_rule import HEADINGS
 
 # The air table (float64), written by planners.search.air.air_table:
 A_ON, A_KIND, A_W0, A_W1, A_W2, A_VA, A_VMIN, A_T0, A_KV, A_W, A_VETA, A_LEVEL, A_T = range(13)
@@ -88,33 +86,3 @@ def air_heuristic(h_isaa, tbound, k, heur, dz, oz):  # pragma: no cover - compil
         if e > 0.0:
             h += heur[H_ENERGY] * e
     return h
-
-
-@nb.njit(cache=True)
-def time_bound_field(open_col, dx, dy, inv_speed, gi, gj):  # pragma: no cover - compiled
-    """2D backward Dijkstra from column (gi, gj) over the eight horizontal moves, a move along heading d priced
-    L_h inv_speed[d] (seconds: its horizontal length over the fastest progress any wind of the window allows along
-    d); (nx, ny) float64 seconds, inf where cut off. A lower bound of the flight time to the goal."""
-    nx, ny = open_col.shape
-    dist = np.full((nx, ny), np.inf)
-    done = np.zeros((nx, ny), dtype=np.bool_)
-    dist[gi, gj] = 0.0
-    heap = [(0.0, gi * ny + gj)]
-    while len(heap) > 0:
-        d, c = heapq.heappop(heap)
-        i = c // ny
-        j = c % ny
-        if done[i, j]:
-            continue
-        done[i, j] = True
-        for h in range(8):
-            ni = i + HEADINGS[h, 0]
-            nj = j + HEADINGS[h, 1]
-            if ni < 0 or nj < 0 or ni >= nx or nj >= ny or done[ni, nj] or not open_col[ni, nj]:
-                continue
-            # the move flown is (ni, nj) -> (i, j): along the opposite heading
-            nd = d + math.hypot(HEADINGS[h, 0] * dx, HEADINGS[h, 1] * dy) * inv_speed[(h + 4) % 8]
-            if nd < dist[ni, nj]:
-                dist[ni, nj] = nd
-                heapq.heappush(heap, (nd, ni * ny + nj))
-    return dist

@@ -9,7 +9,7 @@ admissible under every objective, as sums of lower bounds of the objective's ter
 - the flight time's: any move's horizontal progress along heading d is at most ``S_d = V_a + max w_h . u_d`` over
   the window's packed winds (the wind triangle: progress = u_d . (air velocity + wind) with the air speed V_a, and
   the interpolated wind is a convex combination of the nodes), so a 2D backward Dijkstra over the columns, each
-  move of horizontal length L priced L / S_d (:func:`planners.search._air_kernel.time_bound_field`), bounds the
+  move of horizontal length L priced L / S_d (``_kernel.best_cost_field`` with these per-heading prices), bounds the
   time to the goal (with the "euclidean" heuristic: the distance over max_d S_d);
 - the energy's: every leg spends max(T, 0) V / eta per second with T = t0 + kv cos^2 + W sin >= t0 + W sin of the
   air-relative slope, and the air-relative climb of a leg is its climb over ground less the rising wind's lift
@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planners.search import _air_kernel as ak
+from planners.search import _kernel as kernel
 from uav_env.world.grid import PlanningGrid
 from uav_env.world.move_rule import HEADINGS
 from uav_env.world.objective import KIND_CODE
@@ -195,5 +196,6 @@ def heuristic_tables(
         if use_hgrid:
             inv = np.where(speeds > 0.0, 1.0 / np.where(speeds > 0.0, speeds, 1.0), math.inf)
             open_col = grid.free.any(axis=2)
-            tgrid = ak.time_bound_field(open_col, grid.cell[0], grid.cell[1], inv, goal[0], goal[1])
+            zero = np.zeros(open_col.shape)  # the flight-time bound: each move L_h / S_d, no threat
+            tgrid = kernel.best_cost_field(open_col, zero, grid.cell[0], grid.cell[1], 1.0, 0.0, inv, goal[0], goal[1])
     return tgrid, heur

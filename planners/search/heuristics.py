@@ -24,13 +24,15 @@ from scipy.sparse.csgraph import dijkstra
 from planners.search import _kernel as kernel
 from uav_env.world.grid import PlanningGrid
 
+_ONES = np.ones(8)  # every heading's price per metre is k1
+
 
 def best_cost_grid(grid: PlanningGrid, goal: tuple[int, int, int], weights: tuple[float, float, float]) -> np.ndarray:
     """(nx, ny) float64 lower bound of the cost from each column to the goal voxel's column (inf if cut off);
     compiled 2D Dijkstra (:func:`best_cost_grid_csgraph` is the same bound by ``scipy.sparse.csgraph``)."""
     open_col, w_min = _columns(grid)
     k1, _, k3 = weights
-    return kernel.best_cost_field(open_col, w_min, grid.cell[0], grid.cell[1], k1, k3, goal[0], goal[1])
+    return kernel.best_cost_field(open_col, w_min, grid.cell[0], grid.cell[1], k1, k3, _ONES, goal[0], goal[1])
 
 
 def climb_bound_grid(grid: PlanningGrid, goal: tuple[int, int, int]) -> np.ndarray:

@@ -123,9 +123,11 @@ def test_policy_specs_pickle_and_ompl_planners_are_included_when_present():
     specs = planner_specs() + model_specs()
     for spec in pickle.loads(pickle.dumps(specs)):
         assert spec.build() is not None
-    ompl = sorted(n for n in planners.available() if n.startswith("ompl-"))
+    ompl = sorted(n for n in planners.available() if n.startswith("ompl-") and not n.endswith("-blind"))
     names = [s.name for s in planner_specs()]
     assert [n for n in names if n.startswith("ompl-")] == ompl  # none when OMPL is not installed
+    windy = [s.name for s in planner_specs(windy=True)]
+    assert [n for n in windy if n.startswith("ompl-") and n.endswith("-blind")] == [f"{n}-blind" for n in ompl]
     assert names[-1] == "random"
 
 
