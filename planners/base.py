@@ -263,7 +263,7 @@ def planned_on(scenario: Scenario) -> str:
 def _blind(fn: PlannerFn, scenario: Scenario, params: Any, rng: np.random.Generator) -> PlanResult:
     """A wind-blind plan: ``fn`` plans on ``scenario`` without its wind fields; its cost and metrics are those of
     the true wind (the path flown), the still-air ones kept in ``stats["planned_cost"]``."""
-    still = scenario.replace(fields=tuple(f for f in scenario.fields if f not in scenario.wind_fields))
+    still = scenario.replace(fields=tuple(f for f in scenario.fields if not hasattr(f, "velocity")))
     result = fn(still, params, rng)
     result.stats["wind"] = planned_on(still)
     if not result.success or not scenario.wind_fields:

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planners.air import in_air
 from planners.search import _air_kernel as ak
 from planners.search import _kernel as kernel
 from uav_env.world.grid import PlanningGrid
@@ -60,15 +61,10 @@ OFF = AirTables(np.zeros(ak.AIR_SIZE), np.zeros((1, 1)), np.zeros(1))
 """The still-air, ISAA-cost tables: the search runs today's arithmetic."""
 
 
-def needs_air(scenario: Scenario) -> bool:
-    """True when the scenario's air moves or its objective is not the ISAA cost."""
-    return bool(scenario.wind_fields) or scenario.objective.kind != "isaa"
-
-
 def air_tables(scenario: Scenario, grid: PlanningGrid) -> AirTables:
     """The air tables of ``grid`` (a grid of ``scenario``), cached on the scenario; :data:`OFF` in still air under
     the ISAA cost."""
-    if not needs_air(scenario):
+    if not in_air(scenario):
         return OFF
     return scenario.cached(("air_tables", grid.cell, grid.t, grid.origin, grid.shape), lambda: _build(scenario, grid))
 
