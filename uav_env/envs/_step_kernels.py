@@ -695,16 +695,6 @@ def _step_env(
         ist[e, 2] = nk
         ist[e, 3] = nh
         flown = math.sqrt((qx - px) ** 2 + (qy - py) ** 2 + (qz - pz) ** 2)  # a lattice move: its own length
-        if has_wind(ipar, w) or cfg[C_TURB] != 0.0 or cfg[C_GUST] != 0.0:
-            duration, energy, wcode = _fly_in_weather(
-                fpar, ipar, heights, cfg, wst, e, w, px, py, pz, qx, qy, qz, psi, flown, t, True
-            )
-        else:  # still air: the leg takes flown / airspeed
-            duration, energy = leg_flight(fpar, w, flown, qz - pz)
-            wcode = V_FREE
-        if code == 0:
-            code = wcode  # the masks' forecast check, or the turbulence that makes the move unflyable
-        success = code == 0 and ni == ipar[w, I_GOALI] and nj == ipar[w, I_GOALJ] and nk == ipar[w, I_GOALK]
         a0 = float(act_i[e] // 3 - 1)
         a1 = float(act_i[e] % 3 - 1)
     else:
@@ -717,20 +707,23 @@ def _step_env(
         sp = fpar[w, F_STEP]
         code = leg_code(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t)
         flown = sp  # a continuous leg is commanded step_m long
-        if has_wind(ipar, w) or cfg[C_TURB] != 0.0 or cfg[C_GUST] != 0.0:
-            duration, energy, wcode = _fly_in_weather(
-                fpar, ipar, heights, cfg, wst, e, w, px, py, pz, qx, qy, qz, psi, flown, t, False
-            )
-        else:  # still air: the leg takes flown / airspeed
-            duration, energy = leg_flight(fpar, w, flown, qz - pz)
-            wcode = V_FREE
-        if code == 0:
-            code = wcode  # a leg the UAV cannot fly in the wind
-        if code == 0:
+    if has_wind(ipar, w) or cfg[C_TURB] != 0.0 or cfg[C_GUST] != 0.0:  # (lattice moves: the masks' forecast check)
+        duration, energy, wcode = _fly_in_weather(
+            fpar, ipar, heights, cfg, wst, e, w, px, py, pz, qx, qy, qz, psi, flown, t, discrete
+        )
+    else:  # still air: the leg takes flown / airspeed
+        duration, energy = leg_flight(fpar, w, flown, qz - pz)
+        wcode = V_FREE
+    if code == 0:
+        code = wcode  # a leg the UAV cannot fly in the wind met
+    if code == 0:
+        if discrete:
+            success = ni == ipar[w, I_GOALI] and nj == ipar[w, I_GOALJ] and nk == ipar[w, I_GOALK]
+        else:
             ex = qx - fpar[w, F_GX]
             ey = qy - fpar[w, F_GY]
             ez = qz - fpar[w, F_GZ]
-            success = math.sqrt(ex * ex + ey * ey + ez * ez) <= sp
+            success = math.sqrt(ex * ex + ey * ey + ez * ez) <= fpar[w, F_STEP]
     # The flight model timed the leg above (a leg it cannot fly takes inf and does not advance the clock); its end
     # meets the weather at the arrival time.
     t1 = t + duration if duration < math.inf else t

@@ -9,9 +9,11 @@ from scipy.sparse.csgraph import dijkstra
 
 from planners import available, plan
 from planners.search.astar import VOXEL_MOVES, grid_search, heading_index
-from uav_env import Scenario, Terrain, UAVLimits, WeatherCell, load_scenario, move_cost, path_cost, path_metrics
+from uav_env import Scenario, Terrain, UAVLimits, WeatherCell, load_scenario, path_cost, path_metrics
+from uav_env.world.flight import fly_legs
 from uav_env.world.grid import HEADINGS
 from uav_env.world.metrics import turn_angles
+from uav_env.world.violations import Violation
 
 
 def small_scenario(seed: int = 0, weights=(0.6, 0.2, 0.2), start_xy=(150.0, 150.0)) -> Scenario:
@@ -24,7 +26,8 @@ def small_scenario(seed: int = 0, weights=(0.6, 0.2, 0.2), start_xy=(150.0, 150.
 
 
 def _graph(scn, isaa, heading0=0):
-    """Independent graph over free voxels (or voxel x heading), priced by uav_env.world.metrics.move_cost."""
+    """Independent directed graph over free voxels (or voxel x heading), each edge priced by the flight model itself
+    (``fly_legs``, as ``uav_env.world.metrics.move_cost``), the edges the wind forbids left out."""
     grid = grid_search(scn).grid
     free = np.argwhere(grid.free)
     nh = 8 if isaa else 1
@@ -39,11 +42,11 @@ def _graph(scn, isaa, heading0=0):
             q = free + np.array([di, dj, dk])
             ok = grid.move_ok(free, q)
             p, q = free[ok], q[ok]
-            vp = np.ravel_multi_index(p.T, grid.shape)
-            vq = np.ravel_multi_index(q.T, grid.shape)
-            rows.append(vp * nh + h)
-            cols.append(vq * nh + h2)
-            vals.append(np.asarray(move_cost(scn, grid.to_point(p), grid.to_point(q))))
+            flight = fly_legs(scn, grid.to_point(p), grid.to_point(q), grid.t)
+            fine = (flight.code != Violation.WIND) & np.isfinite(flight.cost)
+            rows.append(np.ravel_multi_index(p[fine].T, grid.shape) * nh + h)
+            cols.append(np.ravel_multi_index(q[fine].T, grid.shape) * nh + h2)
+            vals.append(flight.cost[fine])
     n = grid.free.size * nh
     return grid, sparse.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
 

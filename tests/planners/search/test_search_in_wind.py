@@ -9,23 +9,19 @@ import math
 
 import numpy as np
 import pytest
-from scipy import sparse
 from scipy.sparse.csgraph import dijkstra
 
 from planners import plan
 from planners.search import _kernel as kernel
 from planners.search.air import air_tables
-from planners.search.astar import VOXEL_MOVES, grid_search, search_heuristic
+from planners.search.astar import grid_search, search_heuristic
 from planners.search.cost_to_go import cost_to_go
-from tests.planners.search.test_astar import small_scenario
-from uav_env.world.flight import fly_legs
+from tests.planners.search.test_astar import _graph, small_scenario
 from uav_env.world.geo import GeoReference
 from uav_env.world.grid import heading_index
 from uav_env.world.metrics import path_cost
-from uav_env.world.move_rule import HEADINGS
 from uav_env.world.objective import Objective
 from uav_env.world.terrain import Terrain
-from uav_env.world.violations import Violation
 from uav_env.world.wind import wind_fields
 from uav_env.world.wind_analysis import WindAnalysis
 
@@ -59,32 +55,6 @@ def _windy(seed: int, wind: str, objective: str):
         "sheared": {"speed_mps": 8.0, "from_deg": 45.0, "profile": "power", "slope": True},
     }[wind]
     return scn.replace(fields=(*scn.fields, *wind_fields(spec)), objective=_objective(objective))
-
-
-def _graph(scn, isaa: bool):
-    """The lattice as an explicit directed graph over free voxels (or voxel x heading), each edge priced by the
-    flight model itself (``fly_legs``), the edges the wind forbids left out."""
-    grid = grid_search(scn).grid
-    free = np.argwhere(grid.free)
-    nh = 8 if isaa else 1
-    rows, cols, vals = [], [], []
-    for h in range(nh):
-        if isaa:
-            moves = [(*HEADINGS[(h + dh) % 8], dk) for dh in (-1, 0, 1) for dk in (-1, 0, 1)]
-            heads = [(h + dh) % 8 for dh in (-1, 0, 1) for dk in (-1, 0, 1)]
-        else:
-            moves, heads = VOXEL_MOVES.tolist(), [0] * len(VOXEL_MOVES)
-        for (di, dj, dk), h2 in zip(moves, heads, strict=True):
-            q = free + np.array([di, dj, dk])
-            ok = grid.move_ok(free, q)
-            p, q = free[ok], q[ok]
-            flight = fly_legs(scn, grid.to_point(p), grid.to_point(q), grid.t)
-            fine = (flight.code != Violation.WIND) & np.isfinite(flight.cost)
-            rows.append(np.ravel_multi_index(p[fine].T, grid.shape) * nh + h)
-            cols.append(np.ravel_multi_index(q[fine].T, grid.shape) * nh + h2)
-            vals.append(flight.cost[fine])
-    n = grid.free.size * nh
-    return grid, sparse.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
 
 
 def _start_state(scn, grid, isaa: bool) -> int:
