@@ -25,6 +25,7 @@ import numpy as np
 
 from uav_env.world._flight_kernel import leg_energy, move_cost, objective_cost
 from uav_env.world._wind_kernels import ground_speed, sample_wind
+from uav_env.world.move_rule import HEADINGS
 
 # The air table (float64), written by planners.search.air.air_table:
 A_ON, A_KIND, A_W0, A_W1, A_W2, A_VA, A_VMIN, A_T0, A_KV, A_W, A_VETA, A_LEVEL, A_T = range(13)
@@ -86,3 +87,70 @@ def air_heuristic(h_isaa, tbound, k, heur, dz, oz):  # pragma: no cover - compil
         if e > 0.0:
             h += heur[H_ENERGY] * e
     return h
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _segment_max(a0, a1, c0, c1, va):  # pragma: no cover - compiled
+    """max over s in [0, 1] of a(s) + sqrt(max(va^2 - c(s)^2, 0)), with a and c linear from (a0, c0) to (a1, c1):
+    the fastest horizontal progress along a heading over the winds of one segment of a vertical wind profile
+    (along-track a, crosswind c). Where the crosswind is below the airspeed the function is concave, so its
+    maximum is at an end, at its stationary point or where the crosswind reaches the airspeed."""
+    b = a1 - a0
+    d = c1 - c0
+    best = max(a0 + math.sqrt(max(va * va - c0 * c0, 0.0)), a1 + math.sqrt(max(va * va - c1 * c1, 0.0)))
+    if d != 0.0:
+        x_star = b * va * math.copysign(1.0, d) / math.sqrt(b * b + d * d)
+        for x in (x_star, va, -va):
+            s = (x - c0) / d
+            if 0.0 < s < 1.0:
+                c = c0 + s * d
+                best = max(best, a0 + s * b + math.sqrt(max(va * va - c * c, 0.0)))
+    return best
+
+
+@nb.njit(cache=True, error_model="numpy")
+def column_speeds(open_col, z_low, z_high, cell, hmid, air, wflat):  # pragma: no cover - compiled
+    """(nx, ny, 8) the fastest horizontal progress, m/s, of any edge leaving column (i, j) along heading d in the
+    forecast wind (0 where none can progress or no edge leaves): an edge's wind is sampled at its midpoint, at
+    one horizontal point per (column, heading), between the lowest and the highest midpoint an edge between the
+    two columns' free voxels can have (from their lowest and highest free voxels ``z_low``, ``z_high``, metres,
+    and the layer rule of one layer a move), above the terrain there; the sampler is linear in
+    the height between the packed levels, so the winds met lie on a polyline whose segments :func:`_segment_max`
+    bounds exactly. Any edge's progress is at most w_h . u_d + sqrt(V_a^2 - (w_h . n_d)^2)."""
+    nx, ny = open_col.shape
+    dx, dy, dz = cell[0], cell[1], cell[2]
+    va = air[A_VA]
+    wnx, wny, wnz, wnt = int(air[A_WNX]), int(air[A_WNY]), int(air[A_WNZ]), int(air[A_WNT])
+    out = np.zeros((nx, ny, 8))
+    for h in range(8):
+        di, dj = HEADINGS[h, 0], HEADINGS[h, 1]
+        norm = math.hypot(di * dx, dj * dy)
+        ux, uy = di * dx / norm, dj * dy / norm
+        for i in range(nx):
+            ni = i + di
+            if ni < 0 or ni >= nx:
+                continue
+            for j in range(ny):
+                nj = j + dj
+                if nj < 0 or nj >= ny or not open_col[i, j] or not open_col[ni, nj]:
+                    continue
+                mx = air[A_OX] + (i + 0.5 * di) * dx
+                my = air[A_OY] + (j + 0.5 * dj) * dy
+                ground = hmid[2 * i + di, 2 * j + dj]
+                zl, zn, zh, zm = z_low[i, j], z_low[ni, nj], z_high[i, j], z_high[ni, nj]
+                # the lowest and highest midpoints of a level, a diving and a climbing edge between the columns
+                lo = min(max(zl, zn), max(zl, zn + dz) - 0.5 * dz, max(zl, zn - dz) + 0.5 * dz) - ground
+                hi = max(min(zh, zm), min(zh, zm + dz) - 0.5 * dz, min(zh, zm - dz) + 0.5 * dz) - ground
+                wx, wy, _ = sample_wind(wflat, 0, wnx, wny, wnz, wnt, air[A_WDX], air[A_WDY], mx, my, lo, air[A_T])
+                a_prev, c_prev = wx * ux + wy * uy, uy * wx - ux * wy
+                best = a_prev + math.sqrt(max(va * va - c_prev * c_prev, 0.0))
+                for k in range(wnz + 1):  # the levels strictly inside (lo, hi), then hi
+                    at = hi if k == wnz else wflat[k]
+                    if k < wnz and not lo < at < hi:
+                        continue
+                    wx, wy, _ = sample_wind(wflat, 0, wnx, wny, wnz, wnt, air[A_WDX], air[A_WDY], mx, my, at, air[A_T])
+                    a, c = wx * ux + wy * uy, uy * wx - ux * wy
+                    best = max(best, _segment_max(a_prev, a, c_prev, c, va))
+                    a_prev, c_prev = a, c
+                out[i, j, h] = max(best, 0.0)
+    return out

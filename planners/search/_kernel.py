@@ -416,10 +416,12 @@ def bottleneck_field(open_col, zmin, gi, gj):  # pragma: no cover - compiled
 @nb.njit(cache=True)
 def best_cost_field(open_col, w_min, dx, dy, k1, k3, scale, gi, gj):  # pragma: no cover - compiled
     """2D Dijkstra from column (gi, gj) over the eight horizontal moves, each priced k1 s_d L + k3 L (w_p + w_q) / 2
-    with w the column's lowest free threat and s_d = ``scale[d]`` the factor of the heading d the move is flown
-    along (ones for the best-cost grid, ``planners.search.heuristics``; the inverse progress speeds for the
-    flight-time bound, ``planners.search.air``); (nx, ny) float64, inf where cut off."""
+    with w the column's lowest free threat and s_d = ``scale[i, j, d]`` the factor of the heading d the move is
+    flown along from column (i, j) (``scale`` (nx, ny, 8), or (1, 1, 8) for one factor per heading everywhere: ones
+    for the best-cost grid, ``planners.search.heuristics``; the inverse progress speeds for the flight-time bound,
+    ``planners.search.air``); (nx, ny) float64, inf where cut off."""
     nx, ny = open_col.shape
+    per_column = scale.shape[0] > 1
     dist = np.full((nx, ny), np.inf)
     done = np.zeros((nx, ny), dtype=np.bool_)
     dist[gi, gj] = 0.0
@@ -438,7 +440,8 @@ def best_cost_field(open_col, w_min, dx, dy, k1, k3, scale, gi, gj):  # pragma: 
                 continue
             length = math.hypot(HEADINGS[h, 0] * dx, HEADINGS[h, 1] * dy)
             # the move flown is (ni, nj) -> (i, j): along the opposite heading
-            nd = d + k1 * scale[(h + 4) % 8] * length + k3 * length * 0.5 * (w_min[i, j] + w_min[ni, nj])
+            s_d = scale[ni, nj, (h + 4) % 8] if per_column else scale[0, 0, (h + 4) % 8]
+            nd = d + k1 * s_d * length + k3 * length * 0.5 * (w_min[i, j] + w_min[ni, nj])
             if nd < dist[ni, nj]:
                 dist[ni, nj] = nd
                 heapq.heappush(heap, (nd, ni * ny + nj))

@@ -6,11 +6,13 @@ admissible under every objective, as sums of lower bounds of the objective's ter
 (cost = c_isaa ISAA + c_time duration + c_energy energy, :func:`objective_coefficients`):
 
 - the ISAA cost's bound: today's (best-cost grid, climb bound or k1 x distance), times c_isaa;
-- the flight time's: any move's horizontal progress along heading d is at most ``S_d = V_a + max w_h . u_d`` over
-  the window's packed winds (the wind triangle: progress = u_d . (air velocity + wind) with the air speed V_a, and
-  the interpolated wind is a convex combination of the nodes), so a 2D backward Dijkstra over the columns, each
-  move of horizontal length L priced L / S_d (``_kernel.best_cost_field`` with these per-heading prices), bounds the
-  time to the goal (with the "euclidean" heuristic: the distance over max_d S_d);
+- the flight time's: an edge's horizontal progress along heading d is at most w_h . u_d + sqrt(V_a^2 - (w_h .
+  n_d)^2) in the wind w met at its midpoint (the wind triangle, with the air speed V_a). Per column and heading
+  the midpoint is one horizontal point and the sampler is linear in the height between packed levels, so the
+  fastest progress S_d(c) of any edge leaving column c is bounded exactly over the heights its edges can reach
+  (``_air_kernel.column_speeds``); a 2D backward Dijkstra over the columns, each move of horizontal length L
+  priced L / S_d(c) (``_kernel.best_cost_field`` with per-column prices), bounds the time to the goal. With the
+  "euclidean" heuristic: the distance over the fastest progress anywhere in the window (:func:`progress_speeds`);
 - the energy's: every leg spends max(T, 0) V / eta per second with T = t0 + kv cos^2 + W sin >= t0 + W sin of the
   air-relative slope, and the air-relative climb of a leg is its climb over ground less the rising wind's lift
   (w_z tau <= w_z+ tau), so the energy to the goal is at least
@@ -148,14 +150,21 @@ def progress_speeds(scenario: Scenario, grid: PlanningGrid, tables: AirTables) -
     return speeds, max(0.0, float(w[:, 2].max()))
 
 
-def _edge_heights(grid: PlanningGrid, hmid: np.ndarray) -> tuple[float, float]:
-    """(lowest, highest) height above ground, metres, of the midpoint of any edge between free voxels: an edge
-    leaves a free voxel at altitude z by at most one layer, so its midpoint is within dz / 2 of z, above one of the
-    column midpoints around it."""
+def _column_altitudes(grid: PlanningGrid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(open, z_low, z_high): (nx, ny) whether a column has a free voxel, and the altitudes (metres) of its lowest
+    and highest free voxel (the bottom layer's where it has none)."""
     free_cols = grid.free.any(axis=2)
     nz = grid.shape[2]
     z_low = grid.origin[2] + grid.cell[2] * np.argmax(grid.free, axis=2)
     z_high = grid.origin[2] + grid.cell[2] * (nz - 1 - np.argmax(grid.free[:, :, ::-1], axis=2))
+    return free_cols, z_low, z_high
+
+
+def _edge_heights(grid: PlanningGrid, hmid: np.ndarray) -> tuple[float, float]:
+    """(lowest, highest) height above ground, metres, of the midpoint of any edge between free voxels: an edge
+    leaves a free voxel at altitude z by at most one layer, so its midpoint is within dz / 2 of z, above one of the
+    column midpoints around it."""
+    free_cols, z_low, z_high = _column_altitudes(grid)
     padded = np.pad(hmid, 1, mode="edge")  # column (i, j) sits at hmid[2 i, 2 j], its edges' midpoints around it
     nx2, ny2 = hmid.shape
     around = np.stack(
@@ -167,6 +176,22 @@ def _edge_heights(grid: PlanningGrid, hmid: np.ndarray) -> tuple[float, float]:
     lo = float((z_low - half - around.max(axis=0))[free_cols].min())
     hi = float((z_high + half - around.min(axis=0))[free_cols].max())
     return max(lo, 0.0), max(hi, 0.0)
+
+
+def flight_time_bound(grid: PlanningGrid, goal: tuple[int, int, int], tables: AirTables, va: float) -> np.ndarray:
+    """(nx, ny) seconds: a lower bound on the flight time from each column to the goal's (inf where cut off): a 2D
+    backward Dijkstra over the columns, each move of horizontal length L priced L / S over the fastest progress S
+    any edge leaving the column along that heading can make in the forecast wind
+    (``_air_kernel.column_speeds``; V_a everywhere in still air)."""
+    open_col, z_low, z_high = _column_altitudes(grid)
+    if tables.windy:
+        cell = np.asarray(grid.cell, dtype=float)
+        speeds = ak.column_speeds(open_col, z_low, z_high, cell, tables.hmid, tables.air, tables.wflat)
+    else:
+        speeds = np.full((1, 1, 8), va)
+    inv = np.divide(1.0, speeds, out=np.full(speeds.shape, math.inf), where=speeds > 0.0)
+    zero = np.zeros(open_col.shape)  # no threat
+    return kernel.best_cost_field(open_col, zero, grid.cell[0], grid.cell[1], 1.0, 0.0, inv, goal[0], goal[1])
 
 
 def heuristic_tables(
@@ -190,8 +215,5 @@ def heuristic_tables(
         heur[ak.H_ZG] = grid.origin[2] + grid.cell[2] * goal[2]
         heur[ak.H_SMAX] = max(0.0, float(speeds.max()))
         if use_hgrid:
-            inv = np.where(speeds > 0.0, 1.0 / np.where(speeds > 0.0, speeds, 1.0), math.inf)
-            open_col = grid.free.any(axis=2)
-            zero = np.zeros(open_col.shape)  # the flight-time bound: each move L_h / S_d, no threat
-            tgrid = kernel.best_cost_field(open_col, zero, grid.cell[0], grid.cell[1], 1.0, 0.0, inv, goal[0], goal[1])
+            tgrid = flight_time_bound(grid, goal, tables, va)
     return tgrid, heur

@@ -24,7 +24,7 @@ from scipy.sparse.csgraph import dijkstra
 from planners.search import _kernel as kernel
 from uav_env.world.grid import PlanningGrid
 
-_ONES = np.ones(8)  # every heading's price per metre is k1
+_ONES = np.ones((1, 1, 8))  # every heading's price per metre is k1, in every column
 
 
 def best_cost_grid(grid: PlanningGrid, goal: tuple[int, int, int], weights: tuple[float, float, float]) -> np.ndarray:

@@ -12,14 +12,16 @@ import pytest
 from scipy.sparse.csgraph import dijkstra
 
 from planners import plan
+from planners.search import _air_kernel as ak
 from planners.search import _kernel as kernel
-from planners.search.air import air_tables
+from planners.search.air import _column_altitudes, air_tables
 from planners.search.astar import grid_search, search_heuristic
 from planners.search.cost_to_go import cost_to_go
 from tests.planners.search.test_astar import _graph, small_scenario
 from uav_env.world.geo import GeoReference
 from uav_env.world.grid import heading_index
 from uav_env.world.metrics import path_cost
+from uav_env.world.move_rule import HEADINGS, grid_move_ok_many
 from uav_env.world.objective import Objective
 from uav_env.world.terrain import Terrain
 from uav_env.world.wind import wind_fields
@@ -100,6 +102,53 @@ def test_the_heuristics_never_overestimate_on_random_states(wind, objective):
         for i, j, k in states:
             value = kernel._heuristic_air(i, j, k, goal_a, cell, *h.ordinary(), air, h.tgrid, h.heur)
             assert value <= exact[i, j, k] * (1 + 1e-9) + 1e-9, (heuristic, (i, j, k), value, exact[i, j, k])
+
+
+def test_the_segment_bound_is_the_maximum_over_the_segment():
+    """``_segment_max`` equals the largest progress a + sqrt(V^2 - c^2) over a dense sampling of the segment,
+    crosswinds beyond the airspeed included (where the progress is the along-track wind alone)."""
+    rng = np.random.default_rng(3)
+    va = 25.0
+    s = np.linspace(0.0, 1.0, 20001)
+    for _ in range(400):
+        a0, a1, c0, c1 = rng.uniform(-30.0, 30.0, 4)
+        a, c = a0 + s * (a1 - a0), c0 + s * (c1 - c0)
+        dense = float(np.max(a + np.sqrt(np.maximum(va * va - c * c, 0.0))))
+        got = ak._segment_max(a0, a1, c0, c1, va)
+        assert dense <= got + 1e-9 and got <= dense + 0.05, (a0, a1, c0, c1, got, dense)
+
+
+@pytest.mark.parametrize("wind", ["uniform", "sheared", "gridded"])
+def test_the_column_speeds_bound_every_edge_and_are_tight(wind):
+    """``column_speeds`` is at least the horizontal progress of every edge leaving the column along the heading
+    (its horizontal length over its duration in the forecast wind), and within 2 % of the fastest one on
+    average: the per-column bound of the flight-time heuristic."""
+    scn = _windy(1, wind, "time")
+    grid = grid_search(scn).grid
+    tables = air_tables(scn, grid)
+    open_col, z_low, z_high = _column_altitudes(grid)
+    cell = np.asarray(grid.cell, dtype=float)
+    speeds = ak.column_speeds(open_col, z_low, z_high, cell, tables.hmid, tables.air, tables.wflat)
+    best = np.zeros_like(speeds)
+    weights = np.asarray(scn.weights)
+    src = np.argwhere(grid.free)
+    for h, (di, dj) in enumerate(HEADINGS):
+        lh = math.hypot(di * cell[0], dj * cell[1])
+        for dk in (-1, 0, 1):
+            step = np.broadcast_to([di, dj, dk], src.shape)
+            ok = grid_move_ok_many(grid.free, grid.layer_ok, src, step)
+            for i, j, k in src[ok]:
+                t = ak.air_edge_cost(i, j, k, i + di, j + dj, k + dk, cell, grid.threat, weights, *_tables(tables))
+                if np.isfinite(t):
+                    best[i, j, h] = max(best[i, j, h], lh / t)
+                    assert lh / t <= speeds[i, j, h] * (1 + 1e-12), (wind, (i, j, k, h, dk))
+    met = best > 0
+    assert met.sum() > 1000
+    assert float(np.mean(best[met] / speeds[met])) > 0.98, wind  # the window-wide bound: 0.88 in the shear
+
+
+def _tables(tables):
+    return tables.air, tables.hmid, tables.wflat
 
 
 def test_the_time_heuristic_is_tight_enough_to_guide():
