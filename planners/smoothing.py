@@ -30,7 +30,7 @@ import numpy as np
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
 from uav_env.world.flight import fly_path
-from uav_env.world.metrics import curvatures, leg_angles, path_cost, turn_angles
+from uav_env.world.metrics import curvatures, leg_angles, turn_angles
 from uav_env.world.scenario import Scenario, as_points
 
 METHODS = ("cardinal", "natural")
@@ -195,7 +195,9 @@ def shortcut(scenario: Scenario, waypoints: np.ndarray, t: float = 0.0, window: 
     A chord i -> j is taken when it is clear by dense samples, within the climb and dive limits, turns at i by no
     more than ``max_turn_deg``, and costs no more than the waypoints it replaces (so simplifying never raises
     the cost), each chord checked and costed departing when the path flown from t reaches waypoint i
-    (``uav_env.world.flight.fly_path``). Returns (K,) increasing indices with the first and last waypoint."""
+    (``uav_env.world.flight.fly_path``); the farthest such j is kept. The chords from i are checked in batches
+    of 1, 2, 4, ... farthest first (:func:`_first_good_chord`), which takes the same j as one chord at a time.
+    Returns (K,) increasing indices with the first and last waypoint."""
     p = as_points(waypoints)
     n = len(p)
     lim = scenario.limits
@@ -206,6 +208,8 @@ def shortcut(scenario: Scenario, waypoints: np.ndarray, t: float = 0.0, window: 
     depart = np.append(flight.depart_s, t)  # the time the path reaches each waypoint (the last one unused)
     while i < n - 1:
         best = i + 1
+        batch: list[int] = []
+        size = 1
         for j in range(min(n - 1, i + window), i + 1, -1):
             d = p[j] - p[i]
             gamma = math.degrees(math.atan2(d[2], math.hypot(d[0], d[1])))
@@ -213,17 +217,46 @@ def shortcut(scenario: Scenario, waypoints: np.ndarray, t: float = 0.0, window: 
                 continue
             if len(keep) > 1 and turn_angles(np.vstack([p[keep[-2]], p[i], p[j]])).max(initial=0.0) > lim.max_turn_deg:
                 continue
-            chord = np.vstack([p[i], p[j]])
-            dense, _ = scenario.densify(chord)
-            if np.any(scenario.violations(dense, depart[i])):
-                continue
-            if path_cost(scenario, dense, depart[i]) > leg_cost[j] - leg_cost[i] + 1e-9 * (1.0 + leg_cost[j]):
-                continue
-            best = j
-            break
+            batch.append(j)
+            if len(batch) == size or j == i + 2:
+                found = _first_good_chord(scenario, p, i, batch, depart[i], leg_cost)
+                if found is not None:
+                    best = found
+                    break
+                batch, size = [], 2 * size
+        else:
+            found = _first_good_chord(scenario, p, i, batch, depart[i], leg_cost) if batch else None
+            best = best if found is None else found
         keep.append(best)
         i = best
     return np.asarray(keep, dtype=np.int64)
+
+
+def _first_good_chord(
+    scenario: Scenario, p: np.ndarray, i: int, js: list[int], t: float, leg_cost: np.ndarray
+) -> int | None:
+    """The first j of ``js`` whose chord p[i] -> p[j] is clear by dense samples at time t and costs no more than
+    the legs i..j it replaces (``leg_cost`` (n,) cumulative; :func:`uav_env.world.metrics.path_cost` over the
+    densified chord, flown from t); None when none is. The chords are densified, checked and flown together: each
+    sample and leg exactly as alone (``Scenario.densify_many``; ``fly_path`` with a path starting at each chord)."""
+    dense, _, offsets = scenario.densify_many([np.vstack([p[i], p[j]]) for j in js])
+    hit = scenario.violations(dense, t) != 0
+    clear = np.logical_or.reduceat(hit, offsets[:-1]) == 0
+    if not clear.any():
+        return None
+    ok = np.flatnonzero(clear)
+    pieces = [dense[offsets[c] : offsets[c + 1]] for c in ok]
+    begins = np.concatenate([np.eye(1, len(q) - 1, dtype=bool)[0] for q in pieces])
+    starts = np.flatnonzero(begins)
+    flight = fly_path(
+        scenario, np.concatenate([q[:-1] for q in pieces]), np.concatenate([q[1:] for q in pieces]), t, begins
+    )
+    ends = [*starts[1:], len(begins)]
+    for c, a, b in zip(ok, starts, ends, strict=True):
+        j = js[c]
+        if not float(np.sum(flight.cost[a:b])) > leg_cost[j] - leg_cost[i] + 1e-9 * (1.0 + leg_cost[j]):
+            return j
+    return None
 
 
 def _fit(controls: np.ndarray, method: str, tension: float) -> CubicHermiteSpline | CubicSpline:

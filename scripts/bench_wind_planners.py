@@ -4,12 +4,14 @@ On the first --n windows of the ``wind`` suite (``agents.benchmark.suites``), ea
 air under the ISAA cost (its wind removed: the paper's planner) and in a uniform wind of --speed m/s from --from-deg
 (or, with --suite-wind, the window's own drawn wind: shear and slope) under --objective; the two runs alternate,
 each on a fresh copy of the scenario (no cached layer graph or packed
-wind), after one warm-up call per planner that compiles the kernels. The table gives the planning seconds of both
-and their ratio, and the flight time in the wind of the still-air plan (flown wind-blind) and of the wind-aware one.
+wind), after one warm-up call per planner that compiles the kernels; with --repeat R each pair runs R times and
+the median of each is kept (--cpu-time: the process's CPU seconds, less disturbed by other work on the machine
+than the wall clock). The table gives the planning seconds of both and their ratio, and the flight time in the
+wind of the still-air plan (flown wind-blind) and of the wind-aware one.
 Examples:
 
     python scripts/bench_wind_planners.py --n 4
-    python scripts/bench_wind_planners.py --planners isaa --suite-wind --n 8
+    python scripts/bench_wind_planners.py --planners isaa --suite-wind --n 8 --repeat 5 --cpu-time
     python scripts/bench_wind_planners.py --planners eaco-csi --speed 12 --from-deg 90 --objective energy
 """
 
@@ -29,12 +31,14 @@ from uav_env.world.wind import wind_fields
 PLANNERS = ("isaa", "eaco-csi", "fluid")
 
 
-def timed(planner: str, scn: Scenario, seed: int) -> tuple[PlanResult, float]:
-    """(result, seconds) of one whole ``plan`` call on a fresh copy of ``scn`` (its caches empty)."""
+def timed(planner: str, scn: Scenario, seed: int, cpu: bool = False) -> tuple[PlanResult, float]:
+    """(result, seconds) of one whole ``plan`` call on a fresh copy of ``scn`` (its caches empty); ``cpu``: the
+    process's CPU seconds, else the wall clock's."""
     fresh = scn.replace()
-    t0 = time.perf_counter()
+    clock = time.process_time if cpu else time.perf_counter
+    t0 = clock()
     r = plan(planner, fresh, seed=seed)
-    return r, time.perf_counter() - t0
+    return r, clock() - t0
 
 
 def flight_time(scn: Scenario, r: PlanResult) -> float:
@@ -51,6 +55,8 @@ def main() -> None:
     ap.add_argument("--suite-wind", action="store_true", help="each window's own drawn wind, not the uniform one")
     ap.add_argument("--objective", choices=KINDS, default="time", help="the objective in the wind (default time)")
     ap.add_argument("--seed", type=int, default=0, help="the planners' seed (default 0)")
+    ap.add_argument("--repeat", type=int, default=1, help="runs of each pair, the median kept (default 1)")
+    ap.add_argument("--cpu-time", action="store_true", help="time by the process's CPU seconds, not the wall clock")
     args = ap.parse_args()
     wind = wind_fields({"speed_mps": args.speed, "from_deg": args.from_deg, "profile": "uniform", "slope": False})
     rows, ratios = [], {p: [] for p in args.planners}
@@ -63,14 +69,20 @@ def main() -> None:
         windy = still.replace(fields=(*still.fields, *(own if args.suite_wind else wind)))
         windy = windy.replace(objective=Objective(args.objective))
         for planner in args.planners:
-            r0, t0 = timed(planner, still, args.seed)
-            r1, t1 = timed(planner, windy, args.seed)
+            t0s, t1s = [], []
+            for _ in range(max(1, args.repeat)):
+                r0, t = timed(planner, still, args.seed, args.cpu_time)
+                t0s.append(t)
+                r1, t = timed(planner, windy, args.seed, args.cpu_time)
+                t1s.append(t)
+            t0, t1 = statistics.median(t0s), statistics.median(t1s)
             ratios[planner].append(t1 / t0)
             rows.append(
                 (entry.id, planner, r0.success, t0, r1.success, t1, flight_time(windy, r0), flight_time(windy, r1))
             )
     what = "each window's drawn wind" if args.suite_wind else f"uniform {args.speed:g} m/s from {args.from_deg:g} deg"
-    print(f"wind: {what}, objective {args.objective!r}")
+    clock = "CPU" if args.cpu_time else "wall"
+    print(f"wind: {what}, objective {args.objective!r}; {clock} seconds, median of {max(1, args.repeat)}")
     print(
         "| window | planner | still ok | still s | wind ok | wind s | wind / still | blind flight s | aware flight s |"
     )

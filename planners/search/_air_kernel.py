@@ -49,7 +49,10 @@ def air_edge_cost(i, j, k, ni, nj, nk, cell, threat, weights, air, hmid, wflat):
     ey = (air[A_OY] + nj * dy) - py
     ez = (air[A_OZ] + nk * dz) - pz
     length = math.sqrt(ex * ex + ey * ey + ez * ez)
-    isaa = move_cost(weights[0], weights[1], weights[2], length, max(0.0, ez), threat[i, j, k], threat[ni, nj, nk])
+    kind = int(air[A_KIND])
+    isaa = 0.0
+    if kind == 0 or kind == 3:  # the ISAA cost is a term of the objective
+        isaa = move_cost(weights[0], weights[1], weights[2], length, max(0.0, ez), threat[i, j, k], threat[ni, nj, nk])
     va = air[A_VA]
     t0, kv, wt, v_eta = air[A_T0], air[A_KV], air[A_W], air[A_VETA]
     if air[A_WINDY] != 0.0 and length > 0.0:
@@ -63,12 +66,15 @@ def air_edge_cost(i, j, k, ni, nj, nk, cell, threat, weights, air, hmid, wflat):
         if not vg >= air[A_VMIN]:  # NaN: the crosswind is at least the airspeed
             return np.inf
         duration = length / vg
+        if kind == 1:
+            return duration
         climb_rate = vg * tz - wz  # the air-relative vertical speed
         energy = leg_energy(t0, kv, wt, v_eta, va * duration, climb_rate * duration, duration)
     else:
         duration = length / va
+        if kind == 1:
+            return duration
         energy = leg_energy(t0, kv, wt, v_eta, length, ez, duration)
-    kind = int(air[A_KIND])
     return objective_cost(kind, air[A_W0], air[A_W1], air[A_W2], isaa, duration, energy, va, air[A_LEVEL])
 
 

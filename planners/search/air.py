@@ -206,14 +206,15 @@ def heuristic_tables(
     heur[ak.H_ISAA], heur[ak.H_TIME], heur[ak.H_ENERGY] = c_isaa, c_time, c_energy
     tgrid = np.zeros((1, 1))
     if c_time or c_energy:
-        speeds, wz_up = progress_speeds(scenario, grid, tables)
         va = scenario.limits.speed_mps
-        t0, _, weight, v_eta = scenario.airframe.at_airspeed(va)
-        inv_eta = v_eta / va
-        heur[ak.H_EC] = (t0 * va - weight * wz_up) * inv_eta
-        heur[ak.H_EW] = weight * inv_eta
-        heur[ak.H_ZG] = grid.origin[2] + grid.cell[2] * goal[2]
-        heur[ak.H_SMAX] = max(0.0, float(speeds.max()))
+        if c_energy or not use_hgrid:  # the window's fastest progress and rising wind (not used by time alone)
+            speeds, wz_up = progress_speeds(scenario, grid, tables)
+            t0, _, weight, v_eta = scenario.airframe.at_airspeed(va)
+            inv_eta = v_eta / va
+            heur[ak.H_EC] = (t0 * va - weight * wz_up) * inv_eta
+            heur[ak.H_EW] = weight * inv_eta
+            heur[ak.H_ZG] = grid.origin[2] + grid.cell[2] * goal[2]
+            heur[ak.H_SMAX] = max(0.0, float(speeds.max()))
         if use_hgrid:
             tgrid = flight_time_bound(grid, goal, tables, va)
     return tgrid, heur

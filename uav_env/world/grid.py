@@ -122,9 +122,10 @@ class PlanningGrid:
         codes = scenario.violation_codes(xb, yb, zb, t=t, ground=ground[:, :, None])
         free = codes == Violation.FREE
         threat = np.broadcast_to(threat_at(scenario.weather, xb, yb, zb, t), free.shape).astype(np.float64)
-        if scenario.fields:  # the other threat fields (uav_env.world.fields), sampled at every voxel centre
+        hazards = scenario.hazard_fields  # the other threat fields (uav_env.world.fields), at every voxel centre
+        if hazards:
             centres = np.stack([a.ravel() for a in np.broadcast_arrays(xb, yb, zb)], axis=1)
-            for f in scenario.fields:
+            for f in hazards:
                 np.maximum(threat, f.threat(centres, t).reshape(free.shape), out=threat)
         layer_ok = free & (ground[:, :, None] + lim.min_clearance_m <= zb - dz / 2 + 1e-9)
         for a in (free, threat, ground, layer_ok):

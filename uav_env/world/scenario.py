@@ -203,9 +203,10 @@ class Scenario:
         mark(z > self.limits.ceiling_m, Violation.CEILING)
         if self.weather:
             mark(in_any_core(self.weather, x, y, z, t), Violation.WEATHER_CORE)
-        if self.fields:
+        hazards = self.hazard_fields
+        if hazards:
             pts = np.stack([a.ravel() for a in np.broadcast_arrays(x, y, z)], axis=1)
-            for f in self.fields:
+            for f in hazards:
                 mark(f.in_core(pts, t).reshape(shape), Violation.WEATHER_CORE)
         for zone in self.no_fly:
             mark(zone.contains(x, y, z), Violation.NO_FLY)
@@ -228,6 +229,13 @@ class Scenario:
         return (ThreatCells(self.weather), *self.fields)
 
     @property
+    def hazard_fields(self) -> tuple[EnvironmentalField, ...]:
+        """The fields that may put a threat or a core somewhere: ``fields`` less those that declare none (a class
+        attribute ``threatless = True``, as every wind field does), which the samplers of threat and feasibility
+        skip."""
+        return tuple(f for f in self.fields if not getattr(f, "threatless", False))
+
+    @property
     def has_threat(self) -> bool:
         """True when some field can put a threat anywhere (weather cells, or a field with threat rows)."""
         return bool(self.weather) or any(len(f.rows()) for f in self.fields)
@@ -237,7 +245,7 @@ class Scenario:
         other fields."""
         p = as_points(points)
         w = threat_at(self.weather, p[:, 0], p[:, 1], p[:, 2], t)
-        for f in self.fields:
+        for f in self.hazard_fields:
             np.maximum(w, f.threat(p, t), out=w)
         return w
 

@@ -43,9 +43,11 @@ def wind_vector(speed_mps: float, from_deg: float) -> np.ndarray:
 
 
 class WindField:
-    """Base of a wind field: ``velocity(points, t, terrain)`` is its effect; it has no threat and no core."""
+    """Base of a wind field: ``velocity(points, t, terrain)`` is its effect; it has no threat and no core
+    (``threatless``: the threat and feasibility samplers skip it)."""
 
     kind: ClassVar[str] = ""
+    threatless: ClassVar[bool] = True
 
     def velocity(self, points: np.ndarray, t: float, terrain: Any) -> np.ndarray:
         """(N, 3) m/s east, north, up (towards) at (N, 3) points metres, time t seconds, over ``terrain``."""
