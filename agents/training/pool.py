@@ -150,8 +150,9 @@ def draw_scenario(cfg: PoolConfig, k: int) -> Scenario:
         raise ValueError(f"pool scenario {k} (generator={dict(cfg.generator)!r}): {exc}") from None
 
 
-def draw_entry(cfg: PoolConfig, k: int) -> PoolEntry:
-    """Scenario k of the pool ``cfg`` with its potential (picklable: the background worker runs it)."""
+def draw_entry(cfg: PoolConfig, k: int, keep_cache: bool = False) -> PoolEntry:
+    """Scenario k of the pool ``cfg`` with its potential (picklable: the background worker runs it). Its cached
+    grids are dropped (rebuilt where the world is packed; the pickle stays small) unless ``keep_cache``."""
     s = draw_scenario(cfg, k)
     potential = None
     kind = cfg.shaping or cfg.sensor
@@ -159,14 +160,16 @@ def draw_entry(cfg: PoolConfig, k: int) -> PoolEntry:
         from agents.shaping import potential_arrays
 
         potential = potential_arrays(s, kind)
-    s.clear_cache()  # grids are rebuilt where the world is packed; the pickle stays small
+    if not keep_cache:
+        s.clear_cache()
     return PoolEntry(k, s, potential)
 
 
 def draw_packed(cfg: PoolConfig, k: int) -> tuple[PoolEntry, World]:
     """:func:`draw_entry` and its packed world, built where it is drawn (the background worker), so that a refresh
-    costs the main process no grid or potential work."""
-    entry = draw_entry(cfg, k)
+    costs the main process no grid or potential work; the packing reuses the planning grid the draw and the
+    potential built."""
+    entry = draw_entry(cfg, k, keep_cache=True)
     world = pack(entry, cfg.discrete)
     entry.scenario.clear_cache()
     return packed_entry(entry), world
