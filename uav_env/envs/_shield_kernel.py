@@ -6,6 +6,10 @@ An escape is one of six manoeuvres flown for ``legs`` legs from the end of the l
 right, at the turn limit) at the climb limit or level, every leg of it feasible by the env's own leg check
 (:func:`uav_env.envs._env_kernels.leg_code`, the world model's twin), with the weather at its time; reaching the
 goal ends a manoeuvre as safe. When no action of the grid is safe, the proposed one is flown.
+
+In moving air every leg is flown in the forecast plus the gust the UAV meets now (gx, gy, gz: the episode's
+turbulence state and the discrete gusts begun, what the wind sensor reads; never a future gust), held for the
+look-ahead: a leg a gust already blowing would make unflyable is not safe.
 """
 
 from __future__ import annotations
@@ -38,16 +42,17 @@ def _at_goal(fpar, w, x, y, z):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _safe(fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs):  # pragma: no cover - compiled
-    """Whether the leg of (a0, a1) is feasible and, unless it reaches the goal, an escape follows it."""
+def _safe(fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs, gx, gy, gz):  # pragma: no cover
+    """Whether the leg of (a0, a1) is feasible and, unless it reaches the goal, an escape follows it, in the
+    forecast plus the gust (gx, gy, gz) m/s met now."""
     qx, qy, qz, psi1, _ = leg_end(fpar, w, px, py, pz, psi, a0, a1)
     if leg_code(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t) != 0:
         return False
-    windy = has_wind(ipar, w)
+    windy = has_wind(ipar, w) or gx != 0.0 or gy != 0.0 or gz != 0.0
     sp = fpar[w, F_STEP]
     first = 0.0
     if windy:  # the flight model: a leg the UAV cannot fly in the wind is not safe; the clock runs at its pace
-        first, _, code = leg_flight_in_wind(fpar, ipar, heights, w, px, py, pz, qx, qy, qz, sp, t, 0.0, 0.0, 0.0)
+        first, _, code = leg_flight_in_wind(fpar, ipar, heights, w, px, py, pz, qx, qy, qz, sp, t, gx, gy, gz)
         if code != 0:
             return False
     if _at_goal(fpar, w, qx, qy, qz):
@@ -65,9 +70,7 @@ def _safe(fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs):  # pr
                     ok = False
                     break
                 if windy:
-                    dur, _, code = leg_flight_in_wind(
-                        fpar, ipar, heights, w, x, y, z, nx, ny, nz, sp, tt, 0.0, 0.0, 0.0
-                    )
+                    dur, _, code = leg_flight_in_wind(fpar, ipar, heights, w, x, y, z, nx, ny, nz, sp, tt, gx, gy, gz)
                     if code != 0:
                         ok = False
                         break
@@ -81,12 +84,15 @@ def _safe(fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs):  # pr
 
 
 @nb.njit(cache=True, error_model="numpy")
-def shield_action(fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs):  # pragma: no cover - compiled
+def shield_action(
+    fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs, gx=0.0, gy=0.0, gz=0.0
+):  # pragma: no cover
     """The action (a0, a1) in [-1, 1]^2 to fly from (px, py, pz) with heading psi at time t (see the module
-    docstring): the proposed one when it is safe, else the safe grid action nearest it."""
+    docstring), with the gust (gx, gy, gz) m/s met now: the proposed one when it is safe, else the safe grid
+    action nearest it."""
     a0 = min(max(a0, -1.0), 1.0)
     a1 = min(max(a1, -1.0), 1.0)
-    if _safe(fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs):
+    if _safe(fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs, gx, gy, gz):
         return a0, a1
     n = GRID.size
     dist = np.empty(n * n)
@@ -95,6 +101,6 @@ def shield_action(fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs
             dist[i * n + j] = (GRID[i] - a0) ** 2 + (GRID[j] - a1) ** 2
     for q in np.argsort(dist, kind="mergesort"):  # stable: ties in the grid's order
         b0, b1 = GRID[q // n], GRID[q % n]
-        if _safe(fpar, ipar, heights, objs, w, px, py, pz, psi, t, b0, b1, legs):
+        if _safe(fpar, ipar, heights, objs, w, px, py, pz, psi, t, b0, b1, legs, gx, gy, gz):
             return b0, b1
     return a0, a1

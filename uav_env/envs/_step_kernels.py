@@ -702,7 +702,11 @@ def _step_env(
         a0 = act_f[e, 0]
         a1 = act_f[e, 1]
         if cfg[C_SHIELD] > 0.0:  # the safety shield may replace the action (uav_env.envs._shield_kernel)
-            a0, a1 = shield_action(fpar, ipar, heights, objs, w, px, py, pz, fst[e, 3], t, a0, a1, int(cfg[C_SHIELD]))
+            gx = gy = gz = 0.0
+            if cfg[C_TURB] != 0.0 or cfg[C_GUST] != 0.0:  # the gust met now, as the wind sensor reads it
+                gx, gy, gz = _episode_gust(fpar, ipar, heights, cfg, wst, e, w, px, py, pz, fst[e, 3], t)
+            legs = int(cfg[C_SHIELD])
+            a0, a1 = shield_action(fpar, ipar, heights, objs, w, px, py, pz, fst[e, 3], t, a0, a1, legs, gx, gy, gz)
         qx, qy, qz, psi, gamma = leg_end(fpar, w, px, py, pz, fst[e, 3], a0, a1)
         sp = fpar[w, F_STEP]
         code = leg_code(fpar, ipar, heights, objs, w, px, py, pz, qx, qy, qz, t)

@@ -52,3 +52,32 @@ def test_safe_actions_are_kept() -> None:
 def test_bad_shield_legs_are_named(bad) -> None:
     with pytest.raises(ValueError, match=r"shield_legs=.* must be an integer in \[0, 20\]"):
         gym.make("UAVTerrain-v0", scenario="jacksboro", shield_legs=bad)
+
+
+def test_the_shield_flies_the_gust_met_now() -> None:
+    """In a headwind, the leg straight ahead is safe in the forecast; with a gust already blowing against it (what
+    the wind sensor reads) it cannot be flown, so the shield replaces it by a safe neighbour; no gust: kept."""
+    from uav_env.envs import _shield_kernel as sk
+    from uav_env.envs.world_table import WorldTable, world_of
+    from uav_env import load_scenario
+    from uav_env.world.wind import wind_fields
+
+    scn = load_scenario("jacksboro")
+    d = scn.goal - scn.start
+    psi = float(np.arctan2(d[1], d[0]))
+    from_deg = float(np.degrees(np.pi / 2 - psi)) % 360.0  # the wind blows from the goal: a headwind
+    scn = scn.replace(
+        fields=wind_fields({"speed_mps": 8.0, "from_deg": from_deg, "profile": "uniform", "slope": False})
+    )
+    table = WorldTable([world_of(scn, False)])
+    fpar, ipar, heights, objs, _ = table.args()
+    x, y, z = scn.start
+    ahead = (0.0, 0.0)
+    gust = 15.2 * np.array([-np.cos(psi), -np.sin(psi), 0.0])  # 8 + 15.2 m/s against 25 m/s: 1.8 m/s over ground
+    legs = 3
+    assert sk._safe(fpar, ipar, heights, objs, 0, x, y, z, psi, 0.0, *ahead, legs, 0.0, 0.0, 0.0)
+    assert not sk._safe(fpar, ipar, heights, objs, 0, x, y, z, psi, 0.0, *ahead, legs, *gust)
+    assert sk.shield_action(fpar, ipar, heights, objs, 0, x, y, z, psi, 0.0, *ahead, legs, 0.0, 0.0, 0.0) == ahead
+    b0, b1 = sk.shield_action(fpar, ipar, heights, objs, 0, x, y, z, psi, 0.0, *ahead, legs, *gust)
+    assert (b0, b1) != ahead  # a turn of 45 deg out of the gust flies at 2.4 m/s over ground
+    assert sk._safe(fpar, ipar, heights, objs, 0, x, y, z, psi, 0.0, b0, b1, legs, *gust)
