@@ -6,7 +6,8 @@ start disc (``planners.fluid.bundle``) graded by the G-FCNN (``planners.fluid.gf
 The free stream at a point is the unit vector towards the goal (the paper's "sink flow"), so every streamline
 that avoids the obstacles ends at the goal. Streamlines are integrated by a compiled fixed-step RK4 in arc
 length (``planners.fluid._kernel``). The planner returns the best-graded feasible streamline (ties broken by
-the shared ``path_cost``).
+the shared ``path_cost``) resampled at the UAV's leg, as both its waypoints and its path: the path that was
+checked, graded and costed (``cost`` is its ``path_cost``); the integrated streamline is ``stats["bundle"][chosen]``.
 
 In the air (a forecast wind or an objective other than the ISAA cost, ``planners.air``) the bundle is ranked by
 the scenario's objective in the forecast wind: f1 is each path's flight-model cost under the objective (the G-FCNN
@@ -187,6 +188,4 @@ def plan_fluid(scenario: Scenario, params: FluidParams, rng: np.random.Generator
     path = bundle.paths[chosen]
     stats["chosen"] = chosen
     stats["time_s"] = time.perf_counter() - t0
-    return PlanResult(
-        True, "", bundle.streamlines[chosen], path, path_cost(scenario, path), bundle.metrics[chosen], stats
-    )
+    return PlanResult(True, "", path, path, path_cost(scenario, path), bundle.metrics[chosen], stats)
