@@ -1,9 +1,11 @@
-"""Compiled kernels of the ant colony (numba): the clear segments between two layers, and one step of all ants.
+"""Compiled kernels of the ant colony (numba): the clear segments between two layers, their flight in the air, and
+one step of all ants.
 
 Layer nodes are sorted by column (lateral index k, lateral offset v = k * step from the start-goal axis) and then
 by altitude. ``clear_edges`` turns sampled ground profiles into the edges (source node, target node) whose straight
 segment stays ``clearance`` above the ground at every sample and within the climb and dive limits; ``ant_step``
 moves every ant one layer by eq. 1 (in log space), honouring the turn limit against each ant's previous heading.
+``flown_edges`` flies each edge by the flight model's compiled leg (``planners.search._air_kernel.air_leg``).
 """
 
 from __future__ import annotations
@@ -12,6 +14,8 @@ import math
 
 import numba as nb
 import numpy as np
+
+from planners.search._air_kernel import A_WINDY, air_leg
 
 
 @nb.njit(cache=True)
@@ -69,6 +73,34 @@ def clear_edges(
                     indices[q] = j
                     q += 1
     return indptr, indices
+
+
+@nb.njit(cache=True, error_model="numpy")
+def flown_edges(
+    indptr, target, a_pts, b_pts, a_k, a_kmin, b_k, k_off, ground_mid, wp, wq, wq_per_edge, weights, air, wflat
+):  # pragma: no cover - compiled
+    """The edges i -> target[q] (CSR: source i's are ``indptr[i]:indptr[i+1]``) from the nodes ``a_pts`` (n_a, 3) to
+    ``b_pts`` (n_b, 3), metres, flown by ``air_leg`` (the flight model, the ``air`` table of
+    ``planners.search.air.leg_table``). Returns per edge (cost under the objective, duration s, closed: the wind
+    forbids it). ``ground_mid[a_k[i] - a_kmin, b_k[j] - a_k[i] + k_off]`` is the terrain height (m) below the
+    midpoint between the columns of i and j (read in wind only); ``wp`` (n_a,) the threat at the sources, ``wq``
+    the threat at the targets: (n_e,) per edge when ``wq_per_edge``, else (n_b,) per node."""
+    n_e = target.shape[0]
+    cost = np.empty(n_e)
+    duration = np.empty(n_e)
+    closed = np.zeros(n_e, dtype=np.bool_)
+    windy = air[A_WINDY] != 0.0
+    for i in range(indptr.shape[0] - 1):
+        px, py, pz = a_pts[i, 0], a_pts[i, 1], a_pts[i, 2]
+        for q in range(indptr[i], indptr[i + 1]):
+            j = target[q]
+            ground = ground_mid[a_k[i] - a_kmin, b_k[j] - a_k[i] + k_off] if windy else 0.0
+            ex = b_pts[j, 0] - px
+            ey = b_pts[j, 1] - py
+            ez = b_pts[j, 2] - pz
+            w_q = wq[q] if wq_per_edge else wq[j]
+            cost[q], duration[q], closed[q] = air_leg(px, py, pz, ex, ey, ez, ground, wp[i], w_q, weights, air, wflat)
+    return cost, duration, closed
 
 
 @nb.njit(cache=True)

@@ -19,9 +19,10 @@ the edges after which the goal stays reachable within the turn limit. The planne
 with ``Scenario.first_violation`` and bans, for the rest of that plan, any leg the scenario rejects.
 
 In the air (a forecast wind or an objective other than the ISAA cost, ``planners.air``), every clear edge is flown
-once by the flight model (``fly_legs``, t = 0): the edges that cannot be flown in the wind are dropped before the
-backward passes, and each edge's cost is the flight model's cost under the objective, over ``cost_unit`` (metres, the
-colony's scale); in still air under the ISAA cost the cost of an edge is its length (the paper's objective).
+once by the flight model, as ``fly_legs`` flies it at t = 0 (by its compiled leg, ``_kernel.flown_edges``): the
+edges that cannot be flown in the wind are dropped before the backward passes, and each edge's cost is the flight
+model's cost under the objective, over ``cost_unit`` (metres, the colony's scale); in still air under the ISAA
+cost the cost of an edge is its length (the paper's objective).
 """
 
 from __future__ import annotations
@@ -35,9 +36,9 @@ import numpy as np
 from planners.aco import _kernel as kernel
 from planners.aco.heuristic import spatial_angle, step_distance, target_distance
 from planners.air import cost_unit, in_air
-from uav_env.world.flight import fly_legs
+from planners.search.air import leg_table
+from uav_env.world.flight import threat_drifts
 from uav_env.world.scenario import Scenario
-from uav_env.world.violations import Violation
 
 
 @dataclass(frozen=True, eq=False)
@@ -374,9 +375,9 @@ def build_layers(
     costs: list[np.ndarray | None] = [None] * len(raw)
     wind_closed, unclosed = 0, list(raw)
     if in_air(scenario):
-        unit = cost_unit(scenario)
+        unit, table = cost_unit(scenario), leg_table(scenario, 0.0)
         for g, (indptr, target) in enumerate(unclosed):
-            cost, windy = _flown(scenario, layers[g], layers[g + 1], indptr, target)
+            cost, windy = _flown(scenario, layers[g], layers[g + 1], indptr, target, k_off, table)
             wind_closed += int(np.count_nonzero(windy))
             raw[g], costs[g] = _filter(indptr, target, ~windy), cost[~windy] / unit
     raw, viable, keeps = _prune(raw, layers)
@@ -410,12 +411,50 @@ def _prune(
 
 
 def _flown(
-    scenario: Scenario, a: Layer, b: Layer, indptr: np.ndarray, target: np.ndarray
+    scenario: Scenario,
+    a: Layer,
+    b: Layer,
+    indptr: np.ndarray,
+    target: np.ndarray,
+    k_off: int,
+    table: tuple[np.ndarray, np.ndarray],
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Per edge a -> b: (the flight model's cost under the objective, True where it cannot be flown in the wind)."""
-    src = np.repeat(np.arange(len(a.points)), np.diff(indptr))
-    flight = fly_legs(scenario, a.points[src], b.points[target])
-    return flight.cost, flight.code == Violation.WIND
+    """Per edge a -> b: (the flight model's cost under the objective, True where it cannot be flown in the wind),
+    as ``fly_legs`` flies them at t = 0, by its compiled leg (``_kernel.flown_edges``; ``table`` is
+    ``planners.search.air.leg_table``). The threat at the targets is met at t = 0, or, where a threat field drifts
+    and the objective counts the ISAA cost, at each edge's arrival (a second pass, once the durations are known)."""
+    if len(target) == 0:
+        return np.zeros(0), np.zeros(0, dtype=bool)
+    air, wflat = table
+    a_kmin = int(a.k.min())
+    ground = _midpoint_ground(scenario, a, b, k_off) if scenario.wind_fields else np.zeros((1, 1))
+    weights = np.asarray(scenario.weights, dtype=float)
+    threat = bool(weights[2]) and scenario.has_threat
+    wp = scenario.threat_at(a.points, 0.0) if threat else np.zeros(len(a.points))
+    wq = scenario.threat_at(b.points, 0.0) if threat else np.zeros(len(b.points))
+    args = (indptr, target, a.points, b.points, a.k, a_kmin, b.k, int(k_off), ground, wp)
+    cost, duration, closed = kernel.flown_edges(*args, wq, False, weights, air, wflat)
+    if threat and scenario.objective.mix_weights()[0] and threat_drifts(scenario):
+        arrival = np.where(duration < np.inf, duration, 0.0)
+        wq_edge = scenario.threat_at(b.points[target], arrival)
+        cost = kernel.flown_edges(*args, wq_edge, True, weights, air, wflat)[0]
+    return cost, closed
+
+
+def _midpoint_ground(scenario: Scenario, a: Layer, b: Layer, k_off: int) -> np.ndarray:
+    """(n_cols, 2 k_off + 1) terrain height (m) below the midpoint between a's column k = k_min + c and b's column
+    k + o - k_off (the nodes of a column share their x, y bitwise); NaN where either column is empty."""
+    a_kmin, a_colptr = _columns(a.k)
+    b_kmin, b_colptr = _columns(b.k)
+    cb = np.arange(len(a_colptr) - 1)[:, None] + (a_kmin - k_off - b_kmin) + np.arange(2 * k_off + 1)[None, :]
+    ok = (cb >= 0) & (cb < len(b_colptr) - 1) & (np.diff(a_colptr) > 0)[:, None]
+    ok[ok] = np.diff(b_colptr)[cb[ok]] > 0
+    r, c = np.nonzero(ok)
+    p, q = a.points[a_colptr[r], :2], b.points[b_colptr[cb[r, c]], :2]
+    mid = p + 0.5 * (q - p)  # the midpoint of an edge, as fly_legs takes it
+    out = np.full(cb.shape, np.nan)
+    out[r, c] = scenario.terrain.height_at(mid[:, 0], mid[:, 1])
+    return out
 
 
 def _turn_lookahead(edges: list[Edges], max_turn: float, max_phi: float, bin_deg: float = 0.25) -> list[np.ndarray]:

@@ -69,7 +69,9 @@ def air_tables(scenario: Scenario, grid: PlanningGrid) -> AirTables:
     return scenario.cached(("air_tables", grid.cell, grid.t, grid.origin, grid.shape), lambda: _build(scenario, grid))
 
 
-def _build(scenario: Scenario, grid: PlanningGrid) -> AirTables:
+def leg_table(scenario: Scenario, t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(air, wflat): the air table's entries of the flight model (``_air_kernel.A_*``: all but the lattice's origin),
+    for legs departing at time t seconds, and the packed forecast (``WindGrid.flat()``; (1,) zeros in still air)."""
     lim, frame = scenario.limits, scenario.airframe
     va = lim.speed_mps
     air = np.zeros(ak.AIR_SIZE)
@@ -79,9 +81,8 @@ def _build(scenario: Scenario, grid: PlanningGrid) -> AirTables:
     air[ak.A_VA], air[ak.A_VMIN] = va, lim.min_ground_speed_mps
     air[[ak.A_T0, ak.A_KV, ak.A_W, ak.A_VETA]] = frame.at_airspeed(va)
     air[ak.A_LEVEL] = frame.level_energy_per_m(va)
-    air[ak.A_T] = grid.t
-    air[[ak.A_OX, ak.A_OY, ak.A_OZ]] = grid.origin
-    hmid, wflat = np.zeros((1, 1)), np.zeros(1)
+    air[ak.A_T] = t
+    wflat = np.zeros(1)
     if scenario.wind_fields:
         wg = scenario.wind_grid()
         nt, wnx, wny, wnz, _ = wg.values.shape
@@ -89,6 +90,14 @@ def _build(scenario: Scenario, grid: PlanningGrid) -> AirTables:
         air[[ak.A_WDX, ak.A_WDY]] = wg.dx, wg.dy
         air[[ak.A_WNX, ak.A_WNY, ak.A_WNZ, ak.A_WNT]] = wnx, wny, wnz, nt
         wflat = wg.flat()
+    return air, wflat
+
+
+def _build(scenario: Scenario, grid: PlanningGrid) -> AirTables:
+    air, wflat = leg_table(scenario, grid.t)
+    air[[ak.A_OX, ak.A_OY, ak.A_OZ]] = grid.origin
+    hmid = np.zeros((1, 1))
+    if scenario.wind_fields:
         nx, ny, _ = grid.shape
         xs = grid.origin[0] + 0.5 * grid.cell[0] * np.arange(2 * nx - 1)
         ys = grid.origin[1] + 0.5 * grid.cell[1] * np.arange(2 * ny - 1)

@@ -12,10 +12,13 @@ import numpy as np
 import pytest
 
 from planners import plan
+from planners.aco import layers as aco_layers
 from planners.aco.layers import build_layers
 from planners.air import cost_per_metre_bound, cost_unit, in_air, max_wind_speed
+from planners.search.air import leg_table
 from uav_env.world.fields import register_field
 from uav_env.world.flight import fly_legs
+from uav_env.world.geo import GeoReference
 from uav_env.world.limits import UAVLimits
 from uav_env.world.metrics import path_cost
 from uav_env.world.objective import Objective
@@ -23,7 +26,10 @@ from uav_env.world.obstacles import Sphere
 from uav_env.world.presets import load_scenario
 from uav_env.world.scenario import Scenario
 from uav_env.world.terrain import Terrain
+from uav_env.world.violations import Violation
+from uav_env.world.weather import WeatherCell
 from uav_env.world.wind import WindField, wind_fields
+from uav_env.world.wind_analysis import WindAnalysis
 
 FAST_ACO = {"n_ants": 20, "n_iterations": 10}
 UNIFORM_10 = {"speed_mps": 10.0, "from_deg": 250.0, "profile": "uniform", "slope": False}
@@ -102,6 +108,68 @@ def test_layer_edges_cost_what_the_flight_model_says() -> None:
     still = build_layers(corridor(), 4, 400.0, 100.0, 45.0)
     assert all(x.cost is x.length for x in still.edges)  # the paper's objective, the very array
     assert still.wind_closed == 0 and not still.wind_blocked
+
+
+def hilly(**kw: Any) -> Scenario:
+    """Hills 8 km x 4 km (100 m cells, geo-referenced near Jacksboro), west to east at 400 m, with a drifting and a
+    resting weather cell."""
+    x, y = np.meshgrid(np.arange(81) * 100.0, np.arange(41) * 100.0, indexing="ij")
+    h = 120.0 + 80.0 * np.sin(x / 700.0) * np.cos(y / 500.0)
+    t = Terrain.from_array(h, 100.0, georef=GeoReference.local(-84.3, 36.3))
+    lim = UAVLimits(step_m=200.0, min_clearance_m=50.0, ceiling_m=700.0, speed_mps=25.0)
+    cells = (
+        WeatherCell((3000.0, 1200.0), 200.0, 900.0, velocity=(6.0, 4.0)),
+        WeatherCell((5500.0, 2900.0), 150.0, 800.0),
+    )
+    return Scenario(t, (500.0, Y_MID, 400.0), (7500.0, Y_MID, 400.0), lim, weather=cells, **kw)
+
+
+def _analysis() -> WindAnalysis:
+    """A gridded analysis over 86..83 W, 35..38 N on 4 levels and 2 times, varying in all four."""
+    lon, lat, z = np.array([-86.0, -84.5, -83.0]), np.array([35.0, 36.5, 38.0]), np.array([100.0, 400.0, 900.0, 2e3])
+    shape = (2, 4, 3, 3)
+    n, k, i, j = np.meshgrid(*(np.arange(m) for m in shape), indexing="ij")
+    u = 4.0 + 2.0 * k + 3.0 * (i - j) - 5.0 * n
+    times = np.datetime64("2010-10-26T12:00") + np.arange(2) * np.timedelta64(6, "h")
+    return WindAnalysis(lon, lat, np.broadcast_to(z[None, :, None, None], shape), u, 0.5 * u + 2.0 * n, 0.1 * k,
+                        times=times)  # fmt: skip
+
+
+def _random_edges(a: Any, b: Any, k_off: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """CSR edges from each node of layer a to up to 8 random nodes of layer b within k_off columns."""
+    targets = []
+    for k in a.k:
+        near = np.flatnonzero(np.abs(b.k - k) <= k_off)
+        targets.append(np.sort(rng.choice(near, size=min(8, len(near)), replace=False)))
+    indptr = np.concatenate([[0], np.cumsum([len(x) for x in targets])]).astype(np.int64)
+    return indptr, np.concatenate(targets).astype(np.int64)
+
+
+WINDS = {
+    "uniform": wind_fields({"speed_mps": 10.0, "from_deg": 250.0, "profile": "uniform", "slope": False}),
+    "sheared": wind_fields({"speed_mps": 8.0, "from_deg": 200.0}),  # the shear and the slope's lift
+    "gridded": (_analysis(),),
+    "closing": wind_fields({"speed_mps": 24.0, "from_deg": 60.0, "profile": "uniform", "slope": False}),
+}
+
+
+@pytest.mark.parametrize("kind", ["time", "energy", "mix"])
+@pytest.mark.parametrize("wind", list(WINDS))
+def test_compiled_edge_pricing_equals_fly_legs_on_random_edges(wind: str, kind: str) -> None:
+    obj = Objective(kind, (0.5, 0.3, 0.2)) if kind == "mix" else Objective(kind)
+    s = hilly(fields=WINDS[wind], objective=obj)
+    g = build_layers(s.replace(fields=(), objective=Objective()), 4, 400.0, 100.0, 45.0)  # the nodes
+    rng = np.random.default_rng(7)
+    table, n_closed, n = leg_table(s), 0, 0
+    for a, b in zip(g.layers[:3], g.layers[1:4], strict=True):
+        indptr, target = _random_edges(a, b, 3, rng)  # k_off = floor(1400 m tan 45 deg / 400 m)
+        cost, closed = aco_layers._flown(s, a, b, indptr, target, 3, table)
+        src = np.repeat(np.arange(len(a.points)), np.diff(indptr))
+        f = fly_legs(s, a.points[src], b.points[target])
+        np.testing.assert_array_equal(closed, f.code == Violation.WIND)
+        np.testing.assert_allclose(cost[~closed], f.cost[~closed], rtol=1e-9)
+        n_closed, n = n_closed + int(closed.sum()), n + len(closed)
+    assert (0 < n_closed < n) if wind == "closing" else n_closed == 0
 
 
 @pytest.mark.parametrize("sign", [1.0, -1.0])

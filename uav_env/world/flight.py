@@ -186,7 +186,7 @@ def fly_path(
     legs are exact)."""
     flight = fly_legs(scenario, p, q, t0)
     unsteady = bool(scenario.wind_fields) and len(scenario.wind_grid().times) > 1
-    if not (unsteady or _drifts(scenario)):  # nothing depends on the time: only the departure times to fill in
+    if not (unsteady or threat_drifts(scenario)):  # nothing depends on the time: only the departure times to fill in
         return replace(flight, depart_s=departure_times(t0, flight.duration_s, begins))
     for _ in range(len(flight.cost) + 1):
         depart = departure_times(t0, flight.duration_s, begins)
@@ -198,7 +198,7 @@ def fly_path(
     return flight
 
 
-def _drifts(scenario: Scenario) -> bool:
+def threat_drifts(scenario: Scenario) -> bool:
     """True when a threat field of the scenario moves (a row with a velocity), so that its threat depends on time."""
 
     def moving() -> bool:
