@@ -61,7 +61,12 @@ def spatial_angle(p: np.ndarray, q: np.ndarray, goal: np.ndarray) -> np.ndarray:
     q->goal (0 = heading straight at the goal). Zero-length vectors give 0."""
     p, q, goal = (np.asarray(a, dtype=float) for a in (p, q, goal))
     u, w = q - p, goal - q
-    nu, nw = np.linalg.norm(u, axis=-1), np.linalg.norm(w, axis=-1)
+    return vector_angle(u, w, np.linalg.norm(u, axis=-1), np.linalg.norm(w, axis=-1))
+
+
+def vector_angle(u: np.ndarray, w: np.ndarray, nu: np.ndarray, nw: np.ndarray) -> np.ndarray:
+    """The angle (rad, in [0, pi]) between the vectors u and w (..., 3) of norms nu and nw (...,); 0 where either
+    is zero (the arithmetic of :func:`spatial_angle`, for callers that have the norms already)."""
     den = nu * nw
     cos = np.divide(np.sum(u * w, axis=-1), den, out=np.ones_like(den), where=den > 0)
     return np.arccos(np.clip(cos, -1.0, 1.0))

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planners.aco import _kernel as kernel
-from planners.aco.heuristic import spatial_angle, step_distance, target_distance
+from planners.aco.heuristic import step_distance, target_distance, vector_angle
 from planners.air import cost_unit, in_air
 from planners.search.air import leg_table
 from uav_env.world.flight import threat_drifts
@@ -483,10 +483,13 @@ def _edge_data(
     src = np.repeat(np.arange(len(a.points)), np.diff(indptr))
     p, q = a.points[src], b.points[target]
     length = step_distance(p, q)
-    along = (q[:, :2] - p[:, :2]) @ axis
-    lateral = (q[:, :2] - p[:, :2]) @ np.array([-axis[1], axis[0]])
+    d = q - p
+    dh = np.ascontiguousarray(d[:, :2])
+    along = dh @ axis
+    lateral = dh @ np.array([-axis[1], axis[0]])
     phi = np.arctan2(lateral, along)
-    theta = spatial_angle(p, q, goal)
+    to_goal = goal - b.points  # spatial_angle(p, q, goal), its target's part once per node
+    theta = vector_angle(d, to_goal[target], length, np.linalg.norm(to_goal, axis=-1)[target])
     counts = np.diff(indptr)
     sums = np.bincount(src, weights=theta, minlength=len(a.points))
     theta_mean = np.divide(sums, counts, out=np.zeros(len(a.points)), where=counts > 0)

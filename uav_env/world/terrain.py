@@ -246,7 +246,9 @@ class Terrain:
     def height_at(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
         """Bilinear terrain height (metres) at (x, y) metres; any broadcastable shapes; clamped at the edges."""
         x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
-        coords = np.stack([x.ravel() / self.cell_size[0], y.ravel() / self.cell_size[1]])
+        coords = np.empty((2, x.size))  # the cell coordinates, divided straight into place
+        np.divide(x, self.cell_size[0], out=coords[0].reshape(x.shape))
+        np.divide(y, self.cell_size[1], out=coords[1].reshape(y.shape))
         out = ndimage.map_coordinates(self.heights, coords, order=1, mode="nearest")
         return out.reshape(x.shape)
 
