@@ -5,7 +5,9 @@ air under the ISAA cost (its wind removed: the paper's planner) and in a uniform
 (or, with --suite-wind, the window's own drawn wind: shear and slope) under --objective; the two runs alternate,
 each on a fresh copy of the scenario (no cached layer graph or packed
 wind), after one warm-up call per planner that compiles the kernels. The table gives the planning seconds of both
-and their ratio, and the flight time in the wind of the still-air plan (flown wind-blind) and of the wind-aware one.
+and their ratio, the flight time in the wind of the still-air plan (flown wind-blind) and of the wind-aware one, and
+the seconds of the layer graph where the planner builds one (EACO-CSI's ``graph_s``). ``--scenario`` plans a preset
+(e.g. the 30 km ``jacksboro``) instead of the suite's windows, ``--repeat`` times.
 Examples:
 
     python scripts/bench_wind_planners.py --n 4
@@ -23,6 +25,7 @@ from agents.benchmark.suites import suite
 from planners import PlanResult, plan
 from uav_env.world.metrics import path_metrics
 from uav_env.world.objective import KINDS, Objective
+from uav_env.world.presets import available_scenarios, load_scenario
 from uav_env.world.scenario import Scenario
 from uav_env.world.wind import wind_fields
 
@@ -42,6 +45,11 @@ def flight_time(scn: Scenario, r: PlanResult) -> float:
     return path_metrics(scn, r.path).duration_s if r.path is not None else float("nan")
 
 
+def graph_seconds(r: PlanResult) -> str:
+    """The seconds the plan spent building its layer graph ("-" for a planner without one)."""
+    return f"{r.stats['graph_s']:.2f}" if "graph_s" in r.stats else "-"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--n", type=int, default=4, help="windows of the wind suite (default 4)")
@@ -51,14 +59,20 @@ def main() -> None:
     ap.add_argument("--suite-wind", action="store_true", help="each window's own drawn wind, not the uniform one")
     ap.add_argument("--objective", choices=KINDS, default="time", help="the objective in the wind (default time)")
     ap.add_argument("--seed", type=int, default=0, help="the planners' seed (default 0)")
+    ap.add_argument("--scenario", choices=available_scenarios(), help="plan this preset instead of the suite's windows")
+    ap.add_argument("--repeat", type=int, default=1, help="rounds over the windows (default 1)")
     args = ap.parse_args()
     wind = wind_fields({"speed_mps": args.speed, "from_deg": args.from_deg, "profile": "uniform", "slope": False})
     rows, ratios = [], {p: [] for p in args.planners}
     for planner in args.planners:  # warm-up: compile the kernels, load the G-FCNN
         plan(planner, suite("wind", n=1)[0].scenario.replace(fields=()), seed=args.seed)
-    for entry in suite("wind", n=args.n):
-        own = entry.scenario.wind_fields
-        still = entry.scenario.replace(fields=tuple(f for f in entry.scenario.fields if f not in own))
+    if args.scenario:
+        windows = [(args.scenario, load_scenario(args.scenario))]
+    else:
+        windows = [(e.id, e.scenario) for e in suite("wind", n=args.n)]
+    for wid, scenario in [w for _ in range(args.repeat) for w in windows]:
+        own = scenario.wind_fields
+        still = scenario.replace(fields=tuple(f for f in scenario.fields if f not in own))
         still = still.replace(objective=Objective())
         windy = still.replace(fields=(*still.fields, *(own if args.suite_wind else wind)))
         windy = windy.replace(objective=Objective(args.objective))
@@ -66,17 +80,20 @@ def main() -> None:
             r0, t0 = timed(planner, still, args.seed)
             r1, t1 = timed(planner, windy, args.seed)
             ratios[planner].append(t1 / t0)
-            rows.append(
-                (entry.id, planner, r0.success, t0, r1.success, t1, flight_time(windy, r0), flight_time(windy, r1))
-            )
+            f0, f1 = flight_time(windy, r0), flight_time(windy, r1)
+            rows.append((wid, planner, r0.success, t0, r1.success, t1, f0, f1, graph_seconds(r0), graph_seconds(r1)))
     what = "each window's drawn wind" if args.suite_wind else f"uniform {args.speed:g} m/s from {args.from_deg:g} deg"
     print(f"wind: {what}, objective {args.objective!r}")
     print(
-        "| window | planner | still ok | still s | wind ok | wind s | wind / still | blind flight s | aware flight s |"
+        "| window | planner | still ok | still s | wind ok | wind s | wind / still | blind flight s | aware flight s "
+        "| still graph s | wind graph s |"
     )
-    print("|---|---|---|---:|---:|---:|---:|---:|---:|")
-    for wid, planner, ok0, t0, ok1, t1, f0, f1 in rows:
-        print(f"| {wid} | {planner} | {ok0} | {t0:.2f} | {ok1} | {t1:.2f} | {t1 / t0:.2f} | {f0:.1f} | {f1:.1f} |")
+    print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for wid, planner, ok0, t0, ok1, t1, f0, f1, g0, g1 in rows:
+        print(
+            f"| {wid} | {planner} | {ok0} | {t0:.2f} | {ok1} | {t1:.2f} | {t1 / t0:.2f} | {f0:.1f} | {f1:.1f} "
+            f"| {g0} | {g1} |"
+        )
     for planner, rs in ratios.items():
         print(f"{planner}: median wind / still planning time {statistics.median(rs):.2f} over {len(rs)} windows")
 

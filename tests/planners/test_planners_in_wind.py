@@ -131,8 +131,8 @@ def _analysis() -> WindAnalysis:
     n, k, i, j = np.meshgrid(*(np.arange(m) for m in shape), indexing="ij")
     u = 4.0 + 2.0 * k + 3.0 * (i - j) - 5.0 * n
     times = np.datetime64("2010-10-26T12:00") + np.arange(2) * np.timedelta64(6, "h")
-    return WindAnalysis(lon, lat, np.broadcast_to(z[None, :, None, None], shape), u, 0.5 * u + 2.0 * n, 0.1 * k,
-                        times=times)  # fmt: skip
+    heights = np.broadcast_to(z[None, :, None, None], shape)
+    return WindAnalysis(lon, lat, heights, u, 0.5 * u + 2.0 * n, 0.1 * k, times=times)
 
 
 def _random_edges(a: Any, b: Any, k_off: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
