@@ -83,6 +83,7 @@ nav:
       - Agents on held-out tiles and in drifting weather: results/agents.md
       - "Planners and agents in wind": results/wind.md
       - "How ppo-wind was trained": results/ppo-wind.md
+      - "How ppo-wind-s3 was trained": results/ppo-wind-s3.md
       - "How ppo-sensor was trained": results/ppo-sensor.md
       - "How maskable-ppo-isaa-sensor was trained": results/mppo-isaa-sensor.md
       - "What shaping and warm starts buy": results/shaping-study.md

@@ -129,6 +129,61 @@ def test_shortcut_never_raises_the_cost_and_respects_the_limits():
     assert turn_angles(poly).max(initial=0) <= sc.limits.max_turn_deg + 1e-9
 
 
+def _shortcut_one_chord_at_a_time(sc, p, t=0.0, window=48):
+    """The shortcut's rule checked chord by chord, farthest first (the reference of the batched one)."""
+    from uav_env.world.flight import fly_path
+
+    lim = sc.limits
+    flight = fly_path(sc, p[:-1], p[1:], t)
+    leg_cost = np.concatenate([[0.0], np.cumsum(flight.cost)])
+    depart = np.append(flight.depart_s, t)
+    keep, i = [0], 0
+    while i < len(p) - 1:
+        best = i + 1
+        for j in range(min(len(p) - 1, i + window), i + 1, -1):
+            d = p[j] - p[i]
+            gamma = math.degrees(math.atan2(d[2], math.hypot(d[0], d[1])))
+            if gamma > lim.max_climb_deg or -gamma > lim.max_dive_deg:
+                continue
+            if len(keep) > 1 and turn_angles(np.vstack([p[keep[-2]], p[i], p[j]])).max(initial=0.0) > lim.max_turn_deg:
+                continue
+            dense, _ = sc.densify(np.vstack([p[i], p[j]]))
+            if np.any(sc.violations(dense, depart[i])):
+                continue
+            if path_cost(sc, dense, depart[i]) > leg_cost[j] - leg_cost[i] + 1e-9 * (1.0 + leg_cost[j]):
+                continue
+            best = j
+            break
+        keep.append(best)
+        i = best
+    return np.asarray(keep)
+
+
+@pytest.mark.parametrize("weather", ["still", "wind", "drift"])
+def test_the_batched_shortcut_keeps_the_chords_of_one_at_a_time(weather):
+    """Checking the chords from a waypoint in batches keeps exactly the waypoints that checking them one at a time
+    keeps: on random lattice-like paths, in still air, in a sheared wind under the time objective, and among
+    drifting cells (whose threat each chord meets at its own times)."""
+    from uav_env import WeatherCell
+    from uav_env.world.objective import Objective
+    from uav_env.world.wind import wind_fields
+
+    sc = load_scenario("jacksboro")
+    if weather == "wind":
+        spec = {"speed_mps": 12.0, "from_deg": 30.0, "profile": "power", "slope": True}
+        sc = sc.replace(fields=wind_fields(spec), objective=Objective("time"))
+    if weather == "drift":
+        cell = WeatherCell(center=(6000.0, 5000.0), core_radius=300.0, influence_radius=1500.0, velocity=(4.0, 2.0))
+        sc = sc.replace(weather=(cell,))
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        steps = rng.integers(-1, 2, size=(60, 3)) * np.array([100.0, 100.0, 20.0])
+        steps[:, 0] = np.abs(steps[:, 0]) + 100.0  # always forward in x: a path that shortcuts can straighten
+        p = sc.start + np.concatenate([[np.zeros(3)], np.cumsum(steps, axis=0)])
+        p[:, 2] = np.maximum(p[:, 2], sc.terrain.height_at(p[:, 0], p[:, 1]) + 150.0)
+        np.testing.assert_array_equal(shortcut(sc, p), _shortcut_one_chord_at_a_time(sc, p))
+
+
 @pytest.mark.parametrize("name", ["jacksboro", "eaco-simple"])
 @pytest.mark.parametrize("method", ["cardinal", "natural"])
 def test_smoothed_planner_paths_are_feasible_and_smoother(name, method):
