@@ -213,6 +213,44 @@ def paired_savings(
     return "\n".join(lines)
 
 
+def against_baseline(records: Sequence[EpisodeRecord], baseline: str, n_boot: int = 2000) -> str:
+    """A Markdown table of every policy against ``baseline`` on the same scenarios (records pooled over several
+    runs need distinct scenario ids): its successes (with a 95 % bootstrap CI of the rate) and their share of the
+    baseline's, and over the scenarios both succeed on the ratio of their mean flight times (``duration_s``) and
+    the mean of the per-scenario ratios with its 95 % bootstrap CI. Raises ValueError when ``baseline`` has no
+    records."""
+    by = {(r.policy, r.scenario): r for r in records}
+    scenarios = sorted({r.scenario for r in records if r.policy == baseline})
+    if not scenarios:
+        raise ValueError(f"baseline={baseline!r} has no records; policies: {sorted({r.policy for r in records})}")
+    base_ok = sum(by[(baseline, s)].success for s in scenarios)
+    lines = [
+        f"| policy | success (95 % CI) | of {baseline}'s | both succeed | flight time / {baseline}'s | "
+        "per-scenario ratio (95 % CI) |",
+        "|---|---|---:|---:|---:|---|",
+    ]
+    policies = list(dict.fromkeys(r.policy for r in records))
+    for p in policies:
+        mine = [by[(p, s)] for s in scenarios if (p, s) in by]
+        ok = [float(r.success) for r in mine]
+        rng = np.random.default_rng([1, zlib.crc32(p.encode())])
+        rate, lo, hi = _ci([np.asarray([x]) for x in ok], np.mean, rng, n_boot)
+        both = [(by[(p, s)], by[(baseline, s)]) for s in scenarios if (p, s) in by]
+        both = [(a, b) for a, b in both if a.success and b.success]
+        share = f"{sum(ok) / base_ok:.0%}" if base_ok else "-"
+        cells = [f"{int(sum(ok))}/{len(ok)}: {rate:.2f} [{lo:.2f}, {hi:.2f}]", share, str(len(both))]
+        if both:
+            ta = np.array([a.duration_s for a, _ in both], dtype=float)
+            tb = np.array([b.duration_s for _, b in both], dtype=float)
+            ratio = ta / tb
+            mean, rlo, rhi = _ci([np.asarray([x]) for x in ratio], np.mean, rng, n_boot)
+            cells += [f"{ta.mean() / tb.mean():.3f}", f"{mean:.3f} [{rlo:.3f}, {rhi:.3f}]"]
+        else:
+            cells += ["-", "-"]
+        lines.append(f"| {p} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def write_tables(summaries: Sequence[PolicySummary], out_dir: Path) -> tuple[Path, Path]:
     """Write ``report.md`` and ``report.csv`` into ``out_dir`` atomically; returns their paths."""
     md, cs = Path(out_dir) / "report.md", Path(out_dir) / "report.csv"

@@ -73,3 +73,27 @@ def test_tables_and_record_round_trip(tmp_path):
     with pytest.raises(ValueError, match="records is empty"):
         aggregate([])
     assert "nan" in to_markdown(aggregate(records, n_boot=10))  # undefined cells say so
+
+
+def test_against_the_baseline_counts_successes_and_pairs_flight_times():
+    from agents.benchmark.report import against_baseline
+
+    def rec(policy, scenario, ok, t):
+        return EpisodeRecord(policy, scenario, ok, "", 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 100.0, 10, 0.001, 0.0, t, 1.0)
+
+    records = [
+        rec("replan", "a", True, 100.0),
+        rec("replan", "b", True, 200.0),
+        rec("replan", "c", False, math.inf),
+        rec("agent", "a", True, 110.0),  # 1.10
+        rec("agent", "b", True, 190.0),  # 0.95
+        rec("agent", "c", True, 300.0),  # the baseline failed here: not paired
+    ]
+    table = against_baseline(records, "replan").splitlines()
+    assert table[0].startswith("| policy | success (95 % CI) | of replan's | both succeed |")
+    agent = table[3].split(" | ")
+    assert agent[1].startswith("3/3: 1.00") and agent[2] == "150%" and agent[3] == "2"
+    assert agent[4] == f"{300.0 / 300.0:.3f}"  # mean 150 s against mean 150 s
+    assert agent[5].startswith(f"{(1.10 + 0.95) / 2:.3f} [")
+    with pytest.raises(ValueError, match="baseline='isaa' has no records"):
+        against_baseline(records, "isaa")

@@ -57,9 +57,9 @@ def test_bad_shield_legs_are_named(bad) -> None:
 def test_the_shield_flies_the_gust_met_now() -> None:
     """In a headwind, the leg straight ahead is safe in the forecast; with a gust already blowing against it (what
     the wind sensor reads) it cannot be flown, so the shield replaces it by a safe neighbour; no gust: kept."""
+    from uav_env import load_scenario
     from uav_env.envs import _shield_kernel as sk
     from uav_env.envs.world_table import WorldTable, world_of
-    from uav_env import load_scenario
     from uav_env.world.wind import wind_fields
 
     scn = load_scenario("jacksboro")
