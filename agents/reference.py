@@ -274,6 +274,8 @@ class PlannerPolicy:
         t0 = time.perf_counter()
         for cand in candidates:
             result = plan(self.planner, cand, seed=self.seed, **params)
+            if cand is not base.scenario:  # a copy planned on once: free its grids and search arrays (GBs on 30 km)
+                cand.clear_cache()
             if result.success:
                 break
         self.last_planning_s = time.perf_counter() - t0
