@@ -12,6 +12,10 @@ Each case times ``--steps`` env steps after ``--warmup`` (evaluation off; random
 draws a wind of 0-15 m/s (:data:`WIND`: sheared, with its slope wind), moderate turbulence, discrete gusts, the
 wind sensor on and the flight-time objective, beside the same PPO case in still air; the table goes to
 ``docs/results/training_wind.md``.
+
+``--isaa-field``: native MaskablePPO shaped by ISAA's exact cost-to-go (``isaa-field``, issue 27: target 12,000
+env-steps/s) beside the same case with ``bestcost-field``; the table goes to
+``docs/results/training_isaa_field.md``.
 """
 
 from __future__ import annotations
@@ -43,6 +47,10 @@ WIND_CASES = (  # (algo, env id, layout, shaping, in wind)
     ("ppo", "UAVTerrain-v0", "native", None, True),
     ("ppo", "UAVTerrain-v0", "native", "bestcost-field", True),
     ("maskable_ppo", "UAVTerrainDiscrete-v0", "native", "bestcost-field", True),
+)
+ISAA_FIELD_CASES = (  # (algo, env id, layout, shaping, in wind)
+    ("maskable_ppo", "UAVTerrainDiscrete-v0", "native", "bestcost-field", False),
+    ("maskable_ppo", "UAVTerrainDiscrete-v0", "native", "isaa-field", False),
 )
 WIND = {  # the env options of the --wind cases
     "generator": {"wind": {"speed_mps": (0.0, 15.0)}, "objective": "time"},
@@ -76,6 +84,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, default=Path("docs/results/training.md"), help="Markdown table written here")
     p.add_argument("--sweep", action="store_true", help="instead: native PPO + bestcost-field over the SWEEP layouts")
     p.add_argument("--wind", action="store_true", help="instead: the native cases in wind (WIND), beside still air")
+    p.add_argument(
+        "--isaa-field", action="store_true", help="instead: MaskablePPO with isaa-field against bestcost-field"
+    )
     p.add_argument("--rounds", type=int, default=1, help="rounds of the reference and every case (a shared machine)")
     args = p.parse_args(argv)
 
@@ -83,6 +94,8 @@ def main(argv: list[str] | None = None) -> int:
     cases = [(None, *c, False) for c in CASES]
     if args.wind:
         cases = [(None, *c) for c in WIND_CASES]
+    if args.isaa_field:
+        cases = [(None, *c) for c in ISAA_FIELD_CASES]
     if args.sweep:
         cases = [
             (
@@ -142,7 +155,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     if args.wind:
         text += f"\nIn wind (air = wind): the env options `{WIND}` over the pool's scenarios.\n"
-    suffix = "_sweep" if args.sweep else "_wind" if args.wind else ""
+    suffix = "_sweep" if args.sweep else "_wind" if args.wind else "_isaa_field" if args.isaa_field else ""
     out = args.out.with_name(args.out.stem + suffix + ".md") if suffix else args.out
     with atomic_path(out) as tmp_out:
         tmp_out.write_text(text)
