@@ -6,16 +6,18 @@ path is [start] + streamline, resampled at ``step_m`` and checked by the shared 
 ``path_metrics_many``): a streamline that does not reach the goal or breaks a limit is rejected.
 Sub-objectives per path:
 
-- f1: 3D Manhattan length sum |dx| + |dy| + |dz| (m) in the stream frame (x along start -> goal, as eq. 4's
-  frame; in the map frame a diagonal flight's Manhattan length hardly changes with detours);
+- f1: the fuel, the energy (J) the flight model spends on the path (``path_metrics(...).energy_j``, the quantity the
+  labeller grades): the paper's f1 is "the fuel constraint" approximated by the 3D Manhattan length, and with a
+  flight model the energy itself is available (docs/decisions.md);
 - f2: safe distance, max_j f_D(d_j) (eq. 7): 1/d_j for 0 < d_j <= Ds, else 1/Ds, with d_j the distance (m)
   from the dense streamline to the nearest real obstacle (sphere surface, weather core, no-fly zone, ground);
 - f3, f4: manoeuvre counts in the longitudinal and lateral planes (eq. 8), from ``path_metrics``;
 
 normalised over the bundle's feasible paths by eq. 9. In the air (a forecast wind or an objective other than the
 ISAA cost, ``planners.air``) f1 is the path's cost under the scenario's objective in the forecast wind
-(``path_metrics(...).cost``, the flight model's), so that the G-FCNN and the labeller grade by it; a path with a leg
-that cannot be flown in the wind is rejected by ``path_metrics`` (its ``Violation.WIND``), like any infeasible one.
+(``path_metrics(...).cost``, the flight model's); so in both the G-FCNN and the labeller grade by the same f1. A path
+with a leg that cannot be flown in the wind is rejected by ``path_metrics`` (its ``Violation.WIND``), like any
+infeasible one.
 """
 
 from __future__ import annotations
@@ -58,7 +60,7 @@ class Bundle:
         raw: (n, 4) f1..f4 (NaN when not reached).
         energy_j: (n,) energy each path spends, joules (the flight model's; NaN when not reached).
         steps: integration steps over the bundle; integrate_s: seconds spent integrating.
-        in_air: f1 is the objective's cost in the wind (``planners.air.in_air``), not the Manhattan length.
+        in_air: f1 is the objective's cost in the wind (``planners.air.in_air``), not the energy spent.
     """
 
     streamlines: list[np.ndarray]
@@ -208,32 +210,17 @@ def obstacle_distance(scenario: Scenario, pts: np.ndarray) -> np.ndarray:
     return d
 
 
-def stream_frame(scenario: Scenario) -> np.ndarray:
-    """(3, 3) rows e1, e2, e3 of f1's stream frame: x along start -> goal, y level and across, z completes it."""
-    d = scenario.goal - scenario.start
-    e1 = d / np.linalg.norm(d)
-    e2 = np.array([-e1[1], e1[0], 0.0]) if np.hypot(e1[0], e1[1]) > 1e-9 else np.array([0.0, 1.0, 0.0])
-    e2 /= np.linalg.norm(e2)
-    return np.stack([e1, e2, np.cross(e1, e2)])
-
-
 def objectives(
     scenario: Scenario,
     dense: np.ndarray,
-    path: np.ndarray,
     m: PathMetrics,
     ds_safe: float,
     dmin: float | None = None,
-    frame: np.ndarray | None = None,
 ) -> np.ndarray:
-    """(4,) raw f1..f4 of one path (see the module docstring; in the air f1 is the objective's cost); ``dmin`` (m,
-    the nearest obstacle distance of ``dense``) and ``frame`` (:func:`stream_frame`), when given, are used as
-    computed once for the bundle."""
-    if in_air(scenario):
-        f1 = float(m.cost)
-    else:
-        frame = stream_frame(scenario) if frame is None else frame
-        f1 = float(np.abs(np.diff(path, axis=0) @ frame.T).sum())
+    """(4,) raw f1..f4 of one path (see the module docstring): f1 the energy spent (J), in the air the objective's
+    cost; ``dmin`` (m, the nearest obstacle distance of ``dense``), when given, is used as computed once for the
+    bundle."""
+    f1 = float(m.cost) if in_air(scenario) else float(m.energy_j)
     if dmin is None:
         dmin = float(obstacle_distance(scenario, dense).min())
     f2 = 1.0 / ds_safe if dmin > ds_safe else 1.0 / max(dmin, 1e-6)
@@ -285,7 +272,6 @@ def make_bundle(
             obstacle_distance(scenario, np.concatenate([lines[i] for i in done])),
             np.concatenate([[0], np.cumsum(sizes)[:-1]]),
         )
-        frame = stream_frame(scenario)
         for i, m, dmin in zip(done, checked, dmins, strict=True):
             mets[i] = m
             problems = list(m.violations)
@@ -293,6 +279,6 @@ def make_bundle(
                 problems.append(f"turn radius {1.0 / m.max_curvature:.1f} m is below R_lat={min_radius_m:.1f} m")
             feasible[i] = not problems
             reasons[i] = "; ".join(problems)
-            raw[i] = objectives(scenario, lines[i], paths[i], m, ds_safe, float(dmin), frame)
+            raw[i] = objectives(scenario, lines[i], m, ds_safe, float(dmin))
             energy[i] = m.energy_j
     return Bundle(lines, paths, status, reasons, mets, feasible, raw, energy, steps, t_int, in_air(scenario))

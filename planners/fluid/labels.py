@@ -6,7 +6,9 @@ Labeller: over the feasible paths of one bundle, e = (E - E_min) / (E_max - E_mi
 spent in joules, ``path_metrics(...).energy_j`` from the flight model and the scenario's airframe) and s = f2 normalised
 (eq. 9; 0 = safest); the score ``w_energy * e + (1 - w_energy) * s`` in [0, 1] is cut into five equal intervals, grade 1
 (best) ... 5. The paper's own setting, grades that are a function of f1-f4 as its experts gave them, is
-:func:`paper_grades`. The training bundles are drawn in ``planners.fluid.training`` (this module imports no planner).
+:func:`paper_grades`. E is the bundle's raw f1 (``planners.fluid.bundle``: the energy spent; in the air the
+objective's cost), so the labeller grades by f1 and f2. The training bundles are drawn in
+``planners.fluid.training`` (this module imports no planner).
 """
 
 from __future__ import annotations

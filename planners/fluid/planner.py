@@ -9,12 +9,12 @@ length (``planners.fluid._kernel``). The planner returns the best-graded feasibl
 the shared ``path_cost``) resampled at the UAV's leg, as both its waypoints and its path: the path that was
 checked, graded and costed (``cost`` is its ``path_cost``); the integrated streamline is ``stats["bundle"][chosen]``.
 
-In the air (a forecast wind or an objective other than the ISAA cost, ``planners.air``) the bundle is ranked by
-the scenario's objective in the forecast wind: f1 is each path's flight-model cost under the objective (the G-FCNN
-grades by it; the labeller grades by it in place of the energy), the ties are broken by the same cost, and paths
-with a leg that cannot be flown in the wind are rejected. The shipped G-FCNN weights were trained on still-air
-labels (f1 the Manhattan length, the labeller's energy); they are used as they are (not retrained), which the
-strict xfail of ``tests/planners/fluid/test_gfcnn.py`` documents.
+f1 is the energy the flight model spends on each path, the quantity the labeller grades (the paper's fuel
+constraint, which it approximates by the Manhattan length). In the air (a forecast wind or an objective other than
+the ISAA cost, ``planners.air``) the bundle is ranked by the scenario's objective in the forecast wind: f1 is each
+path's flight-model cost under the objective (the G-FCNN and the labeller grade by it), the ties are broken by the
+same cost, and paths with a leg that cannot be flown in the wind are rejected. The shipped G-FCNN weights were
+trained in still air (``scripts/train_gfcnn.py``).
 """
 
 from __future__ import annotations
@@ -140,9 +140,8 @@ def grade_bundle(bundle: Bundle, params: FluidParams) -> np.ndarray:
     if not ok.any():
         return grades
     f = bundle.normalised()[ok]
-    if params.evaluator == "labeller":  # in the air, by the objective's cost (f1) in place of the energy
-        spent = bundle.raw[ok, 0] if bundle.in_air else bundle.energy_j[ok]
-        grades[ok] = label_bundle(spent, f[:, 1])
+    if params.evaluator == "labeller":  # by f1: the energy spent, in the air the objective's cost
+        grades[ok] = label_bundle(bundle.raw[ok, 0], f[:, 1])
     else:
         from planners.fluid.gfcnn import load_model
 

@@ -32,14 +32,15 @@ def fluid_paper_variant(rng: np.random.Generator) -> Scenario:
 def bundle_samples(
     scenario: Scenario, rng: np.random.Generator, n_streamlines: int = 34
 ) -> tuple[np.ndarray, np.ndarray]:
-    """((k, 4) normalised objectives, (k,) labeller grades) of the feasible streamlines of one bundle."""
+    """((k, 4) normalised objectives, (k,) labeller grades by f1, the energy spent, and f2) of the feasible
+    streamlines of one bundle."""
     params = FluidParams(n_streamlines=n_streamlines, evaluator="labeller")
     _, bundle = compute_bundle(scenario, params, rng)
     ok = bundle.feasible
     if ok.sum() < 2:
         return np.zeros((0, 4)), np.zeros(0, dtype=np.int64)
     f = bundle.normalised()[ok]
-    return f, label_bundle(bundle.energy_j[ok], f[:, 1])
+    return f, label_bundle(bundle.raw[ok, 0], f[:, 1])
 
 
 def generate_training_data(

@@ -87,15 +87,6 @@ def test_labeller_prefers_less_energy_spent_and_more_distance() -> None:
     assert np.all(label_bundle(np.full(3, 1e6), np.array([0.0, 0.5, 1.0])) == [1, 1, 2])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="f1-f4 do not determine the labeller's still-air grades: the energy spent follows the climb (median "
-    "Spearman per bundle 0.80-0.88), not f1, the Manhattan length, which weighs a metre of climb like a level one "
-    "(0.30-0.40). The shipped weights (trained on the old, negative energy's labels) agree on 39 % exactly and 78 % "
-    "within one grade here; retrained on the corrected labeller by the same recipe, 36 % and 72 %, so they were "
-    "kept; a 45-nearest-neighbour vote over the same inputs reaches 41 % and 81 % on 40 fresh bundles, so no "
-    "grader of f1-f4 meets both bounds (docs/planners/fluid.md).",
-)
 def test_shipped_weights_agree_with_the_labeller_on_held_out_bundles() -> None:
     if not DEFAULT_MODEL.is_file():
         pytest.skip(f"{DEFAULT_MODEL} not trained yet")
