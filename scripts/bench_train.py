@@ -14,8 +14,8 @@ wind sensor on and the flight-time objective, beside the same PPO case in still 
 ``docs/results/training_wind.md``.
 
 ``--isaa-field``: native MaskablePPO shaped by ISAA's exact cost-to-go (``isaa-field``, issue 27: target 12,000
-env-steps/s) beside the same case with ``bestcost-field``; the table goes to
-``docs/results/training_isaa_field.md``.
+env-steps/s) beside the same case with ``bestcost-field``, both on the shipped isaa-field recipe's pool (64 worlds,
+4 refreshed a rollout); the table goes to ``docs/results/training_isaa_field.md``.
 """
 
 from __future__ import annotations
@@ -94,8 +94,8 @@ def main(argv: list[str] | None = None) -> int:
     cases = [(None, *c, False) for c in CASES]
     if args.wind:
         cases = [(None, *c) for c in WIND_CASES]
-    if args.isaa_field:
-        cases = [(None, *c) for c in ISAA_FIELD_CASES]
+    if args.isaa_field:  # the pool of the shipped isaa-field recipe (docs/results/mppo-isaa-sensor.md): 40 MB a world
+        cases = [({"pool_size": 64, "pool_refresh": 4}, *c) for c in ISAA_FIELD_CASES]
     if args.sweep:
         cases = [
             (
