@@ -130,12 +130,13 @@ def _segment_max(a0, a1, c0, c1, va):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, error_model="numpy")
-def column_speeds(open_col, z_low, z_high, cell, hmid, air, wflat):  # pragma: no cover - compiled
+def column_speeds(open_col, z_low, z_high, z_ok, cell, hmid, air, wflat):  # pragma: no cover - compiled
     """(nx, ny, 8) the fastest horizontal progress, m/s, of any edge leaving column (i, j) along heading d in the
     forecast wind (0 where none can progress or no edge leaves): an edge's wind is sampled at its midpoint, at
     one horizontal point per (column, heading), between the lowest and the highest midpoint an edge between the
     two columns' free voxels can have (from their lowest and highest free voxels ``z_low``, ``z_high``, metres,
-    and the layer rule of one layer a move), above the terrain there; the sampler is linear in
+    their lowest ``layer_ok`` voxel ``z_ok`` (inf where none), and the layer rule: one layer a move, a dive from a
+    ``layer_ok`` voxel, a climb into one), above the terrain there; the sampler is linear in
     the height between the packed levels, so the winds met lie on a polyline whose segments :func:`_segment_max`
     bounds exactly. Any edge's progress is at most w_h . u_d + sqrt(V_a^2 - (w_h . n_d)^2)."""
     nx, ny = open_col.shape
@@ -159,8 +160,11 @@ def column_speeds(open_col, z_low, z_high, cell, hmid, air, wflat):  # pragma: n
                 my = air[A_OY] + (j + 0.5 * dj) * dy
                 ground = hmid[2 * i + di, 2 * j + dj]
                 zl, zn, zh, zm = z_low[i, j], z_low[ni, nj], z_high[i, j], z_high[ni, nj]
-                # the lowest and highest midpoints of a level, a diving and a climbing edge between the columns
-                lo = min(max(zl, zn), max(zl, zn + dz) - 0.5 * dz, max(zl, zn - dz) + 0.5 * dz) - ground
+                # the lowest and highest midpoints of a level, a diving and a climbing edge between the columns (a
+                # dive leaves a layer_ok voxel, a climb ends in one)
+                dive = max(z_ok[i, j], zn + dz) - 0.5 * dz
+                climb = max(zl, z_ok[ni, nj] - dz) + 0.5 * dz
+                lo = min(max(zl, zn), dive, climb) - ground
                 hi = max(min(zh, zm), min(zh, zm + dz) - 0.5 * dz, min(zh, zm - dz) + 0.5 * dz) - ground
                 wx, wy, _ = sample_wind(wflat, 0, wnx, wny, wnz, wnt, air[A_WDX], air[A_WDY], mx, my, lo, air[A_T])
                 a_prev, c_prev = wx * ux + wy * uy, uy * wx - ux * wy

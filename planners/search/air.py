@@ -169,6 +169,14 @@ def _column_altitudes(grid: PlanningGrid) -> tuple[np.ndarray, np.ndarray, np.nd
     return free_cols, z_low, z_high
 
 
+def _lowest_layer_ok(grid: PlanningGrid) -> np.ndarray:
+    """(nx, ny) altitude (metres) of each column's lowest ``layer_ok`` voxel, the lowest a dive can leave from or
+    a climb end in (inf where the column has none)."""
+    ok = grid.layer_ok.any(axis=2)
+    z = grid.origin[2] + grid.cell[2] * np.argmax(grid.layer_ok, axis=2)
+    return np.where(ok, z, np.inf)
+
+
 def _edge_heights(grid: PlanningGrid, hmid: np.ndarray) -> tuple[float, float]:
     """(lowest, highest) height above ground, metres, of the midpoint of any edge between free voxels: an edge
     leaves a free voxel at altitude z by at most one layer, so its midpoint is within dz / 2 of z, above one of the
@@ -195,7 +203,8 @@ def flight_time_bound(grid: PlanningGrid, goal: tuple[int, int, int], tables: Ai
     open_col, z_low, z_high = _column_altitudes(grid)
     if tables.windy:
         cell = np.asarray(grid.cell, dtype=float)
-        speeds = ak.column_speeds(open_col, z_low, z_high, cell, tables.hmid, tables.air, tables.wflat)
+        z_ok = _lowest_layer_ok(grid)
+        speeds = ak.column_speeds(open_col, z_low, z_high, z_ok, cell, tables.hmid, tables.air, tables.wflat)
     else:
         speeds = np.full((1, 1, 8), va)
     inv = np.divide(1.0, speeds, out=np.full(speeds.shape, math.inf), where=speeds > 0.0)

@@ -14,7 +14,7 @@ from scipy.sparse.csgraph import dijkstra
 from planners import plan
 from planners.search import _air_kernel as ak
 from planners.search import _kernel as kernel
-from planners.search.air import _column_altitudes, air_tables
+from planners.search.air import _column_altitudes, _lowest_layer_ok, air_tables
 from planners.search.astar import grid_search, search_heuristic
 from planners.search.cost_to_go import cost_to_go
 from tests.planners.search.test_astar import _graph, small_scenario
@@ -128,7 +128,8 @@ def test_the_column_speeds_bound_every_edge_and_are_tight(wind):
     tables = air_tables(scn, grid)
     open_col, z_low, z_high = _column_altitudes(grid)
     cell = np.asarray(grid.cell, dtype=float)
-    speeds = ak.column_speeds(open_col, z_low, z_high, cell, tables.hmid, tables.air, tables.wflat)
+    z_ok = _lowest_layer_ok(grid)
+    speeds = ak.column_speeds(open_col, z_low, z_high, z_ok, cell, tables.hmid, tables.air, tables.wflat)
     best = np.zeros_like(speeds)
     weights = np.asarray(scn.weights)
     src = np.argwhere(grid.free)
