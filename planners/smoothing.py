@@ -246,13 +246,14 @@ def _first_good_chord(
         return None
     ok = np.flatnonzero(clear)
     pieces = [dense[offsets[c] : offsets[c + 1]] for c in ok]
-    begins = np.concatenate([np.eye(1, len(q) - 1, dtype=bool)[0] for q in pieces])
-    starts = np.flatnonzero(begins)
+    legs = np.array([len(q) - 1 for q in pieces])  # each chord's legs, one path each, all flown from t
+    starts = np.concatenate([[0], np.cumsum(legs)[:-1]])
+    begins = np.zeros(int(legs.sum()), dtype=bool)
+    begins[starts] = True
     flight = fly_path(
         scenario, np.concatenate([q[:-1] for q in pieces]), np.concatenate([q[1:] for q in pieces]), t, begins
     )
-    ends = [*starts[1:], len(begins)]
-    for c, a, b in zip(ok, starts, ends, strict=True):
+    for c, a, b in zip(ok, starts, starts + legs, strict=True):
         j = js[c]
         if not float(np.sum(flight.cost[a:b])) > leg_cost[j] - leg_cost[i] + 1e-9 * (1.0 + leg_cost[j]):
             return j

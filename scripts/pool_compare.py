@@ -16,6 +16,7 @@ from pathlib import Path
 
 from agents.benchmark.records import read_records
 from agents.benchmark.report import against_baseline
+from uav_env.io.atomic import atomic_path
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -35,8 +36,6 @@ def main(argv: list[str] | None = None) -> int:
     text = f"{windows} windows pooled over {', '.join(r.name for r in args.runs)}\n\n{table}\n"
     print(text, end="")
     if args.out:
-        from uav_env.io.atomic import atomic_path
-
         with atomic_path(args.out) as tmp:
             Path(tmp).write_text(text)
     return 0

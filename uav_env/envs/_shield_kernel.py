@@ -84,9 +84,7 @@ def _safe(fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs, gx, gy
 
 
 @nb.njit(cache=True, error_model="numpy")
-def shield_action(
-    fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs, gx=0.0, gy=0.0, gz=0.0
-):  # pragma: no cover
+def shield_action(fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs, gx, gy, gz):  # pragma: no cover
     """The action (a0, a1) in [-1, 1]^2 to fly from (px, py, pz) with heading psi at time t (see the module
     docstring), with the gust (gx, gy, gz) m/s met now: the proposed one when it is safe, else the safe grid
     action nearest it."""
