@@ -23,6 +23,7 @@ from uav_env.world._flight_kernel import move_cost
 from uav_env.world.move_rule import HEADINGS, grid_move_ok, isaa_move, layer_rule
 
 FOUND, EXHAUSTED, BUDGET = 0, 1, 2
+UNSEEN, OPEN, CLOSED = 0, 1, 2  # a key's state in ``search``'s ``seen``
 
 
 @nb.njit(cache=True)
@@ -81,6 +82,23 @@ def _heuristic_air(i, j, k, goal, cell, h_weight, hgrid, use_hgrid, climb, air, 
 
 
 @nb.njit(cache=True)
+def _trace(parent, s0, goal_state):  # pragma: no cover - compiled
+    """The keys from ``s0`` to ``goal_state`` by the ``parent`` links, (n,) int64."""
+    n = 1
+    s = goal_state
+    while s != s0:
+        s = parent[s]
+        n += 1
+    path = np.empty(n, dtype=np.int64)
+    s = goal_state
+    for q in range(n - 1, -1, -1):
+        path[q] = s
+        if q > 0:
+            s = parent[s]
+    return path
+
+
+@nb.njit(cache=True)
 def search(
     free,
     layer_ok,
@@ -101,7 +119,7 @@ def search(
     max_expanded,
     g,
     parent,
-    closed,
+    seen,
     head,
     air,
     hmid,
@@ -115,7 +133,12 @@ def search(
 
     A key is a voxel for A*, ``voxel * 8 + heading`` for exact ISAA, and a voxel for voxel-closing ISAA, which
     keeps one g, parent and arrival heading (``head``) per voxel, as the paper's sparse A* does: a voxel is
-    expanded once, with the heading of its best arrival."""
+    expanded once, with the heading of its best arrival.
+
+    ``seen`` (int8) is the state of a key: ``UNSEEN`` (its g and parent not yet written: they may hold anything),
+    ``OPEN`` or ``CLOSED``. The search returns the keys it touched to ``UNSEEN``, so the work arrays are reused
+    without a fill: g and parent may come from ``np.empty`` and ``seen`` from ``np.zeros``, whose pages the
+    operating system maps on first touch (a search pays for the keys it visits, not for the grid)."""
     _nx, ny, nz = free.shape
     nh = 8 if (isaa and not close_on_voxel) else 1
     v0 = (start[0] * ny + start[1]) * nz + start[2]
@@ -124,6 +147,7 @@ def search(
         head[v0] = start_heading
     touched = [s0]
     g[s0] = 0.0
+    seen[s0] = OPEN
     h0 = _heuristic_air(start[0], start[1], start[2], goal, cell, h_weight, hgrid, use_hgrid, climb, air, tgrid, heur)
     heap = [(h0, 0.0, s0)]
     status = EXHAUSTED
@@ -132,9 +156,9 @@ def search(
     n_moves = (2 * turn_steps + 1) * 3 if isaa else moves.shape[0]
     while len(heap) > 0:
         _f, gs, s = heapq.heappop(heap)
-        if gs > g[s] or closed[s]:
+        if seen[s] == CLOSED or gs > g[s]:
             continue
-        closed[s] = True
+        seen[s] = CLOSED
         v = s // nh
         k = v % nz
         j = (v // nz) % ny
@@ -163,37 +187,26 @@ def search(
             nk = k + dk
             nv = (ni * ny + nj) * nz + nk
             ns = nv * nh + (nh_ if nh == 8 else 0)
-            if closed[ns]:
+            if seen[ns] == CLOSED:
                 continue
             ng = gs + _move(i, j, k, ni, nj, nk, cell, threat, weights, air, hmid, wflat)  # inf: never taken
-            if ng < g[ns]:
-                if g[ns] == np.inf:
-                    touched.append(ns)
-                g[ns] = ng
-                parent[ns] = s
-                if isaa and close_on_voxel:
-                    head[nv] = nh_
-                hv = _heuristic_air(ni, nj, nk, goal, cell, h_weight, hgrid, use_hgrid, climb, air, tgrid, heur)
-                heapq.heappush(heap, (ng + hv, ng, ns))
-    cost = np.inf
-    path = np.empty(0, dtype=np.int64)
-    if status == FOUND:
-        cost = g[goal_state]
-        n = 1
-        s = goal_state
-        while s != s0:
-            s = parent[s]
-            n += 1
-        path = np.empty(n, dtype=np.int64)
-        s = goal_state
-        for q in range(n - 1, -1, -1):
-            path[q] = s
-            if q > 0:
-                s = parent[s]
+            if not ng < np.inf:
+                continue
+            if seen[ns] == UNSEEN:
+                touched.append(ns)
+                seen[ns] = OPEN
+            elif ng >= g[ns]:
+                continue
+            g[ns] = ng
+            parent[ns] = s
+            if isaa and close_on_voxel:
+                head[nv] = nh_
+            hv = _heuristic_air(ni, nj, nk, goal, cell, h_weight, hgrid, use_hgrid, climb, air, tgrid, heur)
+            heapq.heappush(heap, (ng + hv, ng, ns))
+    cost = g[goal_state] if status == FOUND else np.inf
+    path = _trace(parent, s0, goal_state) if status == FOUND else np.empty(0, dtype=np.int64)
     for s in touched:
-        g[s] = np.inf
-        parent[s] = -1
-        closed[s] = False
+        seen[s] = UNSEEN
     return status, path, expanded, cost
 
 

@@ -24,6 +24,7 @@ import numpy as np
 
 from planners.base import PlanResult
 from planners.search import _kernel as kernel
+from planners.search import workspace
 from planners.search.air import air_tables, heuristic_tables, wind_reason
 from planners.search.heuristics import best_cost_grid, climb_bound_grid
 from planners.smoothing import METHODS, check_tension, smooth
@@ -126,11 +127,14 @@ def _check_budget(n: int) -> None:
 
 
 class GridSearch:
-    """A PlanningGrid with its search work arrays, allocated once and reused by every query on it.
+    """A PlanningGrid with its search work arrays, reused by every query on it.
 
     ``shared``: a dict that holds work arrays across several GridSearch of different grids (the corridor's
     windows): a grid takes views of the first entries when they are large enough, else allocates larger ones there.
-    The kernel leaves the arrays as it found them (g inf, parent -1, closed False), so any query may reuse them."""
+    Without it, the thread's pool (``planners.search.workspace``) is that dict, so the next plan reuses them too.
+    The kernel leaves the arrays as it found them (every key unseen: ``_kernel.search``), so any query may reuse
+    them; g and parent are never filled (``np.empty``) and the seen flags are ``np.zeros``: the operating system maps
+    their pages on first touch, so a query pays for the states it visits, not for the grid."""
 
     def __init__(self, grid: PlanningGrid, shared: dict | None = None) -> None:
         self.grid = grid
@@ -140,7 +144,7 @@ class GridSearch:
     def arrays(
         self, per_heading: bool, max_memory_gb: float | None = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(g, parent, closed, head) per voxel, or per (voxel, heading) state for exact ISAA; head (the arrival
+        """(g, parent, seen, head) per voxel, or per (voxel, heading) state for exact ISAA; head (the arrival
         heading of voxel-closing ISAA) is per voxel. Raises ValueError before allocating above the memory
         budget (``uav_env.world.memory``)."""
         if per_heading not in self._arrays:
@@ -155,18 +159,24 @@ class GridSearch:
             )
             n = self.grid.free.size * (8 if per_heading else 1)
             nhead = self.grid.free.size if not per_heading else 1
-            pool = self._shared if self._shared is not None else {}
+            pool = self._shared if self._shared is not None else workspace.thread_pool()
             have = pool.get(per_heading)
             if have is None or have[0].size < n or have[3].size < nhead:
                 have = (
-                    np.full(n, np.inf),
-                    np.full(n, -1, dtype=np.int64),
-                    np.zeros(n, dtype=np.bool_),
+                    np.empty(n),
+                    np.empty(n, dtype=np.int64),
+                    np.zeros(n, dtype=np.int8),
                     np.zeros(nhead, dtype=np.int8),
                 )
-                pool[per_heading] = have
+                if self._shared is not None or workspace.keep(n * SEARCH_BYTES_PER_STATE + nhead, max_memory_gb):
+                    pool[per_heading] = have
             self._arrays[per_heading] = (have[0][:n], have[1][:n], have[2][:n], have[3][:nhead])
         return self._arrays[per_heading]
+
+    def forget_arrays(self) -> None:
+        """Drop the work arrays of this grid and of its pool (after a search that did not finish)."""
+        self._arrays.clear()
+        (self._shared if self._shared is not None else workspace.thread_pool()).clear()
 
 
 def grid_search(scenario: Scenario, cell_m: float | None = None, max_memory_gb: float | None = None) -> GridSearch:
@@ -260,33 +270,37 @@ def grid_query(
     air = air_tables(scenario, grid)
     t_h = time.perf_counter() - t_h
     per_heading = isaa and not close_voxel
-    g, parent, closed, head = gs.arrays(per_heading, params.max_memory_gb)
+    g, parent, seen, head = gs.arrays(per_heading, params.max_memory_gb)
     t_s = time.perf_counter()
-    status, states, expanded, cost = kernel.search(
-        grid.free,
-        grid.layer_ok,
-        grid.threat,
-        np.asarray(grid.cell),
-        np.asarray(scenario.weights),
-        np.asarray(start),
-        heading,
-        np.asarray(goal),
-        isaa,
-        close_voxel,
-        turn_steps,
-        VOXEL_MOVES,
-        *heur.ordinary(),
-        params.max_expanded,
-        g,
-        parent,
-        closed,
-        head,
-        air.air,
-        air.hmid,
-        air.wflat,
-        heur.tgrid,
-        heur.heur,
-    )
+    try:
+        status, states, expanded, cost = kernel.search(
+            grid.free,
+            grid.layer_ok,
+            grid.threat,
+            np.asarray(grid.cell),
+            np.asarray(scenario.weights),
+            np.asarray(start),
+            heading,
+            np.asarray(goal),
+            isaa,
+            close_voxel,
+            turn_steps,
+            VOXEL_MOVES,
+            *heur.ordinary(),
+            params.max_expanded,
+            g,
+            parent,
+            seen,
+            head,
+            air.air,
+            air.hmid,
+            air.wflat,
+            heur.tgrid,
+            heur.heur,
+        )
+    except BaseException:  # a search cut short leaves states marked: these arrays must not serve another query
+        gs.forget_arrays()
+        raise
     t_s = time.perf_counter() - t_s
     if status != kernel.FOUND:
         reason = _STATUS[status]

@@ -29,7 +29,7 @@ GRID_BYTES_PER_VOXEL = 32
 preset: 18.2 bytes per voxel at the peak; 32 leaves room for more weather cells and obstacles)."""
 
 SEARCH_BYTES_PER_STATE = 17
-"""Work arrays of A* / ISAA per search state: g (float64), parent (int64), closed (bool). Exact ISAA has 8 states
+"""Work arrays of A* / ISAA per search state: g (float64), parent (int64), seen (int8). Exact ISAA has 8 states
 per voxel (136 bytes per voxel), A* and voxel-closing ISAA one (plus a heading byte). The open list is not
 counted: it holds the frontier, not the grid."""
 
