@@ -30,10 +30,13 @@ from uav_env.envs._env_kernels import (
     C_SHAPE,
     C_SHIELD,
     C_TURB,
+    C_WCOL,
     C_WIND,
     C_WPATCH,
     C_WPC,
     F_CEIL,
+    F_CLIMB,
+    F_DIVE,
     F_DX,
     F_DY,
     F_ELEV,
@@ -364,6 +367,8 @@ def observe_options(fpar, ipar, heights, phi, cfg, wst, e, w, x, y, z, psi, a0, 
         _move_sensor(fpar, ipar, phi, w, x, y, z, psi, out, int(cfg[C_MOVES]))
     if cfg[C_WPATCH] != 0.0:  # the coarse wind patch around the UAV, in its frame
         _wind_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, t, out)
+    if cfg[C_WCOL] != 0.0:  # the forecast above and below the UAV, in its frame
+        _wind_column(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, t, out)
     if cfg[C_WIND] != 0.0:  # the wind the UAV meets, in its frame, over the airspeed
         at = int(cfg[C_WIND])
         weather = cfg[C_TURB] != 0.0 or cfg[C_GUST] != 0.0
@@ -408,6 +413,30 @@ def _wind_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, t, out):  # pragma
             wx, wy, _ = wind_at(fpar, ipar, heights, w, x + fwd * cf - left * sf, y + fwd * sf + left * cf, z, t)
             out[q] = _clip((wx * cf + wy * sf) * inv, -2.0, 2.0)
             out[q + 1] = _clip((wy * cf - wx * sf) * inv, -2.0, 2.0)
+
+
+WIND_COLUMN_LEGS = (3.0, 1.0, -1.0, -3.0)  # the wind column's heights: legs of full climb (+) or full dive (-)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _wind_column(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, t, out):  # pragma: no cover - compiled
+    """out[at + 2 r], out[at + 2 r + 1]: the forecast wind along the heading and to the left, over the airspeed, at
+    the UAV's (x, y) and the height of row r of ``WIND_COLUMN_LEGS``: n legs of full climb above (n > 0) or of full
+    dive below (n < 0), ``step * sin(angle)`` metres a leg."""
+    at = int(cfg[C_WCOL])
+    inv = 1.0 / fpar[w, F_SPEED]
+    windy = has_wind(ipar, w)
+    for r in range(len(WIND_COLUMN_LEGS)):
+        n = WIND_COLUMN_LEGS[r]
+        q = at + 2 * r
+        if not windy:
+            out[q] = 0.0
+            out[q + 1] = 0.0
+            continue
+        angle = fpar[w, F_CLIMB] if n > 0.0 else fpar[w, F_DIVE]
+        wx, wy, _ = wind_at(fpar, ipar, heights, w, x, y, z + n * fpar[w, F_STEP] * math.sin(angle), t)
+        out[q] = _clip((wx * cf + wy * sf) * inv, -2.0, 2.0)
+        out[q + 1] = _clip((wy * cf - wx * sf) * inv, -2.0, 2.0)
 
 
 @nb.njit(cache=True, error_model="numpy")

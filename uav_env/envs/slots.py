@@ -327,6 +327,28 @@ OPTIONS: tuple[Option, ...] = (
             ),
         ),
     ),
+    Option(
+        "wind_column",
+        "bool",
+        False,
+        _is_bool,
+        "True or False",
+        "append the forecast wind above and below the UAV: 1 and 3 legs of full climb up, 1 and 3 of full dive down",
+        groups=(
+            SlotGroup(
+                "wind_column",
+                lambda o: 8 if o.wind_column else 0,
+                -2,
+                2,
+                "the forecast wind in the UAV's column, along the heading (+: a tailwind) and to the left, over the "
+                "airspeed, at the heights one and three legs of full climb above the UAV and one and three of full "
+                "dive below it (rows: +3, +1, -1, -3 legs; the shear the UAV could climb or dive into; the "
+                "forecast only, never a gust; 0 in still air)",
+                "8",
+                at="C_WCOL",
+            ),
+        ),
+    ),
 )
 
 OPTION = {o.name: o for o in OPTIONS}
@@ -357,6 +379,7 @@ CFG_LAYOUT: tuple[str, ...] = (
     "C_WPC",  # wind_patch: the wind patch's size c (0: none)
     "C_WPATCH",  # first slot of the wind patch (0: off)
     "C_GUST",  # where the discrete gusts' parameters start in cfg, after the named entries (0: none)
+    "C_WCOL",  # first slot of the wind column (0: off)
 )
 CFG_INDEX: dict[str, int] = {name: i for i, name in enumerate(CFG_LAYOUT)}
 N_CFG = len(CFG_LAYOUT)

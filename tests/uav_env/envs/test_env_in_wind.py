@@ -212,6 +212,29 @@ def test_the_wind_patch_samples_the_forecast_around_the_uav() -> None:
 
 
 @pytest.mark.parametrize("env_id", IDS)
+def test_the_wind_column_samples_the_forecast_above_and_below_the_uav(env_id: str) -> None:
+    env = gym.make(env_id, scenario=_windy(10.0, 30.0), wind_column=True, turbulence="severe")
+    obs, _ = env.reset(seed=0)
+    column = obs[-8:].reshape(4, 2)
+    s = env.unwrapped.scenario
+    x, y, z = env.unwrapped._state.fst[0, :3]
+    psi = env.unwrapped._state.fst[0, 3]
+    lim = s.limits
+    up, down = lim.step_m * np.sin(lim.max_climb), lim.step_m * np.sin(lim.max_dive)
+    at = np.array([[x, y, z + 3 * up], [x, y, z + up], [x, y, z - down], [x, y, z - 3 * down]])
+    w = s.forecast_wind(at) / lim.speed_mps
+    want = np.column_stack(
+        [w[:, 0] * np.cos(psi) + w[:, 1] * np.sin(psi), w[:, 1] * np.cos(psi) - w[:, 0] * np.sin(psi)]
+    )
+    np.testing.assert_allclose(column, want, rtol=1e-5, atol=1e-6)
+    assert column[0, 0] != column[3, 0]  # the shear: the rows differ
+    calm = gym.make(env_id, scenario="jacksboro", wind_column=True)
+    assert np.all(calm.reset(seed=0)[0][-8:] == 0.0)
+    with pytest.raises(ValueError, match=r"wind_column=1 must be True or False"):
+        gym.make(env_id, wind_column=1)
+
+
+@pytest.mark.parametrize("env_id", IDS)
 def test_discrete_gusts_are_seeded_and_met(env_id: str) -> None:
     kw = {"scenario": "jacksboro", "gusts": {"rate_per_min": 6.0, "amplitude_mps": (4.0, 8.0)}}
     env = gym.make(env_id, **kw)

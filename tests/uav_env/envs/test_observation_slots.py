@@ -57,6 +57,7 @@ ENV_KWARGS = [  # the public env kwargs, in order (the error for an unknown one 
     "move_sensor",
     "wind_sensor",
     "wind_patch",
+    "wind_column",
     "dead_end_masks",
     "shield_legs",
     "goal_bonus",
