@@ -62,7 +62,6 @@ def plan_coarse_refine(scenario: Scenario, params: ISAAParams) -> PlanResult:
     here = np.asarray(scenario.start, dtype=float)
     heading = start_heading(scenario, params)
     peak_voxels = 0
-    shared: dict = {}  # one set of work arrays for all windows, grown to the largest
     for n, last in enumerate(ends):
         goal_pt = np.asarray(scenario.goal if n == len(ends) - 1 else coarse_pts[last], dtype=float)
         span = np.vstack([coarse_pts[first : last + 1], here[None], goal_pt[None]])
@@ -76,8 +75,9 @@ def plan_coarse_refine(scenario: Scenario, params: ISAAParams) -> PlanResult:
             if a is None or b is None:
                 result = f"piece {n + 1}/{len(ends)}: no free voxel near its {'start' if a is None else 'goal'}"
                 continue
-            # no connectivity check: the coarse path joins the ends, and a window is small enough to exhaust
-            pq = grid_query(GridSearch(grid, shared), scenario, a, b, fine_params, True, False, heading, check=False)
+            # no connectivity check: the coarse path joins the ends, and a window is small enough to exhaust; the
+            # work arrays are the thread's (planners.search.workspace), grown to the largest window
+            pq = grid_query(GridSearch(grid), scenario, a, b, fine_params, True, False, heading, check=False)
             stats["expanded"] += pq.expanded
             if pq.status == kernel.FOUND:
                 pts = grid.to_point(pq.voxels)
