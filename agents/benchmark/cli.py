@@ -195,6 +195,8 @@ def _plots(out: Path, summaries, entries, paths, models: Path | None) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
     from agents.benchmark.plots import bars_figure, learning_curves_figure, trajectories_figure
     from uav_env.io.atomic import atomic_path
 
@@ -208,6 +210,7 @@ def _plots(out: Path, summaries, entries, paths, models: Path | None) -> None:
     for fname, fig in figures.items():
         with atomic_path(out / fname) as tmp:
             fig.savefig(tmp, dpi=110, format="png")
+        plt.close(fig)  # pyplot keeps every figure it made until closed (a caller running many comparisons)
 
 
 if __name__ == "__main__":

@@ -13,7 +13,11 @@ def test_compare_quick_end_to_end_and_resume(tmp_path, capsys):
     out = tmp_path / "cmp"
     policies = ["--policies", "isaa", "astar", "fluid", "random"]  # in this process (pools: test_parallel.py)
     argv = ["--quick", "--n", "2", "--out", str(out), "--no-agents", *policies, "--workers", "1"]
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
     assert compare_main(argv) == 0
+    assert plt.get_fignums() == []  # its figures are closed once saved
     text = capsys.readouterr().out
     assert "| policy | episodes | success (95 % CI)" in text and "| isaa | 2 | 1.00 [1.00, 1.00] | 1.00" in text
     for name in ("report.md", "report.csv", "records.jsonl", "bars.png", "trajectories.png"):
