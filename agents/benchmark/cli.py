@@ -116,7 +116,7 @@ def main(argv: list[str] | None = None) -> int:
         window = window_m if (window is not None or note) else None
     entries = suite(name, dem=None if fixed else dem, n=args.n, window_m=window)
     windy = any(e.scenario.wind_fields for e in entries)
-    specs = _policy_specs(args, name in SUITES and SUITES[name].drift_speed_mps[1] > 0, windy)
+    specs = policy_specs(args, name in SUITES and SUITES[name].drift_speed_mps[1] > 0, windy)
     bar: tqdm | None = None
     paths: dict = {}
 
@@ -152,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _policy_specs(args: argparse.Namespace, drifting: bool, windy: bool) -> list:
+def policy_specs(args: argparse.Namespace, drifting: bool, windy: bool) -> list:
     """The policies ``args`` asks for on a suite (``drifting``: its cells drift; ``windy``: it has wind), with the
     weather every one of them meets; the models flown are read here, before any episode runs."""
     from agents.benchmark.compare import (

@@ -2,10 +2,10 @@
 
 A* and ISAA need work arrays over every state of the grid (g, parent, seen flags: ``_kernel.search``), 41 MB for
 a 10 km window with exact ISAA. Fresh arrays cost more than the search itself on an easy window: the operating
-system zeroes every page the search touches (2 MB at a time where numpy asks for huge pages), 20-110 ms a plan on
-the wind suite's windows against 2-40 ms of still-air search, and by an amount that changes from run to run. So the arrays
-are kept for the next plan of the same thread: the kernel leaves them as it found them (every state unseen), and
-a grid takes views of the first entries when they are large enough, else larger ones replace them.
+system zeroes every page the search touches (2 MB at a time where numpy asks for huge pages), 20-110 ms a plan
+on the wind suite's windows against 2-40 ms of still-air search, and by an amount that changes from run to run. So
+the arrays are kept for the next plan of the same thread: the kernel leaves them as it found them (every state
+unseen), and a grid takes views of the first entries when they are large enough, else larger ones replace them.
 
 Kept only up to ``KEEP_FRACTION`` of the memory budget (``uav_env.world.memory``): above it a plan allocates its
 own and frees them with the scenario. The memory stays held until :func:`release` (or the thread ends). Plans do
