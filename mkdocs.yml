@@ -84,6 +84,7 @@ nav:
       - "Planners and agents in wind": results/wind.md
       - "How ppo-wind was trained": results/ppo-wind.md
       - "How ppo-wind-s3 was trained": results/ppo-wind-s3.md
+      - "How ppo-wind-col-strong was trained": results/ppo-wind-col-strong.md
       - "How ppo-sensor was trained": results/ppo-sensor.md
       - "How maskable-ppo-isaa-sensor was trained": results/mppo-isaa-sensor.md
       - "What shaping and warm starts buy": results/shaping-study.md
@@ -101,6 +102,7 @@ nav:
           - "mppo-exact: exact expert (not shipped)": results/mppo-exact.md
           - "mppo-moves: move sensor (not shipped)": results/mppo-moves.md
           - "mppo-isaa: no dead-end masks (superseded)": results/mppo-isaa.md
+          - "ppo-wind-col: 0-15 m/s (not shipped)": results/ppo-wind-col.md
   - Guides:
       - Add an environmental effect: guide/add-an-effect.md
   - Architecture: architecture.md

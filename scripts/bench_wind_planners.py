@@ -8,7 +8,9 @@ wind), after one warm-up call per planner that compiles the kernels; with --repe
 the median of each is kept (--cpu-time: the process's CPU seconds, less disturbed by other work on the machine
 than the wall clock). The table gives the planning seconds of both and their ratio, the flight time in the wind of
 the still-air plan (flown wind-blind) and of the wind-aware one, and the seconds of the layer graph where the
-planner builds one (EACO-CSI's ``graph_s``, of the last run). ``--scenario`` plans a preset (e.g. the 30 km
+planner builds one (EACO-CSI's ``graph_s``, of the last run); for the searches (ISAA, A*), the states each
+expanded and their heuristic at the start over the cost found (``h/cost``: how tight the bound is; the states
+with an f below the optimum, all expanded, grow as it falls). ``--scenario`` plans a preset (e.g. the 30 km
 ``jacksboro``) instead of the suite's windows.
 Examples:
 
@@ -54,6 +56,13 @@ def graph_seconds(r: PlanResult) -> str:
     return f"{r.stats['graph_s']:.2f}" if "graph_s" in r.stats else "-"
 
 
+def search_columns(r: PlanResult) -> tuple[str, str]:
+    """(states expanded, heuristic at the start / cost) of a search's plan ("-" for other planners or no plan)."""
+    if "h_start" not in r.stats or not r.success:
+        return "-", "-"
+    return f"{r.stats['expanded']}", f"{r.stats['h_start'] / r.cost:.3f}"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--n", type=int, default=4, help="windows of the wind suite (default 4)")
@@ -91,19 +100,21 @@ def main() -> None:
             t0, t1 = statistics.median(t0s), statistics.median(t1s)
             ratios[planner].append(t1 / t0)
             f0, f1 = flight_time(windy, r0), flight_time(windy, r1)
-            rows.append((wid, planner, r0.success, t0, r1.success, t1, f0, f1, graph_seconds(r0), graph_seconds(r1)))
+            g = (graph_seconds(r0), graph_seconds(r1), *search_columns(r0), *search_columns(r1))
+            rows.append((wid, planner, r0.success, t0, r1.success, t1, f0, f1, *g))
     what = "each window's drawn wind" if args.suite_wind else f"uniform {args.speed:g} m/s from {args.from_deg:g} deg"
     clock = "CPU" if args.cpu_time else "wall"
     print(f"wind: {what}, objective {args.objective!r}; {clock} seconds, median of {max(1, args.repeat)}")
     print(
         "| window | planner | still ok | still s | wind ok | wind s | wind / still | blind flight s | aware flight s "
-        "| still graph s | wind graph s |"
+        "| still graph s | wind graph s | still expanded | still h/cost | wind expanded | wind h/cost |"
     )
-    print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for wid, planner, ok0, t0, ok1, t1, f0, f1, g0, g1 in rows:
+    print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for wid, planner, ok0, t0, ok1, t1, f0, f1, *g in rows:
         print(
-            f"| {wid} | {planner} | {ok0} | {t0:.2f} | {ok1} | {t1:.2f} | {t1 / t0:.2f} | {f0:.1f} | {f1:.1f} "
-            f"| {g0} | {g1} |"
+            f"| {wid} | {planner} | {ok0} | {t0:.2f} | {ok1} | {t1:.2f} | {t1 / t0:.2f} | {f0:.1f} | {f1:.1f} | "
+            + " | ".join(g)
+            + " |"
         )
     for planner, rs in ratios.items():
         print(f"{planner}: median wind / still planning time {statistics.median(rs):.2f} over {len(rs)} windows")

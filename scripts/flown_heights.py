@@ -75,7 +75,8 @@ def main(argv: list[str] | None = None) -> int:
     names = [s.name for s in specs]
     both = [e for e in entries if all((p, e.id) in ok for p in names)]
     lines = [
-        f"{len(both)} of {len(entries)} windows of the {args.suite} suite over {args.dem} where every policy succeeds",
+        f"{len(both)} of {len(entries)} windows of the {args.suite} suite over {Path(args.dem).name} where every "
+        "policy succeeds",
         "",
         f"| policy | height above ground (m) | wind along track (m/s) | height in a headwind > {args.headwind:g} m/s "
         "(m) | flight time (s) |",
@@ -85,7 +86,8 @@ def main(argv: list[str] | None = None) -> int:
         rows = np.array([path_heights(e.scenario, paths[(p, e.id)], args.headwind) for e in both]).reshape(-1, 3)
         t = np.mean([ok[(p, e.id)].duration_s for e in both]) if both else float("nan")
         h, w, hh = (np.nanmean(c) if np.isfinite(c).any() else float("nan") for c in rows.T)
-        lines.append(f"| {p} | {h:.0f} | {w:+.2f} | {hh:.0f} | {t:.0f} |")
+        into = f"{hh:.0f}" if np.isfinite(hh) else "-"  # no leg met such a headwind
+        lines.append(f"| {p} | {h:.0f} | {w:+.2f} | {into} | {t:.0f} |")
     text = "\n".join(lines) + "\n"
     print(text, end="")
     with atomic_path(args.out / "heights.md") as tmp:

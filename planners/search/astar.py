@@ -228,7 +228,8 @@ UNREACHABLE = 3  # a query status beside the kernel's FOUND, EXHAUSTED, BUDGET: 
 class GridQuery:
     """One search on a GridSearch: ``status`` (kernel.FOUND, EXHAUSTED, BUDGET or UNREACHABLE), the path's voxels
     (N, 3) int64 from start to goal (empty unless found), expanded states, cost, seconds for the heuristic and the
-    search, and the reason of a failure ("" when found)."""
+    search, the reason of a failure ("" when found), and the heuristic at the start (the cost's units; NaN when the
+    search did not run): ``h_start / cost`` says how tight it is."""
 
     status: int
     voxels: np.ndarray
@@ -237,6 +238,7 @@ class GridQuery:
     heuristic_s: float
     search_s: float
     reason: str
+    h_start: float = math.nan
 
 
 def grid_query(
@@ -302,16 +304,18 @@ def grid_query(
         gs.forget_arrays()
         raise
     t_s = time.perf_counter() - t_s
+    cell, goal_ = np.asarray(grid.cell), np.asarray(goal)
+    h0 = kernel._heuristic_air(*start, goal_, cell, *heur.ordinary(), air.air, heur.tgrid, heur.heur)
     if status != kernel.FOUND:
         reason = _STATUS[status]
         if status == kernel.EXHAUSTED and air.windy:
             reason = wind_reason(scenario, int(expanded))
         if status == kernel.BUDGET:
             reason = f"budget: expanded {expanded} states, max_expanded={params.max_expanded}"
-        return GridQuery(int(status), empty, int(expanded), math.inf, t_h, t_s, reason)
+        return GridQuery(int(status), empty, int(expanded), math.inf, t_h, t_s, reason, float(h0))
     voxels = states // 8 if per_heading else states
     idx = np.column_stack(np.unravel_index(voxels, grid.shape)).astype(np.int64)
-    return GridQuery(int(status), idx, int(expanded), float(cost), t_h, t_s, "")
+    return GridQuery(int(status), idx, int(expanded), float(cost), t_h, t_s, "", float(h0))
 
 
 def start_heading(scenario: Scenario, params: AStarParams | ISAAParams) -> int:
@@ -363,6 +367,7 @@ def search_plan(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool
         "grid_s": grid_s,
         "heuristic_s": q.heuristic_s,
         "search_s": q.search_s,
+        "h_start": q.h_start,
         "grid_shape": grid.shape,
     }
     if q.status != kernel.FOUND:

@@ -80,6 +80,7 @@ def test_isaa_and_astar_equal_an_independent_dijkstra_in_wind(wind, objective):
         assert r.success, r.reason
         assert r.cost == pytest.approx(ref, rel=1e-9), (name, wind, objective)
         assert r.cost == pytest.approx(path_cost(scn, r.waypoints), rel=1e-9)
+        assert 0.0 <= r.stats["h_start"] <= r.cost * (1 + 1e-9)  # the heuristic at the start, reported
         if not isaa:
             assert plan("dijkstra", scn).cost == pytest.approx(ref, rel=1e-9)
 
@@ -159,7 +160,11 @@ def test_the_time_heuristic_is_tight_enough_to_guide():
     goal = grid.nearest_free(scn.goal)
     h = search_heuristic(scn, grid, goal, "bestcost", dijkstra=False)
     a = grid.nearest_free(scn.start)
-    assert h.tgrid[a[0], a[1]] >= 0.5 * plan("isaa", scn).cost
+    r = plan("isaa", scn)
+    assert h.tgrid[a[0], a[1]] >= 0.5 * r.cost
+    air = air_tables(scn, grid).air
+    h0 = kernel._heuristic_air(*a, np.asarray(goal), np.asarray(grid.cell), *h.ordinary(), air, h.tgrid, h.heur)
+    assert r.stats["h_start"] == pytest.approx(h0, rel=1e-12)  # the plan reports the bound it started from
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
