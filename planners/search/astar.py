@@ -173,11 +173,6 @@ class GridSearch:
             self._arrays[per_heading] = (have[0][:n], have[1][:n], have[2][:n], have[3][:nhead])
         return self._arrays[per_heading]
 
-    def forget_arrays(self) -> None:
-        """Drop the work arrays of this grid and of its pool (after a search that did not finish)."""
-        self._arrays.clear()
-        (self._shared if self._shared is not None else workspace.thread_pool()).clear()
-
 
 def grid_search(scenario: Scenario, cell_m: float | None = None, max_memory_gb: float | None = None) -> GridSearch:
     """The GridSearch of a scenario at a cell size (built on first use, cached on the scenario, freed with it)."""
@@ -300,8 +295,8 @@ def grid_query(
             heur.tgrid,
             heur.heur,
         )
-    except BaseException:  # a search cut short leaves states marked: these arrays must not serve another query
-        gs.forget_arrays()
+    except BaseException:  # a search cut short leaves states marked: unmark them all (every view of them is clean)
+        seen[:] = kernel.UNSEEN
         raise
     t_s = time.perf_counter() - t_s
     cell, goal_ = np.asarray(grid.cell), np.asarray(goal)

@@ -64,20 +64,25 @@ def test_each_thread_keeps_its_own_arrays():
     assert seen["pool"] is not mine and seen["pool"] and mine
 
 
-def test_a_search_cut_short_drops_its_arrays(monkeypatch):
+def test_a_search_cut_short_leaves_its_arrays_clean(monkeypatch):
     scn = small_scenario(2).replace()
     workspace.release()
-    plan("isaa", scn.replace())
+    reference = plan("isaa", scn.replace())
+    other = scn.replace()
+    plan("isaa", other)  # another grid holding views of the same kept arrays
     assert workspace.thread_pool()
 
     def interrupted(*args):
-        args[19][:] = 1  # states left marked, as a search stopped half-way would leave them
+        args[19][:] = _kernel.OPEN  # states left marked, as a search stopped half-way would leave them
         raise KeyboardInterrupt
 
     monkeypatch.setattr(_kernel, "search", interrupted)
     gs = grid_search(scn)
     with pytest.raises(KeyboardInterrupt):
         plan("isaa", scn)
-    assert workspace.thread_pool() == {} and isinstance(gs, GridSearch) and gs._arrays == {}
+    assert isinstance(gs, GridSearch)
+    for _g, _parent, seen, _head in gs._arrays.values():
+        assert not seen.any()  # every view of the kept arrays sees every state unseen again
     monkeypatch.undo()
-    _same(plan("isaa", small_scenario(2).replace()), plan("isaa", scn.replace()))
+    _same(plan("isaa", other), reference)
+    _same(plan("isaa", scn), reference)
