@@ -103,6 +103,7 @@ nav:
           - "mppo-moves: move sensor (not shipped)": results/mppo-moves.md
           - "mppo-isaa: no dead-end masks (superseded)": results/mppo-isaa.md
           - "ppo-wind-col: 0-15 m/s (not shipped)": results/ppo-wind-col.md
+          - "ppo-wind-col-strong-s4: seed 4 (a replication)": results/ppo-wind-col-strong-s4.md
   - Guides:
       - Add an environmental effect: guide/add-an-effect.md
   - Architecture: architecture.md
