@@ -104,6 +104,7 @@ nav:
           - "mppo-isaa: no dead-end masks (superseded)": results/mppo-isaa.md
           - "ppo-wind-col: 0-15 m/s (not shipped)": results/ppo-wind-col.md
           - "ppo-wind-col-strong-s4: seed 4 (a replication)": results/ppo-wind-col-strong-s4.md
+          - "ppo-wind-col-steep: more steep windows (not shipped)": results/ppo-wind-col-steep.md
   - Guides:
       - Add an environmental effect: guide/add-an-effect.md
   - Architecture: architecture.md
