@@ -105,6 +105,7 @@ nav:
           - "ppo-wind-col: 0-15 m/s (not shipped)": results/ppo-wind-col.md
           - "ppo-wind-col-strong-s4: seed 4 (a replication)": results/ppo-wind-col-strong-s4.md
           - "ppo-wind-col-steep: more steep windows (not shipped)": results/ppo-wind-col-steep.md
+          - "ppo-wind-col-isaa: a climb-aware sensor (not shipped)": results/ppo-wind-col-isaa.md
   - Guides:
       - Add an environmental effect: guide/add-an-effect.md
   - Architecture: architecture.md
