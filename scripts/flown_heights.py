@@ -27,13 +27,13 @@ def path_heights(scenario, path: np.ndarray, headwind_mps: float) -> tuple[float
     """(mean height above ground of the vertices m, mean along-track forecast wind m/s, mean height above ground
     of the midpoints of the legs whose along-track wind is below -headwind_mps (NaN when none)) of an (N, 3)
     flown path over ``scenario``."""
-    agl = path[:, 2] - scenario.terrain.height_at(path[:, 0], path[:, 1])
+    agl = scenario.clearance_at(path)
     legs = np.diff(path, axis=0)
     length = np.linalg.norm(legs[:, :2], axis=1)
     keep = length > 1e-9
     mid = 0.5 * (path[1:] + path[:-1])[keep]
     along = np.einsum("ij,ij->i", scenario.forecast_wind(mid)[:, :2], legs[keep, :2] / length[keep, None])
-    mid_agl = mid[:, 2] - scenario.terrain.height_at(mid[:, 0], mid[:, 1])
+    mid_agl = scenario.clearance_at(mid)
     into = along < -headwind_mps
     return float(agl.mean()), float(along.mean()), float(mid_agl[into].mean()) if into.any() else float("nan")
 

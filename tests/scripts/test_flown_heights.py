@@ -2,27 +2,21 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from tests.scripts import load_script
 from uav_env.world.limits import UAVLimits
 from uav_env.world.scenario import Scenario
 from uav_env.world.terrain import Terrain
 from uav_env.world.wind import UniformWind
 
-REPO = Path(__file__).resolve().parents[2]
-
 
 @pytest.fixture(scope="module")
 def fh():
-    spec = importlib.util.spec_from_file_location("flown_heights", REPO / "scripts" / "flown_heights.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("flown_heights")
 
 
 def _ramp(wind: UniformWind) -> Scenario:

@@ -3,21 +3,17 @@
 from __future__ import annotations
 
 import csv
-import importlib.util
 import json
 from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[2]
+from tests.scripts import load_script
 
 
 @pytest.fixture(scope="module")
 def ht():
-    spec = importlib.util.spec_from_file_location("heldout_table", REPO / "scripts" / "heldout_table.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("heldout_table")
 
 
 def _compare_dir(root: Path, name: str, reliefs: list[int], wins: dict[str, list[bool]]) -> Path:

@@ -3,22 +3,17 @@ range of each run's windows."""
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import pytest
 
 from agents.benchmark.records import EpisodeRecord
-
-REPO = Path(__file__).resolve().parents[2]
+from tests.scripts import load_script
 
 
 @pytest.fixture(scope="module")
 def pc():
-    spec = importlib.util.spec_from_file_location("pool_compare", REPO / "scripts" / "pool_compare.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("pool_compare")
 
 
 def _record(policy: str, k: int, success: bool, duration_s: float) -> EpisodeRecord:

@@ -147,6 +147,14 @@ def _clip(v, lo, hi):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, error_model="numpy")
+def _frame_wind(out, q, wx, wy, cf, sf, inv):  # pragma: no cover - compiled
+    """out[q], out[q + 1]: the horizontal wind (wx, wy) along the heading (cos, sin = cf, sf) and to its left, times
+    ``inv`` (one over the airspeed), clipped to [-2, 2]."""
+    out[q] = _clip((wx * cf + wy * sf) * inv, -2.0, 2.0)
+    out[q + 1] = _clip((wy * cf - wx * sf) * inv, -2.0, 2.0)
+
+
+@nb.njit(cache=True, error_model="numpy")
 def scratch(cfg):  # pragma: no cover - compiled
     """Work arrays of :func:`observe_one` for one batch (or one thread's chunk): ``wf`` (8, max(k*k, c*c)) float64
     with rows 0, 1 the patch row and column of each slot (constant), rows 6, 7 the same for the coarse patch and
@@ -382,8 +390,7 @@ def observe_options(fpar, ipar, heights, phi, cfg, wst, e, w, x, y, z, psi, a0, 
                 wy += gy
                 wz += gz
             inv = 1.0 / fpar[w, F_SPEED]
-            out[at] = _clip((wx * cf + wy * sf) * inv, -2.0, 2.0)
-            out[at + 1] = _clip((wy * cf - wx * sf) * inv, -2.0, 2.0)
+            _frame_wind(out, at, wx, wy, cf, sf, inv)
             out[at + 2] = _clip(wz * inv, -2.0, 2.0)
         else:
             out[at] = 0.0
@@ -411,8 +418,7 @@ def _wind_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, t, out):  # pragma
             fwd = (a - half) * sp
             left = (b - half) * sp
             wx, wy, _ = wind_at(fpar, ipar, heights, w, x + fwd * cf - left * sf, y + fwd * sf + left * cf, z, t)
-            out[q] = _clip((wx * cf + wy * sf) * inv, -2.0, 2.0)
-            out[q + 1] = _clip((wy * cf - wx * sf) * inv, -2.0, 2.0)
+            _frame_wind(out, q, wx, wy, cf, sf, inv)
 
 
 WIND_COLUMN_LEGS = (3.0, 1.0, -1.0, -3.0)  # the wind column's heights: legs of full climb (+) or full dive (-)
@@ -435,8 +441,7 @@ def _wind_column(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, t, out):  # pragm
             continue
         angle = fpar[w, F_CLIMB] if n > 0.0 else fpar[w, F_DIVE]
         wx, wy, _ = wind_at(fpar, ipar, heights, w, x, y, z + n * fpar[w, F_STEP] * math.sin(angle), t)
-        out[q] = _clip((wx * cf + wy * sf) * inv, -2.0, 2.0)
-        out[q + 1] = _clip((wy * cf - wx * sf) * inv, -2.0, 2.0)
+        _frame_wind(out, q, wx, wy, cf, sf, inv)
 
 
 @nb.njit(cache=True, error_model="numpy")
