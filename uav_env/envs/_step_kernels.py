@@ -15,6 +15,7 @@ from uav_env.envs._env_kernels import (
     C_ALT,
     C_BONUS,
     C_CK,
+    C_CLIMB,
     C_COARSE,
     C_CSTRIDE,
     C_DEAD,
@@ -35,6 +36,7 @@ from uav_env.envs._env_kernels import (
     C_WPATCH,
     C_WPC,
     F_CEIL,
+    F_CLEAR,
     F_CLIMB,
     F_DIVE,
     F_DX,
@@ -377,6 +379,8 @@ def observe_options(fpar, ipar, heights, phi, cfg, wst, e, w, x, y, z, psi, a0, 
         _wind_patch(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, t, out)
     if cfg[C_WCOL] != 0.0:  # the forecast above and below the UAV, in its frame
         _wind_column(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, t, out)
+    if cfg[C_CLIMB] != 0.0:  # the climb the terrain ahead demands, along five bearings
+        _climb_sensor(fpar, ipar, heights, w, x, y, z, psi, out, int(cfg[C_CLIMB]))
     if cfg[C_WIND] != 0.0:  # the wind the UAV meets, in its frame, over the airspeed
         at = int(cfg[C_WIND])
         weather = cfg[C_TURB] != 0.0 or cfg[C_GUST] != 0.0
@@ -442,6 +446,35 @@ def _wind_column(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, t, out):  # pragm
         angle = fpar[w, F_CLIMB] if n > 0.0 else fpar[w, F_DIVE]
         wx, wy, _ = wind_at(fpar, ipar, heights, w, x, y, z + n * fpar[w, F_STEP] * math.sin(angle), t)
         _frame_wind(out, q, wx, wy, cf, sf, inv)
+
+
+CLIMB_BEARINGS = (-0.5 * math.pi, -0.25 * math.pi, 0.0, 0.25 * math.pi, 0.5 * math.pi)  # rad, left positive
+CLIMB_SAMPLES = 16  # samples along each bearing, half a leg apart (out to 8 legs)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _climb_sensor(fpar, ipar, heights, w, x, y, z, psi, out, at):  # pragma: no cover - compiled
+    """out[at + b]: along bearing b of ``CLIMB_BEARINGS`` (relative to the heading ``psi``), the largest
+    (terrain + clearance - z) / d over the samples at d = n step / 2, n = 1 .. ``CLIMB_SAMPLES``, over
+    tan(max climb), clipped to [-2, 2]; 2 from the first sample outside the area on (a wall)."""
+    half = 0.5 * fpar[w, F_STEP]
+    inv_tan = 1.0 / math.tan(fpar[w, F_CLIMB])
+    wx = fpar[w, F_DX] * (ipar[w, I_NX] - 1)
+    wy = fpar[w, F_DY] * (ipar[w, I_NY] - 1)
+    clear = fpar[w, F_CLEAR]
+    for b in range(len(CLIMB_BEARINGS)):
+        cb = math.cos(psi + CLIMB_BEARINGS[b])
+        sb = math.sin(psi + CLIMB_BEARINGS[b])
+        best = -2.0
+        for n in range(1, CLIMB_SAMPLES + 1):
+            d = n * half
+            px = x + d * cb
+            py = y + d * sb
+            if px < -EDGE_TOL_M or py < -EDGE_TOL_M or px > wx + EDGE_TOL_M or py > wy + EDGE_TOL_M:
+                best = 2.0
+                break
+            best = max(best, (ground(fpar, ipar, heights, w, px, py) + clear - z) / d * inv_tan)
+        out[at + b] = _clip(best, -2.0, 2.0)
 
 
 @nb.njit(cache=True, error_model="numpy")

@@ -349,6 +349,28 @@ OPTIONS: tuple[Option, ...] = (
             ),
         ),
     ),
+    Option(
+        "climb_sensor",
+        "bool",
+        False,
+        _is_bool,
+        "True or False",
+        "append the climb the terrain ahead demands along five bearings, against the climb limit",
+        groups=(
+            SlotGroup(
+                "climb_sensor",
+                lambda o: 5 if o.climb_sensor else 0,
+                -2,
+                2,
+                "the climb the terrain demands along the bearings 90 and 45 deg to the right, ahead, 45 and 90 deg "
+                "to the left of the heading: the largest (terrain + clearance - UAV altitude) / distance over the "
+                "samples every half leg out to 8 legs, over the tangent of the climb limit (above 1: a straight "
+                "climb at the limit cannot clear it; 2 where a sample lies outside the area)",
+                "5",
+                at="C_CLIMB",
+            ),
+        ),
+    ),
 )
 
 OPTION = {o.name: o for o in OPTIONS}
@@ -380,6 +402,7 @@ CFG_LAYOUT: tuple[str, ...] = (
     "C_WPATCH",  # first slot of the wind patch (0: off)
     "C_GUST",  # where the discrete gusts' parameters start in cfg, after the named entries (0: none)
     "C_WCOL",  # first slot of the wind column (0: off)
+    "C_CLIMB",  # first slot of the climb sensor (0: off)
 )
 CFG_INDEX: dict[str, int] = {name: i for i, name in enumerate(CFG_LAYOUT)}
 N_CFG = len(CFG_LAYOUT)

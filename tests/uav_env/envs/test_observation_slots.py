@@ -58,6 +58,7 @@ ENV_KWARGS = [  # the public env kwargs, in order (the error for an unknown one 
     "wind_sensor",
     "wind_patch",
     "wind_column",
+    "climb_sensor",
     "dead_end_masks",
     "shield_legs",
     "goal_bonus",
