@@ -26,7 +26,7 @@ import numba as nb
 import numpy as np
 
 from uav_env.world._flight_kernel import leg_energy, move_cost, objective_cost
-from uav_env.world._wind_kernels import ground_speed, sample_wind
+from uav_env.world._wind_kernels import ground_speed, horizontal_cell, sample_in_cell, sample_wind
 from uav_env.world.move_rule import HEADINGS
 
 # The air table (float64), written by planners.search.air.air_table:
@@ -138,16 +138,17 @@ def column_speeds(open_col, z_low, z_high, z_ok, cell, hmid, air, wflat):  # pra
     their lowest ``layer_ok`` voxel ``z_ok`` (inf where none), and the layer rule: one layer a move, a dive from a
     ``layer_ok`` voxel, a climb into one), above the terrain there; the sampler is linear in
     the height between the packed levels, so the winds met lie on a polyline whose segments :func:`_segment_max`
-    bounds exactly. Any edge's progress is at most w_h . u_d + sqrt(V_a^2 - (w_h . n_d)^2)."""
+    bounds exactly. Any edge's progress is at most w_h . u_d + sqrt(V_a^2 - (w_h . n_d)^2).
+
+    The two headings between a pair of columns (d and d + 4) share the midpoint: its winds at the packed levels
+    are sampled once for both (the same arithmetic as ``sample_wind``, so the same bits)."""
     nx, ny = open_col.shape
-    dx, dy, dz = cell[0], cell[1], cell[2]
-    va = air[A_VA]
+    dx, dy = cell[0], cell[1]
     wnx, wny, wnz, wnt = int(air[A_WNX]), int(air[A_WNY]), int(air[A_WNZ]), int(air[A_WNT])
     out = np.zeros((nx, ny, 8))
-    for h in range(8):
+    lw = np.empty((wnz, 2))  # the midpoint's wind (east, north) at each packed level
+    for h in range(4):
         di, dj = HEADINGS[h, 0], HEADINGS[h, 1]
-        norm = math.hypot(di * dx, dj * dy)
-        ux, uy = di * dx / norm, dj * dy / norm
         for i in range(nx):
             ni = i + di
             if ni < 0 or ni >= nx:
@@ -159,23 +160,57 @@ def column_speeds(open_col, z_low, z_high, z_ok, cell, hmid, air, wflat):  # pra
                 mx = air[A_OX] + (i + 0.5 * di) * dx
                 my = air[A_OY] + (j + 0.5 * dj) * dy
                 ground = hmid[2 * i + di, 2 * j + dj]
-                zl, zn, zh, zm = z_low[i, j], z_low[ni, nj], z_high[i, j], z_high[ni, nj]
-                # the lowest and highest midpoints of a level, a diving and a climbing edge between the columns (a
-                # dive leaves a layer_ok voxel, a climb ends in one)
-                dive = max(z_ok[i, j], zn + dz) - 0.5 * dz
-                climb = max(zl, z_ok[ni, nj] - dz) + 0.5 * dz
-                lo = min(max(zl, zn), dive, climb) - ground
-                hi = max(min(zh, zm), min(zh, zm + dz) - 0.5 * dz, min(zh, zm - dz) + 0.5 * dz) - ground
-                wx, wy, _ = sample_wind(wflat, 0, wnx, wny, wnz, wnt, air[A_WDX], air[A_WDY], mx, my, lo, air[A_T])
-                a_prev, c_prev = wx * ux + wy * uy, uy * wx - ux * wy
-                best = a_prev + math.sqrt(max(va * va - c_prev * c_prev, 0.0))
-                for k in range(wnz + 1):  # the levels strictly inside (lo, hi), then hi
-                    at = hi if k == wnz else wflat[k]
-                    if k < wnz and not lo < at < hi:
-                        continue
-                    wx, wy, _ = sample_wind(wflat, 0, wnx, wny, wnz, wnt, air[A_WDX], air[A_WDY], mx, my, at, air[A_T])
-                    a, c = wx * ux + wy * uy, uy * wx - ux * wy
-                    best = max(best, _segment_max(a_prev, a, c_prev, c, va))
-                    a_prev, c_prev = a, c
-                out[i, j, h] = max(best, 0.0)
+                lo0, hi0 = _edge_band(
+                    z_low[i, j], z_high[i, j], z_ok[i, j], z_low[ni, nj], z_high[ni, nj], z_ok[ni, nj], cell[2]
+                )
+                lo1, hi1 = _edge_band(
+                    z_low[ni, nj], z_high[ni, nj], z_ok[ni, nj], z_low[i, j], z_high[i, j], z_ok[i, j], cell[2]
+                )
+                lo0, hi0, lo1, hi1 = lo0 - ground, hi0 - ground, lo1 - ground, hi1 - ground
+                i0, j0, fu, fv = horizontal_cell(wnx, wny, air[A_WDX], air[A_WDY], mx, my)
+                lo, hi = min(lo0, lo1), max(hi0, hi1)
+                for k in range(wnz):
+                    at = wflat[k]
+                    if lo < at < hi:
+                        wx, wy, _ = sample_in_cell(wflat, 0, wnx, wny, wnz, wnt, i0, j0, fu, fv, at, air[A_T])
+                        lw[k, 0] = wx
+                        lw[k, 1] = wy
+                out[i, j, h] = _fastest(h, lo0, hi0, lw, wflat, wnx, wny, wnz, wnt, i0, j0, fu, fv, cell, air)
+                out[ni, nj, h + 4] = _fastest(h + 4, lo1, hi1, lw, wflat, wnx, wny, wnz, wnt, i0, j0, fu, fv, cell, air)
     return out
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _edge_band(zl, zh, zo, zn, zm, zno, dz):  # pragma: no cover - compiled
+    """(lowest, highest) altitude, metres, of the midpoint of an edge from a column whose lowest and highest free
+    voxels are at ``zl``, ``zh`` (its lowest ``layer_ok`` one at ``zo``) to one with ``zn``, ``zm`` (``zno``): a
+    level, a diving and a climbing edge (a dive leaves a layer_ok voxel, a climb ends in one)."""
+    dive = max(zo, zn + dz) - 0.5 * dz
+    climb = max(zl, zno - dz) + 0.5 * dz
+    lo = min(max(zl, zn), dive, climb)
+    hi = max(min(zh, zm), min(zh, zm + dz) - 0.5 * dz, min(zh, zm - dz) + 0.5 * dz)
+    return lo, hi
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _fastest(h, lo, hi, lw, wflat, wnx, wny, wnz, wnt, i0, j0, fu, fv, cell, air):  # pragma: no cover - compiled
+    """The fastest horizontal progress (m/s, >= 0) along heading h over the winds of the midpoint between heights
+    ``lo`` and ``hi`` above ground: the polyline from lo through the packed levels strictly inside (``lw``) to hi."""
+    va = air[A_VA]
+    di, dj = HEADINGS[h, 0], HEADINGS[h, 1]
+    norm = math.hypot(di * cell[0], dj * cell[1])
+    ux, uy = di * cell[0] / norm, dj * cell[1] / norm
+    wx, wy, _ = sample_in_cell(wflat, 0, wnx, wny, wnz, wnt, i0, j0, fu, fv, lo, air[A_T])
+    a_prev, c_prev = wx * ux + wy * uy, uy * wx - ux * wy
+    best = a_prev + math.sqrt(max(va * va - c_prev * c_prev, 0.0))
+    for k in range(wnz + 1):  # the levels strictly inside (lo, hi), then hi
+        if k < wnz:
+            if not lo < wflat[k] < hi:
+                continue
+            wx, wy = lw[k, 0], lw[k, 1]
+        else:
+            wx, wy, _ = sample_in_cell(wflat, 0, wnx, wny, wnz, wnt, i0, j0, fu, fv, hi, air[A_T])
+        a, c = wx * ux + wy * uy, uy * wx - ux * wy
+        best = max(best, _segment_max(a_prev, a, c_prev, c, va))
+        a_prev, c_prev = a, c
+    return max(best, 0.0)

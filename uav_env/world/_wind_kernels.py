@@ -28,12 +28,24 @@ def _bracket(flat, start, n, value):  # pragma: no cover - compiled
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def sample_wind(flat, base, nx, ny, nz, nt, dx, dy, x, y, agl, t):  # pragma: no cover - compiled
     """(wx, wy, wz) m/s of the packed grid at (x, y) metres, ``agl`` metres above ground, time t seconds."""
+    i0, j0, fu, fv = horizontal_cell(nx, ny, dx, dy, x, y)
+    return sample_in_cell(flat, base, nx, ny, nz, nt, i0, j0, fu, fv, agl, t)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def horizontal_cell(nx, ny, dx, dy, x, y):  # pragma: no cover - compiled
+    """(i0, j0, fu, fv): the packed grid's cell holding (x, y) metres (clamped) and the fractions within it."""
     u = min(max(x / dx, 0.0), nx - 1.0)
     v = min(max(y / dy, 0.0), ny - 1.0)
     i0 = min(math.floor(u), nx - 2)
     j0 = min(math.floor(v), ny - 2)
-    fu = u - i0
-    fv = v - j0
+    return i0, j0, u - i0, v - j0
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def sample_in_cell(flat, base, nx, ny, nz, nt, i0, j0, fu, fv, agl, t):  # pragma: no cover - compiled
+    """:func:`sample_wind` at the point of :func:`horizontal_cell`'s (i0, j0, fu, fv): the same arithmetic, for a
+    caller that samples many heights above one point."""
     k0, fk = _bracket(flat, base, nz, agl)
     if nt > 1:
         n0, ft = _bracket(flat, base + nz, nt, t)
