@@ -1,5 +1,6 @@
-"""Compiled copy (numba) of the packed forecast wind's sampler (``uav_env.world.wind_grid.WindGrid.sample``) and of
-the wind triangle (``uav_env.world.flight.ground_speed``): the same arithmetic, for the env's kernels. ``flat`` is
+"""The packed forecast wind's sampler (numba; ``uav_env.world.wind_grid.WindGrid.sample`` calls :func:`sample_points`,
+the env's and the planners' kernels :func:`sample_wind`) and a compiled copy of the wind triangle
+(``uav_env.world.flight.ground_speed``: the same arithmetic, for the kernels). ``flat`` is
 ``WindGrid.flat()`` (levels, times, then the (nt, nx, ny, nz, 3) values raveled) starting at ``base``. Outside the
 packed times the nearest holds, as in ``WindGrid.sample`` (the rule is in ``uav_env.world.wind_grid``).
 """
@@ -9,6 +10,7 @@ from __future__ import annotations
 import math
 
 import numba as nb
+import numpy as np
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -30,6 +32,15 @@ def sample_wind(flat, base, nx, ny, nz, nt, dx, dy, x, y, agl, t):  # pragma: no
     """(wx, wy, wz) m/s of the packed grid at (x, y) metres, ``agl`` metres above ground, time t seconds."""
     i0, j0, fu, fv = horizontal_cell(nx, ny, dx, dy, x, y)
     return sample_in_cell(flat, base, nx, ny, nz, nt, i0, j0, fu, fv, agl, t)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def sample_points(flat, nx, ny, nz, nt, dx, dy, x, y, agl, t):  # pragma: no cover - compiled
+    """(N, 3) :func:`sample_wind` at N points: x, y metres, ``agl`` metres above ground, t seconds (each (N,))."""
+    out = np.empty((x.shape[0], 3))
+    for q in range(x.shape[0]):
+        out[q, 0], out[q, 1], out[q, 2] = sample_wind(flat, 0, nx, ny, nz, nt, dx, dy, x[q], y[q], agl[q], t[q])
+    return out
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")

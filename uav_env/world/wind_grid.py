@@ -3,9 +3,10 @@
 The wind fields of a scenario (``uav_env.world.wind`` and the analyses) are sampled once, at the nodes of a regular
 grid over its window (x every ``dx``, y every ``dy`` metres) at fixed heights above the terrain below
 (:data:`AGL_LEVELS`) and at the analysis times; between nodes the wind is trilinear in (x, y, height above ground)
-and linear in time, clamped at the edges. The flight model (so ``path_metrics`` and the planners) samples it here,
-and the env's kernels sample the same grid with the same arithmetic (``uav_env.world._wind_kernels``), so a leg
-takes the same time in both. Terrain-following levels keep the shear near the ground, where it is strongest.
+and linear in time, clamped at the edges. One compiled sampler (``uav_env.world._wind_kernels.sample_wind``) reads
+it for everyone: the flight model (so ``path_metrics`` and the planners) through :meth:`WindGrid.sample`, the env's
+and the planners' kernels directly, so a leg takes the same time in all of them. Terrain-following levels keep the
+shear near the ground, where it is strongest.
 
 Time: the mission's start (t = 0) must be covered by every analysis, which
 :class:`uav_env.world.wind_analysis.WindAnalysis` checks when it is built (its ``start_time`` within its times,
@@ -20,9 +21,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from uav_env.world._wind_kernels import sample_points
 
 if TYPE_CHECKING:
     from uav_env.world.scenario import Scenario
@@ -52,41 +56,21 @@ class WindGrid:
         """The grid as one float64 array for the kernels: levels, times, then the values raveled."""
         return np.concatenate([self.levels, self.times, self.values.ravel()])
 
+    @cached_property
+    def _flat(self) -> np.ndarray:
+        return self.flat()
+
     def sample(self, x: np.ndarray, y: np.ndarray, agl: np.ndarray, t: np.ndarray | float) -> np.ndarray:
         """(N, 3) wind at points x, y (metres) and heights above ground ``agl`` (metres), time t (seconds; a scalar
-        or (N,), one per point). Before the first and after the last time the nearest one holds (see the module)."""
+        or (N,), one per point): trilinear between the nodes, linear in time, clamped at the edges. Before the
+        first and after the last time the nearest one holds (see the module). The compiled sampler
+        (``uav_env.world._wind_kernels.sample_wind``) computes it, the one the env's kernels use."""
         nt, nx, ny, nz, _ = self.values.shape
-        u = np.clip(np.asarray(x, dtype=float) / self.dx, 0.0, nx - 1.0)
-        v = np.clip(np.asarray(y, dtype=float) / self.dy, 0.0, ny - 1.0)
-        i0 = np.minimum(np.floor(u), nx - 2).astype(np.int64) if nx > 1 else np.zeros(len(u), dtype=np.int64)
-        j0 = np.minimum(np.floor(v), ny - 2).astype(np.int64) if ny > 1 else np.zeros(len(v), dtype=np.int64)
-        fu = (u - i0)[:, None] if nx > 1 else np.zeros((len(u), 1))
-        fv = (v - j0)[:, None] if ny > 1 else np.zeros((len(v), 1))
-        h = np.clip(np.asarray(agl, dtype=float), self.levels[0], self.levels[-1])
-        k0 = np.clip(np.searchsorted(self.levels, h, side="right") - 1, 0, nz - 2)
-        fk = ((h - self.levels[k0]) / (self.levels[k0 + 1] - self.levels[k0]))[:, None]
-        layers: tuple[tuple[np.ndarray | int, np.ndarray | float], ...]
-        if nt > 1:
-            tc = np.clip(np.broadcast_to(np.asarray(t, dtype=float), u.shape), self.times[0], self.times[-1])
-            n0 = np.minimum(np.searchsorted(self.times, tc, side="right") - 1, nt - 2)
-            ft = ((tc - self.times[n0]) / (self.times[n0 + 1] - self.times[n0]))[:, None]
-            layers = ((n0, 1.0 - ft), (n0 + 1, ft))
-        else:
-            layers = ((0, 1.0),)
-        i1 = np.minimum(i0 + 1, nx - 1)
-        j1 = np.minimum(j0 + 1, ny - 1)
-        out = np.zeros((len(u), 3))
-        g = self.values
-        for n, wt in layers:
-
-            def col(i: np.ndarray, j: np.ndarray, n: np.ndarray | int = n) -> np.ndarray:
-                return g[n, i, j, k0] + fk * (g[n, i, j, k0 + 1] - g[n, i, j, k0])
-
-            c00, c01, c10, c11 = col(i0, j0), col(i0, j1), col(i1, j0), col(i1, j1)
-            a = c00 + fv * (c01 - c00)
-            b = c10 + fv * (c11 - c10)
-            out += wt * (a + fu * (b - a))
-        return out
+        x = np.ascontiguousarray(x, dtype=float).ravel()
+        y = np.ascontiguousarray(y, dtype=float).ravel()
+        agl = np.ascontiguousarray(agl, dtype=float).ravel()
+        tt = np.ascontiguousarray(np.broadcast_to(np.asarray(t, dtype=float), x.shape))
+        return sample_points(self._flat, nx, ny, nz, nt, self.dx, self.dy, x, y, agl, tt)
 
 
 def wind_grid(scenario: Scenario, spacing_m: float | None = None, times: tuple[float, ...] = (0.0,)) -> WindGrid:
