@@ -10,12 +10,15 @@ than the wall clock). The table gives the planning seconds of both and their rat
 the still-air plan (flown wind-blind) and of the wind-aware one, and the seconds of the layer graph where the
 planner builds one (EACO-CSI's ``graph_s``, of the last run); for the searches (ISAA, A*), the states each
 expanded and their heuristic at the start over the cost found (``h/cost``: how tight the bound is; the states
-with an f below the optimum, all expanded, grow as it falls). ``--scenario`` plans a preset (e.g. the 30 km
-``jacksboro``) instead of the suite's windows.
+with an f below the optimum, all expanded, grow as it falls). ``--voxel-bound`` also computes, for the wind-aware
+searches, the bound a vertical-aware heuristic could reach: the voxel lattice's exact cost-to-go (A*'s 24 moves, no
+heading: ``cost_to_go(scenario, "astar")``, a lower bound on ISAA's), its value at the start over the cost found and
+its seconds. ``--scenario`` plans a preset (e.g. the 30 km ``jacksboro``) instead of the suite's windows.
 Examples:
 
     python scripts/bench_wind_planners.py --n 4
     python scripts/bench_wind_planners.py --planners isaa --suite-wind --n 8 --repeat 5 --cpu-time
+    python scripts/bench_wind_planners.py --planners isaa --suite-wind --n 8 --voxel-bound
     python scripts/bench_wind_planners.py --planners eaco-csi --speed 12 --from-deg 90 --objective energy
 """
 
@@ -27,6 +30,7 @@ import time
 
 from agents.benchmark.suites import suite
 from planners import PlanResult, plan
+from planners.search.cost_to_go import cost_to_go
 from uav_env.world.metrics import path_metrics
 from uav_env.world.objective import KINDS, Objective
 from uav_env.world.presets import available_scenarios, load_scenario
@@ -63,6 +67,20 @@ def search_columns(r: PlanResult) -> tuple[str, str]:
     return f"{r.stats['expanded']}", f"{r.stats['h_start'] / r.cost:.3f}"
 
 
+def voxel_bound(scn: Scenario, r: PlanResult, cpu: bool = False) -> tuple[str, str]:
+    """(the voxel lattice's exact cost-to-go at the start over the plan's cost, its seconds) for a search's plan
+    ("-" for other planners or no plan): how tight a heuristic that sees the vertical could be, and its price."""
+    if "h_start" not in r.stats or not r.success:
+        return "-", "-"
+    clock = time.process_time if cpu else time.perf_counter
+    fresh = scn.replace()
+    t0 = clock()
+    field = cost_to_go(fresh, "astar")
+    seconds = clock() - t0
+    start = field.grid.nearest_free(fresh.start)
+    return f"{field.values[tuple(start)] / r.cost:.3f}", f"{seconds:.2f}"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--n", type=int, default=4, help="windows of the wind suite (default 4)")
@@ -75,6 +93,7 @@ def main() -> None:
     ap.add_argument("--scenario", choices=available_scenarios(), help="plan this preset instead of the suite's windows")
     ap.add_argument("--repeat", type=int, default=1, help="runs of each pair, the median kept (default 1)")
     ap.add_argument("--cpu-time", action="store_true", help="time by the process's CPU seconds, not the wall clock")
+    ap.add_argument("--voxel-bound", action="store_true", help="also the voxel lattice's exact bound (see above)")
     args = ap.parse_args()
     wind = wind_fields({"speed_mps": args.speed, "from_deg": args.from_deg, "profile": "uniform", "slope": False})
     rows, ratios = [], {p: [] for p in args.planners}
@@ -101,15 +120,18 @@ def main() -> None:
             ratios[planner].append(t1 / t0)
             f0, f1 = flight_time(windy, r0), flight_time(windy, r1)
             g = (graph_seconds(r0), graph_seconds(r1), *search_columns(r0), *search_columns(r1))
+            if args.voxel_bound:
+                g = (*g, *voxel_bound(windy, r1, args.cpu_time))
             rows.append((wid, planner, r0.success, t0, r1.success, t1, f0, f1, *g))
     what = "each window's drawn wind" if args.suite_wind else f"uniform {args.speed:g} m/s from {args.from_deg:g} deg"
     clock = "CPU" if args.cpu_time else "wall"
     print(f"wind: {what}, objective {args.objective!r}; {clock} seconds, median of {max(1, args.repeat)}")
+    extra = " voxel h/cost | voxel s |" if args.voxel_bound else ""
     print(
         "| window | planner | still ok | still s | wind ok | wind s | wind / still | blind flight s | aware flight s "
-        "| still graph s | wind graph s | still expanded | still h/cost | wind expanded | wind h/cost |"
+        "| still graph s | wind graph s | still expanded | still h/cost | wind expanded | wind h/cost |" + extra
     )
-    print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|" + ("---:|---:|" if extra else ""))
     for wid, planner, ok0, t0, ok1, t1, f0, f1, *g in rows:
         print(
             f"| {wid} | {planner} | {ok0} | {t0:.2f} | {ok1} | {t1:.2f} | {t1 / t0:.2f} | {f0:.1f} | {f1:.1f} | "
