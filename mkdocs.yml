@@ -106,6 +106,7 @@ nav:
           - "ppo-wind-col-strong-s4: seed 4 (a replication)": results/ppo-wind-col-strong-s4.md
           - "ppo-wind-col-steep: more steep windows (not shipped)": results/ppo-wind-col-steep.md
           - "ppo-wind-col-isaa: a climb-aware sensor (not shipped)": results/ppo-wind-col-isaa.md
+          - "ppo-wind-climb: the climb sensor (an experiment)": results/ppo-wind-climb.md
   - Guides:
       - Add an environmental effect: guide/add-an-effect.md
   - Architecture: architecture.md

@@ -30,7 +30,7 @@ from planners.search.heuristics import best_cost_grid, climb_bound_grid
 from planners.smoothing import METHODS, check_tension, smooth
 from uav_env.world.grid import PlanningGrid, heading_index, planning_grid
 from uav_env.world.memory import SEARCH_BYTES_PER_STATE, check_allocation, memory_budget_bytes
-from uav_env.world.metrics import path_metrics
+from uav_env.world.metrics import path_cost, path_metrics
 from uav_env.world.scenario import Scenario
 
 VOXEL_MOVES = np.array(
@@ -355,6 +355,8 @@ def search_plan(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool
     if start is None or goal is None:
         which = "start" if start is None else "goal"
         return PlanResult(False, f"no free voxel near the {which}", stats={"expanded": 0, "time_s": 0.0})
+    if start == goal:  # within one voxel of the goal (a replan on the last leg): the straight leg, if flyable
+        return _same_voxel(scenario, params, start, t0, grid_s, grid.t)
     q = grid_query(gs, scenario, start, goal, params, isaa, dijkstra, start_heading(scenario, params))
     stats = {
         "expanded": q.expanded,
@@ -368,6 +370,29 @@ def search_plan(scenario: Scenario, params: AStarParams | ISAAParams, isaa: bool
     if q.status != kernel.FOUND:
         return PlanResult(False, q.reason, stats=stats)
     return finish(scenario, params, grid.to_point(q.voxels), q.cost, stats, t0, grid.t)
+
+
+def _same_voxel(
+    scenario: Scenario,
+    params: AStarParams | ISAAParams,
+    voxel: tuple[int, int, int],
+    t0: float,
+    grid_s: float,
+    t: float,
+) -> PlanResult:
+    """The plan when the start and the goal snap to the same voxel: the straight leg between them where the flight
+    model flies it within the limits (no search: the lattice has no move inside a voxel), else no plan, saying why."""
+    stats = {"expanded": 0, "time_s": time.perf_counter() - t0, "grid_s": grid_s, "heuristic_s": 0.0, "search_s": 0.0}
+    leg = np.vstack([scenario.start, scenario.goal]).astype(float)
+    if not np.linalg.norm(leg[1] - leg[0]) > 0.0:
+        return PlanResult(False, "no path: the start and the goal are the same point", stats=stats)
+    metrics = path_metrics(scenario, leg, t=t)
+    if not metrics.feasible:
+        why = "; ".join(metrics.violations)
+        return PlanResult(
+            False, f"no path: start and goal share voxel {voxel}, and the straight leg fails: {why}", stats=stats
+        )
+    return finish(scenario, params, leg, path_cost(scenario, leg, t=t), stats, t0, t)
 
 
 def plan_astar(scenario: Scenario, params: AStarParams, rng: np.random.Generator) -> PlanResult:
