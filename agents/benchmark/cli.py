@@ -42,7 +42,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--quick", action="store_true", help="the 6-scenario quick suite (about two minutes)")
     suites = ["test", "validation", "quick", "drift", "wind", "drift-wind", "presets", "gfs"]
     p.add_argument("--suite", default="test", choices=suites)
-    p.add_argument("--n", type=int, help="only the first n scenarios of the suite")
+    p.add_argument(
+        "--n",
+        type=int,
+        help="the first n scenarios of the suite; beyond its standard count (30 for wind) a generated suite adds "
+        "fresh windows, the first ones unchanged (up to 1000)",
+    )
     dem_help = f"DEM of the suite's windows (a sample name or a file; default {DEFAULT_DEM}); not with presets"
     p.add_argument("--dem", help=dem_help)
     p.add_argument(

@@ -30,6 +30,12 @@ WIND_BINS = ((0.0, 5.0), (5.0, 10.0), (10.0, 15.0), (15.0, math.inf))
 """The mean wind speed's bins (m/s at 10 m above ground) of the benchmark's success-by-wind table."""
 
 
+MAX_WINDOWS = 1000
+"""The most windows a generated suite gives: window k is drawn from its own seed (the suite's seed, k), so asking for
+more than the suite's standard count adds fresh windows and leaves the first ones as they are (a confirmation on
+windows no one has flown, on a DEM whose first ones have all been looked at)."""
+
+
 @dataclass(frozen=True)
 class SuiteSpec:
     """A suite: ``n`` scenarios drawn with seed ``seed`` (window ``size_m`` metres; weather cells drifting at
@@ -111,7 +117,8 @@ def suite(
     window_m: tuple[float, float] | None = None,
 ) -> list[SuiteEntry]:
     """The scenarios of suite ``name`` ("validation", "test", "quick", "drift", "wind", "drift-wind", "presets" or
-    "gfs"), at most ``n``.
+    "gfs"): its standard count, or ``n`` (a generated suite gives up to :data:`MAX_WINDOWS`, the first ones the same
+    whatever ``n``).
 
     ``dem`` is the DEM the generated suites draw their windows from (None: the embedded ``"jacksboro"``); the
     presets have their own terrains, so a ``dem`` with ``"presets"`` is an error (it would be ignored).
@@ -134,10 +141,13 @@ def suite(
         raise ValueError(f"unknown suite {name!r}; valid suites: {valid}")
     spec = SUITES[name]
     if n is not None and (isinstance(n, bool) or not isinstance(n, (int, np.integer))):
-        raise ValueError(f"n={n!r} must be an integer in [1, {spec.n}] for suite {name!r}")
+        raise ValueError(f"n={n!r} must be an integer in [1, {MAX_WINDOWS}] for suite {name!r}")
     count = spec.n if n is None else int(n)
-    if not 1 <= count <= spec.n:
-        raise ValueError(f"n={n!r} must lie in [1, {spec.n}] for suite {name!r}")
+    if not 1 <= count <= MAX_WINDOWS:
+        raise ValueError(
+            f"n={n!r} must lie in [1, {MAX_WINDOWS}] for suite {name!r} (its standard {spec.n} windows, or more: "
+            "each window has its own seed, so the first ones stay the same)"
+        )
     dem = "jacksboro" if dem is None else dem
     size = spec.size_m if window_m is None and dem == "jacksboro" else window_for(name, dem, window_m)[0]
     out = []

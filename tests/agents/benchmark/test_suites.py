@@ -1,5 +1,6 @@
 """Named suites: bad sizes and a DEM the presets would ignore are errors naming them."""
 
+import numpy as np
 import pytest
 
 from agents.benchmark.suites import suite
@@ -7,8 +8,22 @@ from agents.benchmark.suites import suite
 
 @pytest.mark.parametrize("n", ["abc", True, 2.5])
 def test_suite_size_must_be_an_integer(n):
-    with pytest.raises(ValueError, match=rf"n={n!r} must be an integer in \[1, 6\] for suite 'quick'"):
+    with pytest.raises(ValueError, match=rf"n={n!r} must be an integer in \[1, 1000\] for suite 'quick'"):
         suite("quick", n=n)
+
+
+def test_more_windows_than_the_standard_count_add_fresh_ones_and_keep_the_first() -> None:
+    standard = suite("quick")
+    more = suite("quick", n=8)
+    assert len(standard) == 6 and len(more) == 8
+    for a, b in zip(standard, more[:6], strict=True):
+        assert a.id == b.id
+        assert np.array_equal(a.scenario.start, b.scenario.start) and np.array_equal(a.scenario.goal, b.scenario.goal)
+        assert np.array_equal(a.scenario.terrain.heights, b.scenario.terrain.heights)
+    assert more[6].id == "quick/006"
+    assert not any(np.array_equal(more[6].scenario.start, e.scenario.start) for e in standard)
+    with pytest.raises(ValueError, match=r"n=1001 must lie in \[1, 1000\] for suite 'wind' \(its standard 30"):
+        suite("wind", n=1001)
 
 
 def test_presets_refuse_a_dem_they_would_ignore():
