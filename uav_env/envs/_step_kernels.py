@@ -347,7 +347,8 @@ def _has_options(cfg):  # pragma: no cover - compiled
 @nb.njit(cache=True, error_model="numpy", fastmath=_FAST)
 def observe_options(fpar, ipar, heights, phi, cfg, wst, e, w, x, y, z, psi, a0, a1, t, out, wf, wi):  # pragma: no cover
     """The optional observation slots after the two patches: the coarse patch, the last action (``a0``, ``a1``),
-    the field sensor, the move sensor, the wind patch and the wind sensor (env e's weather state ``wst``), each at
+    the field sensor, the move sensor, the wind patch, the wind column, the climb sensor and the wind sensor (env
+    e's weather state ``wst``), each at
     the first slot its cfg entry carries (0: off; the slot table of :mod:`uav_env.envs.slots` sets them). A call of
     its own, made only when an option is on: inside :func:`observe_one` it cost the default observation 3-5 %
     (measured)."""
