@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from uav_env.world.grid import grid_shape, planning_grid
+from uav_env.world.grid import carry_planning_grid, grid_shape, planning_grid
 from uav_env.world.limits import UAVLimits
 from uav_env.world.memory import GRID_BYTES_PER_VOXEL, memory_budget_bytes
 from uav_env.world.objective import Objective, as_objective
@@ -137,12 +137,18 @@ def generate_scenario(
         if scenario is None:
             reasons.append("no valid start/goal/weather placement")
             continue
-        grid = planning_grid(scenario, cell_m=_check_cell(scenario))
+        cell = _check_cell(scenario)
+        grid = planning_grid(scenario, cell_m=cell)
         if grid.connected(scenario.start, scenario.goal):
             extra: dict[str, object] = {} if cfg.objective is None else {"objective": cfg.objective}
             if cfg.wind is not None:  # drawn last, so that the rest of the scenario is the still-air draw's
                 extra["fields"] = (*scenario.fields, *cfg.wind.draw(rng))
-            return scenario.replace(**extra) if extra else scenario
+            if not extra:
+                return scenario
+            out = scenario.replace(**extra)
+            carry_planning_grid(scenario, out, cell)  # the objective and the wind leave the grid as it is
+            scenario.clear_cache()
+            return out
         scenario.clear_cache()
         reasons.append("start and goal not connected")
     raise RuntimeError(

@@ -23,6 +23,7 @@ The eight lattice headings (``HEADINGS``) are the sparse-A* moves: heading h mov
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -36,7 +37,15 @@ from uav_env.world.terrain import Terrain
 from uav_env.world.violations import Violation
 from uav_env.world.weather import threat_at
 
-__all__ = ["FLYABLE_NEIGHBOURS", "HEADINGS", "PlanningGrid", "footprint_max_height", "heading_index", "planning_grid"]
+__all__ = [
+    "FLYABLE_NEIGHBOURS",
+    "HEADINGS",
+    "PlanningGrid",
+    "carry_planning_grid",
+    "footprint_max_height",
+    "heading_index",
+    "planning_grid",
+]
 
 # 3 x 3 x 3 neighbourhood without the two pure vertical moves, which no climb limit below 90 deg allows.
 FLYABLE_NEIGHBOURS = np.ones((3, 3, 3), dtype=bool)
@@ -268,11 +277,37 @@ def planning_grid(
 ) -> PlanningGrid:
     """The scenario's PlanningGrid (default layers), built once and shared by the generator's connectivity
     check, the discrete env and the planners while the scenario lives (``Scenario.cached``)."""
-    cell = None if cell_m is None else tuple(np.broadcast_to(np.asarray(cell_m, dtype=float), (2,)).tolist())
     return scenario.cached(
-        ("planning_grid", cell, float(t)),
-        lambda: PlanningGrid.from_scenario(scenario, cell_m, t=t, max_memory_gb=max_memory_gb),
+        _grid_key(cell_m, t), lambda: PlanningGrid.from_scenario(scenario, cell_m, t=t, max_memory_gb=max_memory_gb)
     )
+
+
+def _grid_key(cell_m: float | tuple[float, float] | None, t: float) -> tuple:
+    cell = None if cell_m is None else tuple(np.broadcast_to(np.asarray(cell_m, dtype=float), (2,)).tolist())
+    return ("planning_grid", cell, float(t))
+
+
+def carry_planning_grid(
+    old: Scenario, new: Scenario, cell_m: float | tuple[float, float] | None = None, t: float = 0.0
+) -> bool:
+    """Give ``new`` the planning grid ``old`` has built (``cell_m``, ``t`` as :func:`planning_grid` takes them)
+    when it cannot differ: the same terrain, limits, weather cells, spheres, no-fly zones and threat fields, so
+    ``new`` differs in its objective, its wind or its name only (the grid reads none of them). The grid is rebound
+    to ``new`` (its arrays shared). Returns whether it was carried."""
+    key = _grid_key(cell_m, t)
+    grid = old.derived(key)
+    same = (
+        old.terrain is new.terrain
+        and old.limits == new.limits
+        and old.weather == new.weather
+        and old.spheres == new.spheres
+        and old.no_fly == new.no_fly
+        and old.hazard_fields == new.hazard_fields
+    )
+    if grid is None or not same or new.derived(key) is not None:
+        return False
+    new.cached(key, lambda: dataclasses.replace(grid, scenario=new))
+    return True
 
 
 def footprint_max_height(terrain: Terrain, x: np.ndarray, y: np.ndarray, dx: float, dy: float) -> np.ndarray:

@@ -89,6 +89,10 @@ class Scenario:
             self._cache[key] = make()
         return self._cache[key]
 
+    def derived(self, key: Hashable) -> Any:
+        """The value :meth:`cached` holds under ``key``, or None when it has not been built."""
+        return self._cache.get(key)
+
     def clear_cache(self) -> None:
         """Drop the derived data. Its values refer back to the scenario, so a dropped scenario with a full cache is
         a reference cycle that only a full garbage collection frees; owners that discard scenarios at a high rate

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from scipy import ndimage
 
+from uav_env.world._terrain_kernel import bilinear_inside
 from uav_env.world.geo import GeoReference, inscribed_rectangle
 from uav_env.world.voids import fill_voids
 
@@ -244,12 +245,18 @@ class Terrain:
         return (x >= 0.0) & (x <= w) & (y >= 0.0) & (y <= h)
 
     def height_at(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
-        """Bilinear terrain height (metres) at (x, y) metres; any broadcastable shapes; clamped at the edges."""
+        """Bilinear terrain height (metres) at (x, y) metres; any broadcastable shapes; clamped at the edges
+        (``scipy.ndimage.map_coordinates``, order 1, mode "nearest"; inside the grid its compiled twin,
+        ``uav_env.world._terrain_kernel``, the same bits)."""
         x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
         coords = np.empty((2, x.size))  # the cell coordinates, divided straight into place
         np.divide(x, self.cell_size[0], out=coords[0].reshape(x.shape))
         np.divide(y, self.cell_size[1], out=coords[1].reshape(y.shape))
-        out = ndimage.map_coordinates(self.heights, coords, order=1, mode="nearest")
+        heights = self.heights if self.heights.flags.c_contiguous else np.ascontiguousarray(self.heights)
+        out = np.empty(x.size)
+        edge = np.empty(x.size, dtype=np.bool_)
+        if bilinear_inside(heights, coords[0], coords[1], out, edge):  # within a cell of the edge: scipy's rule
+            out[edge] = ndimage.map_coordinates(self.heights, coords[:, edge], order=1, mode="nearest")
         return out.reshape(x.shape)
 
     # ------------------------------------------------------------------ derived terrains
