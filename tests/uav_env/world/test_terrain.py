@@ -158,3 +158,27 @@ def test_crop_larger_than_the_terrain_names_window_and_extent():
     msg = r"crop window x=\[0.0, 5000.0\], y=\[0.0, 5000.0\] m .* extent x=\[0, 1000.0\]"
     with pytest.raises(ValueError, match=msg):
         t.crop(0.0, 0.0, 5000.0, 5000.0)
+
+
+def test_height_at_is_map_coordinates_bit_for_bit_inside_at_the_edges_and_outside() -> None:
+    """The compiled sampler inside the grid and scipy's at its edges give map_coordinates' order-1, "nearest"
+    values exactly: random points over and around the area, points on the sample lattice, NaN."""
+    from scipy import ndimage
+
+    from uav_env.world.generator import load_dem
+
+    t = load_dem("jacksboro")
+    rng = np.random.default_rng(5)
+    w, h = t.extent
+    x = rng.uniform(-0.05 * w, 1.05 * w, 100_000)
+    y = rng.uniform(-0.05 * h, 1.05 * h, 100_000)
+    x[:2000] = np.round(x[:2000] / t.cell_size[0]) * t.cell_size[0]
+    y[2000:4000] = np.round(y[2000:4000] / t.cell_size[1]) * t.cell_size[1]
+    x[:10] = np.nan
+    want = ndimage.map_coordinates(
+        t.heights, np.stack([x / t.cell_size[0], y / t.cell_size[1]]), order=1, mode="nearest"
+    )
+    got = t.height_at(x, y)
+    np.testing.assert_array_equal(got, want)
+    assert got.shape == x.shape and t.height_at(x.reshape(500, 200), y.reshape(500, 200)).shape == (500, 200)
+    assert t.height_at(w / 2, h / 2).shape == ()
