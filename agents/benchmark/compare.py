@@ -243,13 +243,15 @@ _WARM: set[tuple[str, str]] = set()  # the (policy, fingerprint) pairs this proc
 def warm_up(job: EpisodeJob) -> bool:
     """Fly ``job``'s episode once, untimed and thrown away, the first time this process meets its policy, so that
     compiling numba's kernels (and torch's first call) is not counted in the decision and planning times of the
-    records (a first ``uav-compare`` on a fresh install counted seconds of compile as planning). Returns whether
-    it flew."""
+    records (a first ``uav-compare`` on a fresh install counted seconds of compile as planning). It flies a copy of
+    the scenario, so that the timed run pays for its own grids and fields (a field the warm-up had cached made the
+    first window of each worker look free to plan). Returns whether it flew."""
     key = (job.spec.name, job.spec.fingerprint)
     if key in _WARM:
         return False
+    copy = SuiteEntry(job.entry.id, job.entry.scenario.replace())  # its own caches: the timed run builds its own
     evaluate_policy_on_suite(
-        job.spec.build(), job.spec.name, [job.entry], job.spec.env_id, seed=job.index, env_kwargs=job.spec.env_kwargs
+        job.spec.build(), job.spec.name, [copy], job.spec.env_id, seed=job.index, env_kwargs=job.spec.env_kwargs
     )
     _WARM.add(key)
     return True

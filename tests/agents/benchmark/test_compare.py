@@ -91,9 +91,11 @@ def test_the_first_episode_of_a_policy_in_a_process_is_flown_warm(monkeypatch):
     entry = suite("quick", n=1)[0]
     calls = []
     real = cmp.evaluate_policy_on_suite
+    flown = []
 
     def counting(*a, **k):
         calls.append(k.get("paths") is not None)
+        flown.append(a[2][0].scenario)
         return real(*a, **k)
 
     monkeypatch.setattr(cmp, "evaluate_policy_on_suite", counting)
@@ -101,6 +103,7 @@ def test_the_first_episode_of_a_policy_in_a_process_is_flown_warm(monkeypatch):
     job = cmp.EpisodeJob(spec, entry, 0, 1.0)
     record, _ = cmp.run_episode_job(job)
     assert calls == [False, True]  # the warm-up (no paths kept), then the timed episode
+    assert flown[0] is not entry.scenario and flown[1] is entry.scenario  # the warm-up caches nothing for it
     cmp.run_episode_job(job)
     assert calls == [False, True, True]
     assert record.planning_s < 1.0  # warm: ISAA plans a quick-suite window in milliseconds
