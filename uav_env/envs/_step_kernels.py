@@ -460,8 +460,8 @@ def _climb_sensor(fpar, ipar, heights, w, x, y, z, psi, out, at):  # pragma: no 
     tan(max climb), clipped to [-2, 2]; 2 from the first sample outside the area on (a wall)."""
     half = 0.5 * fpar[w, F_STEP]
     inv_tan = 1.0 / math.tan(fpar[w, F_CLIMB])
-    wx = fpar[w, F_DX] * (ipar[w, I_NX] - 1)
-    wy = fpar[w, F_DY] * (ipar[w, I_NY] - 1)
+    wx = fpar[w, F_W]  # the area's width and height, metres
+    wy = fpar[w, F_H]
     clear = fpar[w, F_CLEAR]
     for b in range(len(CLIMB_BEARINGS)):
         cb = math.cos(psi + CLIMB_BEARINGS[b])
