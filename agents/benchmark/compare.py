@@ -114,7 +114,8 @@ def planner_specs(drifting: bool = False, windy: bool = False) -> list[PolicySpe
     ``REPLAN_DRIFT_M`` (the others plan once, at take-off). With ``windy`` (a suite with wind), also each
     planner's wind-blind baseline (``<name>-blind``, ``PlannerSpec.blind``), flown the same ways, and the replanning
     planners replan when the wind they meet departs from their forecast by ``REPLAN_WIND_MPS``
-    (``agents.reference.PlannerPolicy``). Last, the random
+    (``agents.reference.PlannerPolicy``). With either, also ``isaa-ctg`` (:func:`field_pursuit_spec`: ISAA's
+    cost-to-go decided again at every leg). Last, the random
     baseline (the score's zero). Each planner's fingerprint is :func:`planner_fingerprint`."""
 
     def spec(name: str, env_id: str, planner: str, **kw: Any) -> PolicySpec:
@@ -136,8 +137,23 @@ def planner_specs(drifting: bool = False, windy: bool = False) -> list[PolicySpe
         rule.update({"replan_wind_mps": REPLAN_WIND_MPS} if windy else {})
         replans = [n for n, e in entries if e.replans and not e.blind]
         specs += [spec(f"{n}-replan", FLIGHTS["pursuit"], n, **rule) for n in replans]
+        specs.append(field_pursuit_spec())
     random = PolicySpec("random", CONTINUOUS, partial(RandomPolicy, seed=0), f"{CONTINUOUS} {random_fingerprint(0)}")
     return [*specs, random]
+
+
+FIELD_PURSUIT_CODE = ("agents/training/ctg_expert_continuous.py",)
+
+
+def field_pursuit_spec() -> PolicySpec:
+    """``isaa-ctg``: ISAA's cost-to-go field pursued leg by leg in the continuous env
+    (``agents.training.ctg_expert_continuous.ContinuousCostToGoExpert``, the continuous agents' DAgger expert): the
+    field is computed once per window under the objective and the forecast (its planning time), then each leg takes
+    the shield-accepted action that minimises the leg's cost plus the field where it lands, in the wind met."""
+    from agents.training.ctg_expert_continuous import ContinuousCostToGoExpert
+
+    code = files_fingerprint((*FIELD_PURSUIT_CODE, *PLANNER_CODE, *HARNESS_CODE))
+    return PolicySpec("isaa-ctg", CONTINUOUS, ContinuousCostToGoExpert, f"{CONTINUOUS} isaa-ctg code {code} {TIMING}")
 
 
 def model_fingerprint(model_dir: Path) -> str:

@@ -146,17 +146,38 @@ def dagger(
 
 
 def pretrain_from_planner(
-    model: BaseAlgorithm, make_env: Any, planner: str, episodes: int, rounds: int, seed: int, gamma: float
+    model: BaseAlgorithm,
+    make_env: Any,
+    planner: str,
+    episodes: int,
+    rounds: int,
+    seed: int,
+    gamma: float,
+    expert: str | None = None,
 ) -> list[DaggerRound]:
-    """Clone ``PlannerPolicy(planner)`` in ``make_env()`` (the run's env with its shaping, so the critic learns the
-    returns PPO will see): ``episodes`` demonstrations, then ``rounds`` rounds of DAgger with an expert that
-    replans once the UAV is 200 m (two of the generator's legs) off its plan. In the discrete env ISAA's expert
-    is exact instead (``agents.training.ctg_expert.CostToGoExpert``: the optimal move from every visited state),
-    as for any planner whose registry entry says so (``PlannerSpec.exact_expert``)."""
+    """Clone the planner's expert in ``make_env()`` (the run's env with its shaping, so the critic learns the
+    returns PPO will see): ``episodes`` demonstrations, then ``rounds`` rounds of DAgger. ``expert`` says who
+    labels: ``"plan"``, ``PlannerPolicy(planner)`` replanning once the UAV is 200 m (two of the generator's legs)
+    off its plan (the continuous env's default); ``"cost-to-go"``, the planner's exact field from every visited
+    state, for a planner whose registry entry says it has one (``PlannerSpec.exact_expert``): in the discrete env
+    ``agents.training.ctg_expert.CostToGoExpert`` (the optimal move; its default there), in the continuous env
+    ``agents.training.ctg_expert_continuous.ContinuousCostToGoExpert`` (the shield-accepted action of a 9 x 9
+    grid minimising the leg's cost plus the field where it lands)."""
     import gymnasium as gym
 
+    from agents.training.ctg_expert_continuous import ContinuousCostToGoExpert
+
     discrete = isinstance(model.action_space, gym.spaces.Discrete)
-    exact = discrete and planner_spec(planner).exact_expert
-    expert = CostToGoExpert() if exact else PlannerPolicy(planner, replan_off_path_m=200.0)
-    _, log = dagger(model, expert, make_env, episodes, rounds, seed=seed, gamma=gamma)
+    exact = planner_spec(planner).exact_expert
+    if expert is None:
+        expert = "cost-to-go" if discrete and exact else "plan"
+    if expert == "cost-to-go" and not exact:
+        raise ValueError(f"expert='cost-to-go' needs a planner with an exact cost-to-go field (isaa); got {planner!r}")
+    if expert == "cost-to-go":
+        labeller = CostToGoExpert() if discrete else ContinuousCostToGoExpert()
+    elif expert == "plan":
+        labeller = PlannerPolicy(planner, replan_off_path_m=200.0)
+    else:
+        raise ValueError(f"expert={expert!r} is not one of [None, 'plan', 'cost-to-go']")
+    _, log = dagger(model, labeller, make_env, episodes, rounds, seed=seed, gamma=gamma)
     return log

@@ -39,6 +39,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--bc", metavar="PLANNER", help="pre-train by behaviour cloning on this planner's rollouts")
     p.add_argument("--bc-episodes", type=int, default=20, help="demonstration episodes (and per DAgger round)")
     p.add_argument("--dagger-rounds", type=int, default=0, help="rounds of DAgger after cloning (needs --bc)")
+    p.add_argument(
+        "--bc-expert",
+        choices=("plan", "cost-to-go"),
+        help="who labels the states: the planner's plan (replanned 200 m off it; the continuous env's default) or "
+        "the planner's exact cost-to-go field from every state (the discrete env's default for isaa)",
+    )
     p.add_argument("--timesteps", type=int, required=True)
     seeds = p.add_mutually_exclusive_group()
     seeds.add_argument("--seed", type=int, default=0, help="the seed of a single run in --out")
@@ -95,6 +101,7 @@ def main(argv: list[str] | None = None) -> int:
             bc=args.bc,
             bc_episodes=args.bc_episodes,
             dagger_rounds=args.dagger_rounds,
+            bc_expert=args.bc_expert,
             eval_freq=args.eval_freq,
             eval_scenarios=args.eval_scenarios,
             checkpoint_freq=args.checkpoint_freq,

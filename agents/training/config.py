@@ -13,12 +13,14 @@ from typing import Any
 import yaml
 
 from agents.algorithms import algorithms
+from planners.base import planner_spec
 
 CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs"
 ENV_IDS = ("UAVTerrain-v0", "UAVTerrainDiscrete-v0")
 SHAPINGS = ("isaa-field", "bestcost-field", "isaa-path", "eaco-path", "fluid-path")
 VEC_LAYOUTS = ("native", "dummy")
 DEVICES = ("cpu", "cuda", "auto")
+BC_EXPERTS = ("plan", "cost-to-go")
 # YAML keys that configure the run, not the algorithm's constructor
 RUN_KEYS = ("n_envs", "policy", "action_noise", "pool_size", "pool_refresh", "torch_threads")
 
@@ -48,6 +50,10 @@ class TrainConfig:
         bc: pre-train by behaviour cloning on this planner's demonstrations (None: no).
         bc_episodes: demonstration episodes for ``bc`` (and per DAgger round).
         dagger_rounds: rounds of DAgger after cloning the demonstrations (0: plain behaviour cloning).
+        bc_expert: who labels the states: ``"plan"`` (the planner's plan, replanned 200 m off it; the continuous
+            env's default) or ``"cost-to-go"`` (the exact field's choice from every state: the discrete env's
+            default for a planner with ``PlannerSpec.exact_expert``, and in the continuous env
+            ``agents.training.ctg_expert_continuous``); None: the env's default.
         eval_freq: timesteps between validation-suite evaluations (0: only at the end).
         eval_scenarios: scenarios of the validation suite used.
         checkpoint_freq: timesteps between checkpoints.
@@ -66,6 +72,7 @@ class TrainConfig:
     bc: str | None = None
     bc_episodes: int = 20
     dagger_rounds: int = 0
+    bc_expert: str | None = None
     eval_freq: int = 10_000
     eval_scenarios: int = 5
     checkpoint_freq: int = 10_000
@@ -100,6 +107,7 @@ class TrainConfig:
             raise ValueError(f"dagger_rounds={self.dagger_rounds!r} must be an integer >= 0")
         if self.dagger_rounds and self.bc is None:
             raise ValueError(f"dagger_rounds={self.dagger_rounds} needs bc (the expert planner)")
+        check_bc_expert(self.bc, self.bc_expert)
         if not (isinstance(self.eval_freq, int) and self.eval_freq >= 0):
             raise ValueError(f"eval_freq={self.eval_freq!r} must be an integer >= 0")
         if self.algo in algorithms():
@@ -116,6 +124,18 @@ class TrainConfig:
     def resolved(self) -> dict[str, Any]:
         """The YAML hyperparameters with this run's overrides applied."""
         return {**load_hyperparams(self.algo, self.env_id), **self.hyperparams}
+
+
+def check_bc_expert(bc: str | None, expert: str | None) -> None:
+    """Raise ValueError unless ``expert`` is None or one of :data:`BC_EXPERTS` with a ``bc`` planner that has it."""
+    if expert is None:
+        return
+    if expert not in BC_EXPERTS:
+        raise ValueError(f"bc_expert={expert!r} is not one of {[None, *BC_EXPERTS]}")
+    if bc is None:
+        raise ValueError(f"bc_expert={expert!r} needs bc (the expert planner)")
+    if expert == "cost-to-go" and not planner_spec(bc).exact_expert:
+        raise ValueError(f"bc_expert='cost-to-go' needs a planner with an exact cost-to-go field (isaa); got bc={bc!r}")
 
 
 def check_hyperparams(algo: str, hyper: dict[str, Any]) -> None:

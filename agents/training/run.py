@@ -133,6 +133,7 @@ def _train(
                 cfg.dagger_rounds,
                 seed=cfg.seed + 10_000,
                 gamma=gamma,
+                expert=cfg.bc_expert,
             )
             with atomic_path(out / "bc.json") as tmp:
                 tmp.write_text(json.dumps([asdict(r) for r in log], indent=1))

@@ -202,6 +202,10 @@ def test_the_facts_drive_the_benchmarks_planners() -> None:
     for drifting, windy in ((False, False), (True, False), (False, True)):
         specs = planner_specs(drifting, windy)
         assert specs[-1].name == "random"
+        # with drift or wind the field pursuit follows the replanning planners (not a registry planner)
+        assert (specs[-2].name == "isaa-ctg") == (drifting or windy)
+        if drifting or windy:
+            specs = [*specs[:-2], specs[-1]]
         flown = {(s.name, s.env_id): (s.build.args, s.build.keywords) for s in specs[:-1]}
         expected = {}
         for flight, env_id in base.FLIGHTS.items():
