@@ -28,7 +28,9 @@ def curve_markdown(run_dir: Path, title: str, command: str | None) -> str:
     conf = cfg["config"]
     lines += [
         f"algo `{conf['algo']}` on `{conf['env_id']}`, seed {conf['seed']}, shaping `{conf.get('shaping')}`, "
-        f"bc `{conf.get('bc')}` ({conf.get('bc_episodes')} episodes, {conf.get('dagger_rounds')} DAgger rounds), "
+        f"bc `{conf.get('bc')}` ({conf.get('bc_episodes')} episodes, {conf.get('dagger_rounds')} DAgger rounds"
+        + (f", expert `{conf['bc_expert']}`" if conf.get("bc_expert") else "")
+        + "), "
         f"layout `{conf.get('vec', 'dummy')}`; env options `{conf.get('env_kwargs')}`; hyperparameters "
         f"`{cfg.get('resolved_hyperparams')}`. Validation: {conf.get('eval_scenarios')} windows pooled over the "
         "training DEMs; wall time from the start of the run (pool, cloning and DAgger included).",
