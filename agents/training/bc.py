@@ -154,6 +154,7 @@ def pretrain_from_planner(
     seed: int,
     gamma: float,
     expert: str | None = None,
+    epochs: int = 10,
 ) -> list[DaggerRound]:
     """Clone the planner's expert in ``make_env()`` (the run's env with its shaping, so the critic learns the
     returns PPO will see): ``episodes`` demonstrations, then ``rounds`` rounds of DAgger. ``expert`` says who
@@ -162,7 +163,7 @@ def pretrain_from_planner(
     state, for a planner whose registry entry says it has one (``PlannerSpec.exact_expert``): in the discrete env
     ``agents.training.ctg_expert.CostToGoExpert`` (the optimal move; its default there), in the continuous env
     ``agents.training.ctg_expert_continuous.ContinuousCostToGoExpert`` (the shield-accepted action of a 9 x 9
-    grid minimising the leg's cost plus the field where it lands)."""
+    grid minimising the leg's cost plus the field where it lands). ``epochs``: passes over the data at each cloning."""
     import gymnasium as gym
 
     from agents.training.ctg_expert_continuous import ContinuousCostToGoExpert
@@ -179,5 +180,5 @@ def pretrain_from_planner(
         labeller = PlannerPolicy(planner, replan_off_path_m=200.0)
     else:
         raise ValueError(f"expert={expert!r} is not one of [None, 'plan', 'cost-to-go']")
-    _, log = dagger(model, labeller, make_env, episodes, rounds, seed=seed, gamma=gamma)
+    _, log = dagger(model, labeller, make_env, episodes, rounds, seed=seed, gamma=gamma, epochs=epochs)
     return log

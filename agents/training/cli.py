@@ -39,6 +39,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--bc", metavar="PLANNER", help="pre-train by behaviour cloning on this planner's rollouts")
     p.add_argument("--bc-episodes", type=int, default=20, help="demonstration episodes (and per DAgger round)")
     p.add_argument("--dagger-rounds", type=int, default=0, help="rounds of DAgger after cloning (needs --bc)")
+    p.add_argument("--bc-epochs", type=int, default=10, help="passes over the demonstrations at each cloning")
     p.add_argument(
         "--bc-expert",
         choices=("plan", "cost-to-go"),
@@ -102,6 +103,7 @@ def main(argv: list[str] | None = None) -> int:
             bc_episodes=args.bc_episodes,
             dagger_rounds=args.dagger_rounds,
             bc_expert=args.bc_expert,
+            bc_epochs=args.bc_epochs,
             eval_freq=args.eval_freq,
             eval_scenarios=args.eval_scenarios,
             checkpoint_freq=args.checkpoint_freq,

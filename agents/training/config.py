@@ -54,6 +54,8 @@ class TrainConfig:
             env's default) or ``"cost-to-go"`` (the exact field's choice from every state: the discrete env's
             default for a planner with ``PlannerSpec.exact_expert``, and in the continuous env
             ``agents.training.ctg_expert_continuous``); None: the env's default.
+        bc_epochs: passes over the aggregated demonstrations at each cloning (after the demonstrations and after
+            each DAgger round).
         eval_freq: timesteps between validation-suite evaluations (0: only at the end).
         eval_scenarios: scenarios of the validation suite used.
         checkpoint_freq: timesteps between checkpoints.
@@ -73,6 +75,7 @@ class TrainConfig:
     bc_episodes: int = 20
     dagger_rounds: int = 0
     bc_expert: str | None = None
+    bc_epochs: int = 10
     eval_freq: int = 10_000
     eval_scenarios: int = 5
     checkpoint_freq: int = 10_000
@@ -99,7 +102,7 @@ class TrainConfig:
             raise ValueError(f"algo={self.algo!r} needs continuous actions: use env_id='UAVTerrain-v0'")
         if self.shaping is not None and self.shaping not in SHAPINGS:
             raise ValueError(f"shaping={self.shaping!r} is not one of {[None, *SHAPINGS]}")
-        for name in ("timesteps", "eval_scenarios", "checkpoint_freq", "bc_episodes"):
+        for name in ("timesteps", "eval_scenarios", "checkpoint_freq", "bc_episodes", "bc_epochs"):
             v = getattr(self, name)
             if not (isinstance(v, int) and v >= 1):
                 raise ValueError(f"{name}={v!r} must be an integer >= 1")

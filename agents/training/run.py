@@ -134,6 +134,7 @@ def _train(
                 seed=cfg.seed + 10_000,
                 gamma=gamma,
                 expert=cfg.bc_expert,
+                epochs=cfg.bc_epochs,
             )
             with atomic_path(out / "bc.json") as tmp:
                 tmp.write_text(json.dumps([asdict(r) for r in log], indent=1))

@@ -126,7 +126,7 @@ def test_dagger_in_the_continuous_env_takes_the_expert_asked_for(monkeypatch, ex
     from agents.training.config import TrainConfig
 
     seen = []
-    monkeypatch.setattr(bc, "dagger", lambda model, labeller, *a, **k: (seen.append(labeller), (None, []))[1])
+    monkeypatch.setattr(bc, "dagger", lambda model, labeller, *a, **k: (seen.append((labeller, k)), (None, []))[1])
     hyper = {"n_envs": 1, "n_steps": 64, "batch_size": 64}
     cfg = TrainConfig(
         algo="ppo",
@@ -139,8 +139,8 @@ def test_dagger_in_the_continuous_env_takes_the_expert_asked_for(monkeypatch, ex
         bc_expert=expert,
     )
     model = build_model(cfg, build_vec_env(cfg))
-    bc.pretrain_from_planner(model, lambda: None, "isaa", 1, 1, 0, 0.99, expert=cfg.bc_expert)
-    assert isinstance(seen[0], kind)
+    bc.pretrain_from_planner(model, lambda: None, "isaa", 1, 1, 0, 0.99, expert=cfg.bc_expert, epochs=3)
+    assert isinstance(seen[0][0], kind) and seen[0][1]["epochs"] == 3
     with pytest.raises(ValueError, match="needs a planner with an exact cost-to-go field"):
         bc.pretrain_from_planner(model, lambda: None, "eaco-csi", 1, 1, 0, 0.99, expert="cost-to-go")
 
@@ -151,9 +151,10 @@ def test_dagger_in_the_continuous_env_takes_the_expert_asked_for(monkeypatch, ex
         ({"bc": "isaa", "bc_expert": "oracle"}, r"bc_expert='oracle' is not one of \[None, 'plan', 'cost-to-go'\]"),
         ({"bc_expert": "plan"}, r"bc_expert='plan' needs bc"),
         ({"bc": "eaco-csi", "bc_expert": "cost-to-go"}, r"needs a planner with an exact cost-to-go field"),
+        ({"bc": "isaa", "bc_epochs": 0}, r"bc_epochs=0 must be an integer >= 1"),
     ],
 )
-def test_a_bad_bc_expert_is_named(kwargs, match) -> None:
+def test_a_bad_bc_expert_or_epochs_is_named(kwargs, match) -> None:
     from agents.training.config import TrainConfig
 
     with pytest.raises(ValueError, match=match):
