@@ -17,6 +17,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 
 from agents.reference import PlannerPolicy
 from agents.training.ctg_expert import CostToGoExpert
+from agents.training.ctg_expert_continuous import ContinuousCostToGoExpert
 from agents.training.demos import Demonstrations, collect
 from planners.base import planner_spec
 
@@ -165,8 +166,6 @@ def pretrain_from_planner(
     ``agents.training.ctg_expert_continuous.ContinuousCostToGoExpert`` (the shield-accepted action of a 9 x 9
     grid minimising the leg's cost plus the field where it lands). ``epochs``: passes over the data at each cloning."""
     import gymnasium as gym
-
-    from agents.training.ctg_expert_continuous import ContinuousCostToGoExpert
 
     discrete = isinstance(model.action_space, gym.spaces.Discrete)
     exact = planner_spec(planner).exact_expert
