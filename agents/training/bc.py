@@ -8,6 +8,7 @@ this small loop is ours.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -20,6 +21,7 @@ from agents.training.ctg_expert import CostToGoExpert
 from agents.training.ctg_expert_continuous import ContinuousCostToGoExpert
 from agents.training.demos import Demonstrations, collect
 from planners.base import planner_spec
+from uav_env.world.scenario import Scenario
 
 
 @dataclass(frozen=True)
@@ -123,23 +125,34 @@ def dagger(
     gamma: float | None = None,
     epochs: int = 10,
     beta_decay: float = 0.5,
+    scenarios: Sequence[Scenario] = (),
 ) -> tuple[Demonstrations, list[DaggerRound]]:
     """DAgger (Ross, Gordon and Bagnell 2011): clone ``episodes`` expert rollouts, then ``rounds`` times roll out
     the clone (the expert acting with probability ``beta = beta_decay**round`` per step), label every visited
     state with the expert's action, aggregate and clone again. ``rounds=0`` is plain behaviour cloning.
     Episodes of round r are reset with seeds ``seed + r * episodes + k``; the mixing draws come from a generator
-    seeded with ``seed``. Returns the aggregated data and one ``DaggerRound`` per round (round 0 first)."""
+    seeded with ``seed``. With ``scenarios``, every round's episode k flies ``scenarios[k % len(scenarios)]``
+    (:func:`agents.training.demos.collect`). Returns the aggregated data and one ``DaggerRound`` per round (round 0
+    first)."""
     if rounds < 0:
         raise ValueError(f"rounds={rounds} must be >= 0")
     if not 0.0 <= beta_decay < 1.0:
         raise ValueError(f"beta_decay={beta_decay} must lie in [0, 1)")
     rng = np.random.default_rng([seed, 1])
-    data = collect(expert, make_env, episodes, seed=seed, gamma=gamma, successful_only=True)
+    data = collect(expert, make_env, episodes, seed=seed, gamma=gamma, successful_only=True, scenarios=scenarios)
     log = [DaggerRound(1.0, float(np.mean(data.success)), len(data), behaviour_clone(model, data, epochs))]
     for r in range(1, rounds + 1):
         beta = beta_decay**r
         new = collect(
-            expert, make_env, episodes, seed=seed + r * episodes, learner=model, beta=beta, rng=rng, gamma=gamma
+            expert,
+            make_env,
+            episodes,
+            seed=seed + r * episodes,
+            learner=model,
+            beta=beta,
+            rng=rng,
+            gamma=gamma,
+            scenarios=scenarios,
         )
         data = data + new
         log.append(DaggerRound(beta, float(np.mean(new.success)), len(data), behaviour_clone(model, data, epochs)))
@@ -156,6 +169,7 @@ def pretrain_from_planner(
     gamma: float,
     expert: str | None = None,
     epochs: int = 10,
+    n_scenarios: int = 0,
 ) -> list[DaggerRound]:
     """Clone the planner's expert in ``make_env()`` (the run's env with its shaping, so the critic learns the
     returns PPO will see): ``episodes`` demonstrations, then ``rounds`` rounds of DAgger. ``expert`` says who
@@ -164,7 +178,9 @@ def pretrain_from_planner(
     state, for a planner whose registry entry says it has one (``PlannerSpec.exact_expert``): in the discrete env
     ``agents.training.ctg_expert.CostToGoExpert`` (the optimal move; its default there), in the continuous env
     ``agents.training.ctg_expert_continuous.ContinuousCostToGoExpert`` (the shield-accepted action of a 9 x 9
-    grid minimising the leg's cost plus the field where it lands). ``epochs``: passes over the data at each cloning."""
+    grid minimising the leg's cost plus the field where it lands). ``epochs``: passes over the data at each cloning.
+    ``n_scenarios`` > 0: the episodes cycle over that many scenarios of the env's own draw (reset seeds
+    ``seed + 50_000 + i``), so that each expert field is computed once; 0: a new draw each episode."""
     import gymnasium as gym
 
     discrete = isinstance(model.action_space, gym.spaces.Discrete)
@@ -179,5 +195,23 @@ def pretrain_from_planner(
         labeller = PlannerPolicy(planner, replan_off_path_m=200.0)
     else:
         raise ValueError(f"expert={expert!r} is not one of [None, 'plan', 'cost-to-go']")
-    _, log = dagger(model, labeller, make_env, episodes, rounds, seed=seed, gamma=gamma, epochs=epochs)
+    scenarios = draw_scenarios(make_env, n_scenarios, seed + 50_000) if n_scenarios else ()
+    _, log = dagger(
+        model, labeller, make_env, episodes, rounds, seed=seed, gamma=gamma, epochs=epochs, scenarios=scenarios
+    )
     return log
+
+
+def draw_scenarios(make_env: Any, n: int, seed: int) -> list[Scenario]:
+    """``n`` scenarios of ``make_env()``'s own random draw, reset i seeded ``seed + i``."""
+    if not (isinstance(n, int) and n >= 1):
+        raise ValueError(f"n={n!r} must be an integer >= 1")
+    env = make_env()
+    try:
+        out = []
+        for i in range(n):
+            env.reset(seed=seed + i)
+            out.append(env.unwrapped.scenario)
+        return out
+    finally:
+        env.close()

@@ -41,6 +41,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--dagger-rounds", type=int, default=0, help="rounds of DAgger after cloning (needs --bc)")
     p.add_argument("--bc-epochs", type=int, default=10, help="passes over the demonstrations at each cloning")
     p.add_argument(
+        "--bc-scenarios",
+        type=int,
+        default=0,
+        help="cycle the cloning's episodes over this many scenarios drawn once (each expert field computed once)",
+    )
+    p.add_argument(
         "--bc-expert",
         choices=("plan", "cost-to-go"),
         help="who labels the states: the planner's plan (replanned 200 m off it; the continuous env's default) or "
@@ -104,6 +110,7 @@ def main(argv: list[str] | None = None) -> int:
             dagger_rounds=args.dagger_rounds,
             bc_expert=args.bc_expert,
             bc_epochs=args.bc_epochs,
+            bc_scenarios=args.bc_scenarios,
             eval_freq=args.eval_freq,
             eval_scenarios=args.eval_scenarios,
             checkpoint_freq=args.checkpoint_freq,

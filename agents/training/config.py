@@ -56,6 +56,8 @@ class TrainConfig:
             ``agents.training.ctg_expert_continuous``); None: the env's default.
         bc_epochs: passes over the aggregated demonstrations at each cloning (after the demonstrations and after
             each DAgger round).
+        bc_scenarios: > 0: the cloning's episodes cycle over that many scenarios drawn once (each expert field is
+            computed once, so more episodes cost less); 0: a new draw each episode.
         eval_freq: timesteps between validation-suite evaluations (0: only at the end).
         eval_scenarios: scenarios of the validation suite used.
         checkpoint_freq: timesteps between checkpoints.
@@ -76,6 +78,7 @@ class TrainConfig:
     dagger_rounds: int = 0
     bc_expert: str | None = None
     bc_epochs: int = 10
+    bc_scenarios: int = 0
     eval_freq: int = 10_000
     eval_scenarios: int = 5
     checkpoint_freq: int = 10_000
@@ -106,6 +109,8 @@ class TrainConfig:
             v = getattr(self, name)
             if not (isinstance(v, int) and v >= 1):
                 raise ValueError(f"{name}={v!r} must be an integer >= 1")
+        if not (isinstance(self.bc_scenarios, int) and self.bc_scenarios >= 0):
+            raise ValueError(f"bc_scenarios={self.bc_scenarios!r} must be an integer >= 0 (0: a new draw each episode)")
         if not (isinstance(self.dagger_rounds, int) and self.dagger_rounds >= 0):
             raise ValueError(f"dagger_rounds={self.dagger_rounds!r} must be an integer >= 0")
         if self.dagger_rounds and self.bc is None:

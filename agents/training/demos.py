@@ -6,7 +6,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -15,6 +15,7 @@ import numpy as np
 
 import uav_env  # noqa: F401  (registers the env ids)
 from agents.benchmark.evaluate import predict_action
+from uav_env.world.scenario import Scenario
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,11 +58,14 @@ def collect(
     rng: np.random.Generator | None = None,
     gamma: float | None = None,
     successful_only: bool = False,
+    scenarios: Sequence[Scenario] = (),
 ) -> Demonstrations:
     """Run ``episodes`` episodes (episode k reset with seed ``seed + k``) in ``make_env()``, labelling each state
     with ``expert``'s action (``reset(env)`` + SB3 ``predict``, e.g. a ``PlannerPolicy``). Each step the expert
     acts with probability ``beta`` (drawn from ``rng``), else ``learner`` does (deterministically). With
-    ``gamma``, also the discounted return-to-go of each step under the env's reward (wrappers included)."""
+    ``gamma``, also the discounted return-to-go of each step under the env's reward (wrappers included). With
+    ``scenarios``, episode k flies ``scenarios[k % len(scenarios)]`` (the same objects, so what an expert caches on
+    a scenario, a cost-to-go field, is computed once), else the env's own draw."""
     if episodes < 1:
         raise ValueError(f"episodes={episodes} must be >= 1")
     if not 0.0 <= beta <= 1.0:
@@ -72,7 +76,8 @@ def collect(
     obs_l, act_l, ep_l, ret_l, ok_l = [], [], [], [], []
     try:
         for k in range(episodes):
-            obs, _ = env.reset(seed=seed + k)
+            options = {"scenario": scenarios[k % len(scenarios)]} if scenarios else None
+            obs, _ = env.reset(seed=seed + k, options=options)
             expert.reset(env)
             ep_obs, ep_act, ep_rew = [], [], []
             done, info = False, {}

@@ -135,6 +135,7 @@ def _train(
                 gamma=gamma,
                 expert=cfg.bc_expert,
                 epochs=cfg.bc_epochs,
+                n_scenarios=cfg.bc_scenarios,
             )
             with atomic_path(out / "bc.json") as tmp:
                 tmp.write_text(json.dumps([asdict(r) for r in log], indent=1))

@@ -159,3 +159,37 @@ def test_a_bad_bc_expert_or_epochs_is_named(kwargs, match) -> None:
 
     with pytest.raises(ValueError, match=match):
         TrainConfig(algo="ppo", env_id="UAVTerrain-v0", timesteps=64, **kwargs)
+
+
+def test_dagger_episodes_cycle_over_scenarios_drawn_once() -> None:
+    """With ``scenarios`` each episode flies its scenario object (so the expert's field is computed once a scenario),
+    and ``draw_scenarios`` gives the env's own draws, the same for the same seed."""
+    from agents.training.bc import draw_scenarios
+    from agents.training.demos import collect
+
+    kw = {"dem": "jacksboro", "generator": {"wind": {"speed_mps": (5.0, 10.0)}, "objective": "time"}, **WEATHER}
+
+    def make_env():
+        return gym.make("UAVTerrain-v0", max_steps=40, **kw)
+
+    drawn = draw_scenarios(make_env, 2, seed=7)
+    again = draw_scenarios(make_env, 2, seed=7)
+    assert [s.summary() for s in drawn] == [s.summary() for s in again]
+    assert drawn[0].summary() != drawn[1].summary()
+    flown = []
+
+    class Recording(ContinuousCostToGoExpert):
+        def reset(self, env):
+            flown.append(env.unwrapped.scenario)
+            return super().reset(env)
+
+    expert = Recording()
+    collect(expert, make_env, 4, seed=0, scenarios=drawn)
+    assert [id(s) for s in flown] == [id(drawn[0]), id(drawn[1]), id(drawn[0]), id(drawn[1])]
+    assert expert.last_planning_s < 0.05  # the fourth episode's field was cached on its scenario
+    with pytest.raises(ValueError, match="n=0 must be an integer >= 1"):
+        draw_scenarios(make_env, 0, seed=0)
+    from agents.training.config import TrainConfig
+
+    with pytest.raises(ValueError, match=r"bc_scenarios=-1 must be an integer >= 0"):
+        TrainConfig(algo="ppo", env_id="UAVTerrain-v0", timesteps=64, bc="isaa", bc_scenarios=-1)
