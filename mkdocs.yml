@@ -108,6 +108,7 @@ nav:
           - "ppo-wind-col-isaa: a climb-aware sensor (not shipped)": results/ppo-wind-col-isaa.md
           - "ppo-wind-climb: the climb sensor (an experiment)": results/ppo-wind-climb.md
           - "ppo-wind-ctg: DAgger on ISAA's field pursued (an experiment)": results/ppo-wind-ctg.md
+          - "ppo-wind-ctg-many: five times the cloning data (an experiment)": results/ppo-wind-ctg-many.md
           - "maskable-ppo-isaa-wind: the discrete agent trained in wind (an experiment)": results/mppo-isaa-wind.md
   - Guides:
       - Add an environmental effect: guide/add-an-effect.md
