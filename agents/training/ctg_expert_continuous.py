@@ -9,7 +9,8 @@ by :func:`field_value`. The leg's cost is the world model's (``uav_env.world.met
 as the field prices its moves). So every state the learner visits has a label without replanning: DAgger's expert
 for ``UAVTerrain-v0`` (``uav-train --bc isaa --bc-expert cost-to-go``). A leg that reaches the goal costs only
 itself. The shield's check and the gust the wind sensor reads are the env's compiled kernels, called as its step
-calls them. When no grid action is accepted, the cheapest feasible one is taken, else straight and level.
+calls them. When no grid action is accepted, the one of least leg cost + field is flown if its leg can be flown in
+the forecast at all (finite cost), else straight and level; the leg may then hit what the shield saw coming.
 """
 
 from __future__ import annotations
