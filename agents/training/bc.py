@@ -17,6 +17,7 @@ import torch as th
 from stable_baselines3.common.base_class import BaseAlgorithm
 
 from agents.reference import PlannerPolicy
+from agents.training.config import check_bc_expert
 from agents.training.ctg_expert import CostToGoExpert
 from agents.training.ctg_expert_continuous import ContinuousCostToGoExpert
 from agents.training.demos import Demonstrations, collect
@@ -183,18 +184,14 @@ def pretrain_from_planner(
     ``seed + 50_000 + i``), so that each expert field is computed once; 0: a new draw each episode."""
     import gymnasium as gym
 
+    check_bc_expert(planner, expert)
     discrete = isinstance(model.action_space, gym.spaces.Discrete)
-    exact = planner_spec(planner).exact_expert
     if expert is None:
-        expert = "cost-to-go" if discrete and exact else "plan"
-    if expert == "cost-to-go" and not exact:
-        raise ValueError(f"expert='cost-to-go' needs a planner with an exact cost-to-go field (isaa); got {planner!r}")
+        expert = "cost-to-go" if discrete and planner_spec(planner).exact_expert else "plan"
     if expert == "cost-to-go":
         labeller = CostToGoExpert() if discrete else ContinuousCostToGoExpert()
-    elif expert == "plan":
-        labeller = PlannerPolicy(planner, replan_off_path_m=200.0)
     else:
-        raise ValueError(f"expert={expert!r} is not one of [None, 'plan', 'cost-to-go']")
+        labeller = PlannerPolicy(planner, replan_off_path_m=200.0)
     scenarios = draw_scenarios(make_env, n_scenarios, seed + 50_000) if n_scenarios else ()
     _, log = dagger(
         model, labeller, make_env, episodes, rounds, seed=seed, gamma=gamma, epochs=epochs, scenarios=scenarios

@@ -24,6 +24,7 @@ import numpy as np
 
 from planners.search.cost_to_go import CostToGo, scenario_cost_to_go
 from uav_env.envs import _env_kernels as K
+from uav_env.envs._shield_kernel import _at_goal as at_goal_rule
 from uav_env.envs._shield_kernel import _safe as safe_action
 from uav_env.envs._step_kernels import _episode_gust as episode_gust
 from uav_env.world.metrics import move_cost
@@ -103,8 +104,7 @@ class ContinuousCostToGoExpert:
         q, heading = ends[:, :3], ends[:, 3]
         p = np.broadcast_to(np.array([px, py, pz]), q.shape)
         cost = np.asarray(move_cost(base.scenario, p, q, t), dtype=float)
-        goal = np.asarray(base.scenario.goal, dtype=float)
-        at_goal = np.linalg.norm(q - goal, axis=1) <= fpar[w, K.F_STEP]
+        at_goal = np.array([at_goal_rule(fpar, w, *qi) for qi in q])  # the env's rule: within one leg
         total = cost + np.where(at_goal, 0.0, field_value(self.field, q, heading))
         gx, gy, gz = episode_gust(fpar, ipar, heights, cfg, wst, 0, w, px, py, pz, psi, t)
         order = np.argsort(np.where(np.isfinite(total), total, np.inf), kind="stable")
