@@ -32,7 +32,7 @@ import numpy as np
 import yaml
 
 import uav_env  # noqa: F401  (registers the env ids)
-from agents.algorithms import action_noise, algorithms, policy_kwargs
+from agents.algorithms import action_noise, algorithms, learning_rate, policy_kwargs
 from uav_env.envs.observation import EgocentricObservation
 
 MODELS_DIR = Path(__file__).resolve().parent / "models"
@@ -287,7 +287,10 @@ def _schedule_value(
     config's number (``resolved_hyperparams`` of ``config.yaml``), else the schedule's own readable constant
     (``ConstantSchedule(val=...)``). A schedule that is not a constant (a ``lambda`` of the progress) is replaced
     by the config's number or, without one, by the algorithm's default, with a warning: for inference the schedules
-    do not matter; training on from the model (``config_wins``, a resume) needs the config's number."""
+    do not matter; training on from the model (``config_wins``, a resume) needs the config's number. A run with
+    ``learning_rate_final`` gets its linear decay back (:func:`agents.algorithms.learning_rate`)."""
+    if key == "learning_rate" and hyper.get("learning_rate_final") is not None:
+        return learning_rate(hyper)  # the run's linear decay, rebuilt from its config
     value = hyper.get(key)
     number = float(value) if isinstance(value, int | float) and not isinstance(value, bool) else None
     m = _CONSTANT.search(str(entry.get("value_schedule", "")))

@@ -13,7 +13,7 @@ import torch
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
-from agents.algorithms import action_noise, algorithms, policy_kwargs
+from agents.algorithms import action_noise, algorithms, learning_rate, policy_kwargs
 from agents.shaping import potential_arrays, shaping_wrapper
 from agents.training.config import RUN_KEYS, TrainConfig
 from agents.training.pool import PoolConfig, ScenarioPool, usable_cache_dir
@@ -142,6 +142,8 @@ def build_model(cfg: TrainConfig, venv: VecEnv) -> BaseAlgorithm:
     """The SB3 model of the run on ``venv`` (its buffers checked against the memory budget first)."""
     check_buffer_memory(cfg, venv)
     hp = cfg.resolved()
+    if "learning_rate_final" in hp:
+        hp["learning_rate"] = learning_rate(hp)
     for key in RUN_KEYS:
         if key not in ("policy", "action_noise"):
             hp.pop(key, None)

@@ -22,7 +22,7 @@ VEC_LAYOUTS = ("native", "dummy")
 DEVICES = ("cpu", "cuda", "auto")
 BC_EXPERTS = ("plan", "cost-to-go")
 # YAML keys that configure the run, not the algorithm's constructor
-RUN_KEYS = ("n_envs", "policy", "action_noise", "pool_size", "pool_refresh", "torch_threads")
+RUN_KEYS = ("n_envs", "policy", "action_noise", "pool_size", "pool_refresh", "torch_threads", "learning_rate_final")
 
 
 def load_hyperparams(algo: str, env_id: str) -> dict[str, Any]:
@@ -62,7 +62,8 @@ class TrainConfig:
         eval_scenarios: scenarios of the validation suite used.
         checkpoint_freq: timesteps between checkpoints.
         hyperparams: YAML overrides merged over ``agents/configs/<algo>.yaml`` (with the run keys ``n_envs``,
-            ``pool_size``, ``pool_refresh`` (scenarios replaced between rollouts), ``torch_threads``).
+            ``pool_size``, ``pool_refresh`` (scenarios replaced between rollouts), ``torch_threads``,
+            ``learning_rate_final`` (the rate decays linearly from ``learning_rate`` to it over the run)).
         vec: ``"native"`` (the compiled vector env and a scenario pool) or ``"dummy"`` (DummyVecEnv, the old layout).
         device: torch device: ``"cpu"`` (the default for MLP policies), ``"cuda"`` or ``"auto"`` (CUDA if present).
     """
@@ -120,6 +121,7 @@ class TrainConfig:
             raise ValueError(f"eval_freq={self.eval_freq!r} must be an integer >= 0")
         if self.algo in algorithms():
             check_hyperparams(self.algo, self.hyperparams)
+            check_learning_rate_final(self.resolved())
         check_env_kwargs(self.env_id, self.env_kwargs)
         random = self.env_kwargs.get("scenario", "random") == "random"
         if self.vec == "native" and random and self.env_kwargs.get("wind") is not None:
@@ -168,6 +170,20 @@ def check_hyperparams(algo: str, hyper: dict[str, Any]) -> None:
     v = hyper.get("pool_refresh", 0)
     if not (isinstance(v, int) and not isinstance(v, bool) and v >= 0):
         raise ValueError(f"hyperparameter pool_refresh={v!r} must be an integer >= 0")
+
+
+def check_learning_rate_final(hyper: dict[str, Any]) -> None:
+    """Raise ValueError unless the run key ``learning_rate_final`` of the resolved hyperparameters is absent or a
+    number in [0, ``learning_rate``] (a constant rate to decay from)."""
+    final, lr = hyper.get("learning_rate_final"), hyper.get("learning_rate")
+    if final is None:
+        return
+    number = isinstance(final, int | float) and not isinstance(final, bool)
+    if not (number and isinstance(lr, int | float) and not isinstance(lr, bool) and 0.0 <= final <= lr):
+        raise ValueError(
+            f"hyperparameter learning_rate_final={final!r} (the linear decay's last rate) must be a number in "
+            f"[0, learning_rate={lr!r}]"
+        )
 
 
 POSITIVE_INTS = ("n_steps", "batch_size", "n_epochs", "buffer_size", "target_update_interval")
