@@ -52,6 +52,12 @@ def main(argv: list[str] | None = None) -> int:
         help="who labels the states: the planner's plan (replanned 200 m off it; the continuous env's default) or "
         "the planner's exact cost-to-go field from every state (the discrete env's default for isaa)",
     )
+    p.add_argument(
+        "--init-from",
+        metavar="AGENT",
+        help="fine-tune: start from this model's policy weights (a shipped agent's name or a model directory with "
+        "model.zip and config.yaml); its algorithm and spaces must be the run's",
+    )
     p.add_argument("--timesteps", type=int, required=True)
     seeds = p.add_mutually_exclusive_group()
     seeds.add_argument("--seed", type=int, default=0, help="the seed of a single run in --out")
@@ -117,6 +123,7 @@ def main(argv: list[str] | None = None) -> int:
             hyperparams=parse_key_values(args.hyper, "--hyper"),
             vec=args.vec,
             device=args.device,
+            init_from=args.init_from,
         )
         check_writable(args.out, "--out", directory=True)  # before minutes of training, not after
         if args.export:

@@ -66,6 +66,9 @@ class TrainConfig:
             ``learning_rate_final`` (the rate decays linearly from ``learning_rate`` to it over the run)).
         vec: ``"native"`` (the compiled vector env and a scenario pool) or ``"dummy"`` (DummyVecEnv, the old layout).
         device: torch device: ``"cpu"`` (the default for MLP policies), ``"cuda"`` or ``"auto"`` (CUDA if present).
+        init_from: fine-tune: start from this model's policy weights (a shipped agent's name or a model directory
+            holding ``model.zip`` and ``config.yaml``; :mod:`agents.training.init_from`) instead of a fresh policy;
+            None: a fresh one.
     """
 
     algo: str
@@ -86,6 +89,7 @@ class TrainConfig:
     hyperparams: dict[str, Any] = field(default_factory=dict)
     vec: str = "native"
     device: str = "cpu"
+    init_from: str | None = None
 
     def __post_init__(self) -> None:
         if self.vec not in VEC_LAYOUTS:
@@ -117,6 +121,7 @@ class TrainConfig:
         if self.dagger_rounds and self.bc is None:
             raise ValueError(f"dagger_rounds={self.dagger_rounds} needs bc (the expert planner)")
         check_bc_expert(self.bc, self.bc_expert)
+        check_init_from(self.init_from, self.bc)
         if not (isinstance(self.eval_freq, int) and self.eval_freq >= 0):
             raise ValueError(f"eval_freq={self.eval_freq!r} must be an integer >= 0")
         if self.algo in algorithms():
@@ -134,6 +139,20 @@ class TrainConfig:
     def resolved(self) -> dict[str, Any]:
         """The YAML hyperparameters with this run's overrides applied."""
         return {**load_hyperparams(self.algo, self.env_id), **self.hyperparams}
+
+
+def check_init_from(init_from: str | None, bc: str | None) -> None:
+    """Raise ValueError unless ``init_from`` is None or a non-empty name or path, without ``bc`` (cloning would
+    overwrite the weights it starts from)."""
+    if init_from is None:
+        return
+    if not (isinstance(init_from, str) and init_from.strip()):
+        raise ValueError(f"init_from={init_from!r} must be a shipped agent's name or a model directory")
+    if bc is not None:
+        raise ValueError(
+            f"init_from={init_from!r} with bc={bc!r}: cloning would overwrite the weights it starts from; use one "
+            "of the two"
+        )
 
 
 def check_bc_expert(bc: str | None, expert: str | None) -> None:

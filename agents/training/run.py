@@ -33,6 +33,7 @@ from agents.run_lock import run_lock
 from agents.training.bc import pretrain_from_planner
 from agents.training.build import build_model, build_pool, build_vec_env, env_factory, resolve_device
 from agents.training.config import TrainConfig, config_differences
+from agents.training.init_from import initialise_from, read_source
 from agents.training.outputs import read_buffer, save_checkpoint, write_config
 from agents.training.run_state import read, restore
 from agents.training.validation import TqdmCallback, ValidationCallback
@@ -92,6 +93,8 @@ def train(cfg: TrainConfig, out_dir: str | Path, resume: bool = False, progress_
     out.mkdir(parents=True, exist_ok=True)
     with run_lock(out, "uav-train"):
         state = _check_run_dir(cfg, out, resume)
+        if state is None and cfg.init_from is not None:
+            read_source(cfg.init_from)  # a missing or corrupt source: refused before the pool is built
         pool = build_pool(cfg, progress=progress_bar)
         try:
             return _train(cfg, out, state, progress_bar, pool, device)
@@ -122,6 +125,8 @@ def _train(
         restore(read(out / "checkpoints" / state["run_state"]), model, venv, pool, callback)
     if state is None:
         model = build_model(cfg, venv)
+        if cfg.init_from is not None:  # fine-tuning: the source's weights, checked against the run's spaces first
+            initialise_from(model, cfg.algo, cfg.init_from)
         write_config(cfg, out, device)
         if cfg.bc is not None:
             gamma = float(cfg.resolved().get("gamma", 0.99))

@@ -1,0 +1,58 @@
+"""Fine-tuning: a run that starts from another model's policy weights (``uav-train --init-from``) instead of a
+fresh policy or behaviour cloning. The source is read with the safe loader (nothing unpickled); its algorithm and
+its spaces must be the run's."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+from stable_baselines3.common.base_class import BaseAlgorithm
+
+from agents.loader import agent_dir, load_model
+
+
+def read_source(init_from: str) -> tuple[Any, Path, dict[str, Any]]:
+    """(model, directory, config record) of ``init_from``: a shipped agent's name or a model directory (a
+    ``model.zip`` with its ``config.yaml``, e.g. a run exported with ``--export``). A missing or corrupt one raises
+    ValueError naming it."""
+    path = agent_dir(init_from)
+    model, cfg = load_model(path)
+    return model, path, cfg
+
+
+def _same_space(a: gym.Space, b: gym.Space) -> bool:
+    return type(a) is type(b) and a.shape == b.shape and getattr(a, "n", None) == getattr(b, "n", None)
+
+
+def _describe(space: gym.Space) -> str:
+    n = getattr(space, "n", None)
+    return f"{type(space).__name__}({n})" if n is not None else f"{type(space).__name__} of shape {space.shape}"
+
+
+def initialise_from(model: BaseAlgorithm, algo: str, init_from: str) -> None:
+    """Copy the policy weights (actor, critic and, for PPO, the action log-std) of ``init_from`` into ``model``;
+    the optimiser, the step count and the schedules stay the new run's. Raises ValueError naming the source when
+    its algorithm or its observation or action space is not the run's (another env option changes the
+    observation: the message names both shapes)."""
+    source, path, cfg = read_source(init_from)
+    if cfg["algo"] != algo:
+        raise ValueError(f"init_from={init_from!r}: {path} was trained with algo={cfg['algo']!r}, the run is {algo!r}")
+    for what, mine, theirs in (
+        ("observation", model.observation_space, source.observation_space),
+        ("action", model.action_space, source.action_space),
+    ):
+        if not _same_space(mine, theirs):
+            raise ValueError(
+                f"init_from={init_from!r}: its {what} space is {_describe(theirs)}, the run's is {_describe(mine)} "
+                "(the env options "
+                f"that shape the {what}, such as coarse_size or wind_sensor, must be the source's: see its config.yaml)"
+            )
+    try:
+        model.policy.load_state_dict(source.policy.state_dict())
+    except RuntimeError as exc:  # other layer widths (policy_kwargs net_arch)
+        raise ValueError(
+            f"init_from={init_from!r}: its policy network does not fit the run's (policy_kwargs must be the "
+            f"source's {cfg['resolved_hyperparams'].get('policy_kwargs')!r}): {exc}"
+        ) from None
