@@ -111,6 +111,7 @@ nav:
           - "ppo-wind-ctg-many: five times the cloning data (an experiment)": results/ppo-wind-ctg-many.md
           - "ppo-wind-col-decay: a decaying learning rate (an experiment)": results/ppo-wind-col-decay.md
           - "ppo-wind-col-g995: the discount 0.995 (an experiment)": results/ppo-wind-col-g995.md
+          - "ppo-wind-col-tune: col-strong fine-tuned (an experiment)": results/ppo-wind-col-tune.md
           - "maskable-ppo-isaa-wind: the discrete agent trained in wind (an experiment)": results/mppo-isaa-wind.md
   - Guides:
       - Add an environmental effect: guide/add-an-effect.md
