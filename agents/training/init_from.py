@@ -10,6 +10,7 @@ from typing import Any
 import gymnasium as gym
 from stable_baselines3.common.base_class import BaseAlgorithm
 
+from agents.fingerprint import file_digest
 from agents.loader import agent_dir, load_model
 
 
@@ -31,11 +32,12 @@ def _describe(space: gym.Space) -> str:
     return f"{type(space).__name__}({n})" if n is not None else f"{type(space).__name__} of shape {space.shape}"
 
 
-def initialise_from(model: BaseAlgorithm, algo: str, init_from: str) -> None:
+def initialise_from(model: BaseAlgorithm, algo: str, init_from: str) -> dict[str, str]:
     """Copy the policy weights (actor, critic and, for PPO, the action log-std) of ``init_from`` into ``model``;
-    the optimiser, the step count and the schedules stay the new run's. Raises ValueError naming the source when
-    its algorithm or its observation or action space is not the run's (another env option changes the
-    observation: the message names both shapes)."""
+    the optimiser, the step count and the schedules stay the new run's. Returns what the run started from (the
+    source as given, and ``sha256:<16 hex>`` of its ``model.zip``), for the run directory's ``init_from.json``.
+    Raises ValueError naming the source when its algorithm or its observation or action space is not the run's
+    (another env option changes the observation: the message names both shapes)."""
     source, path, cfg = read_source(init_from)
     if cfg["algo"] != algo:
         raise ValueError(f"init_from={init_from!r}: {path} was trained with algo={cfg['algo']!r}, the run is {algo!r}")
@@ -46,8 +48,8 @@ def initialise_from(model: BaseAlgorithm, algo: str, init_from: str) -> None:
         if not _same_space(mine, theirs):
             raise ValueError(
                 f"init_from={init_from!r}: its {what} space is {_describe(theirs)}, the run's is {_describe(mine)} "
-                "(the env options "
-                f"that shape the {what}, such as coarse_size or wind_sensor, must be the source's: see its config.yaml)"
+                f"(the env options that shape the {what}, such as coarse_size or wind_sensor, must be the source's: "
+                "see its config.yaml)"
             )
     try:
         model.policy.load_state_dict(source.policy.state_dict())
@@ -56,3 +58,4 @@ def initialise_from(model: BaseAlgorithm, algo: str, init_from: str) -> None:
             f"init_from={init_from!r}: its policy network does not fit the run's (policy_kwargs must be the "
             f"source's {cfg['resolved_hyperparams'].get('policy_kwargs')!r}): {exc}"
         ) from None
+    return {"init_from": init_from, "model_sha256": file_digest(path / "model.zip")}

@@ -126,7 +126,9 @@ def _train(
     if state is None:
         model = build_model(cfg, venv)
         if cfg.init_from is not None:  # fine-tuning: the source's weights, checked against the run's spaces first
-            initialise_from(model, cfg.algo, cfg.init_from)
+            source = initialise_from(model, cfg.algo, cfg.init_from)
+            with atomic_path(out / "init_from.json") as tmp:
+                tmp.write_text(json.dumps(source, indent=1))
         write_config(cfg, out, device)
         if cfg.bc is not None:
             gamma = float(cfg.resolved().get("gamma", 0.99))

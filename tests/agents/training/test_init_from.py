@@ -4,8 +4,13 @@ them, before anything is trained."""
 
 from __future__ import annotations
 
+import hashlib
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
+import yaml
 
 from agents.loader import load_model
 from agents.training.build import build_model, build_vec_env
@@ -68,13 +73,14 @@ def load_model_zip(path):
 
 
 def test_the_fine_tuned_run_records_its_source_and_is_deterministic(source, tmp_path):
-    import yaml
-
     a = load_model_zip(train(config(init_from=source), tmp_path / "a"))
     b = load_model_zip(train(config(init_from=source), tmp_path / "b"))
     np.testing.assert_array_equal(_params(a), _params(b))
     saved = yaml.safe_load((tmp_path / "a" / "config.yaml").read_text())
     assert saved["config"]["init_from"] == source
+    started = json.loads((tmp_path / "a" / "init_from.json").read_text())
+    digest = hashlib.sha256((Path(source) / "model.zip").read_bytes()).hexdigest()[:16]
+    assert started == {"init_from": source, "model_sha256": f"sha256:{digest}"}
 
 
 def test_cloning_and_init_from_together_are_refused():
