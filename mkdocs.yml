@@ -85,6 +85,7 @@ nav:
       - "How ppo-wind was trained": results/ppo-wind.md
       - "How ppo-wind-s3 was trained": results/ppo-wind-s3.md
       - "How ppo-wind-col-strong was trained": results/ppo-wind-col-strong.md
+      - "How ppo-wind-col-shielded was trained": results/ppo-wind-col-shielded.md
       - "How ppo-sensor was trained": results/ppo-sensor.md
       - "How maskable-ppo-isaa-sensor was trained": results/mppo-isaa-sensor.md
       - "What shaping and warm starts buy": results/shaping-study.md
