@@ -36,13 +36,12 @@ def action_noise(spec: Any, action_space: Any) -> NormalActionNoise | None:
 def learning_rate(hyper: dict[str, Any]) -> Any:
     """SB3's ``learning_rate`` of the hyperparameters: the constant ``learning_rate`` (the algorithm's default
     where there is none: None), or with the run key ``learning_rate_final`` a linear decay from ``learning_rate``
-    at the run's first step to ``learning_rate_final`` at its last (SB3's ``LinearSchedule`` of the progress)."""
+    at the run's first step to ``learning_rate_final`` at its last (SB3's ``LinearSchedule`` of the progress; the
+    pair is checked by ``agents.training.config.check_learning_rate_final``)."""
     lr = hyper.get("learning_rate")
     final = hyper.get("learning_rate_final")
     if final is None:
         return lr
-    if lr is None:
-        raise ValueError(f"hyperparameter learning_rate_final={final!r} needs learning_rate (the rate it decays from)")
     from stable_baselines3.common.utils import LinearSchedule
 
     return LinearSchedule(float(lr), float(final), 1.0)

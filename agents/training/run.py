@@ -93,18 +93,24 @@ def train(cfg: TrainConfig, out_dir: str | Path, resume: bool = False, progress_
     out.mkdir(parents=True, exist_ok=True)
     with run_lock(out, "uav-train"):
         state = _check_run_dir(cfg, out, resume)
-        if state is None and cfg.init_from is not None:
-            read_source(cfg.init_from)  # a missing or corrupt source: refused before the pool is built
+        # a missing or corrupt fine-tuning source: refused before the pool is built (and read once)
+        source = read_source(cfg.init_from) if state is None and cfg.init_from is not None else None
         pool = build_pool(cfg, progress=progress_bar)
         try:
-            return _train(cfg, out, state, progress_bar, pool, device)
+            return _train(cfg, out, state, progress_bar, pool, device, source)
         finally:
             if pool is not None:
                 pool.close()
 
 
 def _train(
-    cfg: TrainConfig, out: Path, state: dict[str, Any] | None, progress_bar: bool, pool: Any, device: str
+    cfg: TrainConfig,
+    out: Path,
+    state: dict[str, Any] | None,
+    progress_bar: bool,
+    pool: Any,
+    device: str,
+    source: Any = None,
 ) -> Path:
     venv = build_vec_env(cfg, pool)
     curve: list[dict[str, float]] = []
@@ -126,9 +132,9 @@ def _train(
     if state is None:
         model = build_model(cfg, venv)
         if cfg.init_from is not None:  # fine-tuning: the source's weights, checked against the run's spaces first
-            source = initialise_from(model, cfg.algo, cfg.init_from)
+            started = initialise_from(model, cfg.algo, cfg.init_from, source)
             with atomic_path(out / "init_from.json") as tmp:
-                tmp.write_text(json.dumps(source, indent=1))
+                tmp.write_text(json.dumps(started, indent=1))
         write_config(cfg, out, device)
         if cfg.bc is not None:
             gamma = float(cfg.resolved().get("gamma", 0.99))
