@@ -15,7 +15,8 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from agents.algorithms import action_noise, algorithms, learning_rate, policy_kwargs
 from agents.shaping import potential_arrays, shaping_wrapper
-from agents.training.config import RUN_KEYS, TrainConfig
+from agents.training.config import RUN_KEYS, TrainConfig, shielded_envs
+from agents.training.mixed_vec import ShieldMixVecEnv
 from agents.training.pool import PoolConfig, ScenarioPool, usable_cache_dir
 from agents.training.sb3_vec import NativeVecEnv
 from uav_env.envs.vector import UAVTerrainDiscreteVectorEnv, UAVTerrainVectorEnv
@@ -38,16 +39,31 @@ def env_factory(cfg: TrainConfig, rank: int) -> Callable[[], gym.Env]:
 
 def build_vec_env(cfg: TrainConfig, pool: Any = None) -> VecEnv:
     """``n_envs`` envs, env k seeded with ``seed + k``: the native vector env over ``pool`` (or over the fixed
-    scenario of ``env_kwargs``) for ``vec="native"``, else a DummyVecEnv of single envs."""
+    scenario of ``env_kwargs``) for ``vec="native"`` (with the run key ``shield_share``, the last
+    ``round(n_envs * shield_share)`` of them with the shield and the others without:
+    :class:`agents.training.mixed_vec.ShieldMixVecEnv`), else a DummyVecEnv of single envs."""
     hp = cfg.resolved()
     n = int(hp.get("n_envs", 1))
     if cfg.vec == "dummy":
         venv = DummyVecEnv([env_factory(cfg, k) for k in range(n)])
         venv.seed(cfg.seed)
         return venv
+    share = hp.get("shield_share")
+    if share is None:
+        venv: VecEnv = _native(cfg, pool, n, dict(cfg.env_kwargs))
+    else:
+        k = shielded_envs(n, share)
+        plain = _native(cfg, pool, n - k, {**cfg.env_kwargs, "shield_legs": 0})
+        venv = ShieldMixVecEnv(plain, _native(cfg, pool, k, dict(cfg.env_kwargs)))
+    venv.seed(cfg.seed)
+    return venv
+
+
+def _native(cfg: TrainConfig, pool: Any, n: int, kwargs: dict[str, Any]) -> NativeVecEnv:
+    """The native vector env of ``n`` envs with the env options ``kwargs`` (over ``pool`` where there is one)."""
     from gymnasium.vector import AutoresetMode
 
-    kwargs = dict(cfg.env_kwargs)
+    hp = cfg.resolved()
     max_steps = int(kwargs.pop("max_steps", 1000))
     cls = UAVTerrainDiscreteVectorEnv if cfg.env_id == "UAVTerrainDiscrete-v0" else UAVTerrainVectorEnv
     gamma = float(hp.get("gamma", 0.99))
@@ -68,9 +84,7 @@ def build_vec_env(cfg: TrainConfig, pool: Any = None) -> VecEnv:
         **extra,
         **kwargs,
     )
-    venv = NativeVecEnv(v)
-    venv.seed(cfg.seed)
-    return venv
+    return NativeVecEnv(v)
 
 
 def build_pool(cfg: TrainConfig, progress: bool = False) -> Any:

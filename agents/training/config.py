@@ -22,7 +22,16 @@ VEC_LAYOUTS = ("native", "dummy")
 DEVICES = ("cpu", "cuda", "auto")
 BC_EXPERTS = ("plan", "cost-to-go")
 # YAML keys that configure the run, not the algorithm's constructor
-RUN_KEYS = ("n_envs", "policy", "action_noise", "pool_size", "pool_refresh", "torch_threads", "learning_rate_final")
+RUN_KEYS = (
+    "n_envs",
+    "policy",
+    "action_noise",
+    "pool_size",
+    "pool_refresh",
+    "torch_threads",
+    "learning_rate_final",
+    "shield_share",
+)
 
 
 def load_hyperparams(algo: str, env_id: str) -> dict[str, Any]:
@@ -63,7 +72,9 @@ class TrainConfig:
         checkpoint_freq: timesteps between checkpoints.
         hyperparams: YAML overrides merged over ``agents/configs/<algo>.yaml`` (with the run keys ``n_envs``,
             ``pool_size``, ``pool_refresh`` (scenarios replaced between rollouts), ``torch_threads``,
-            ``learning_rate_final`` (the rate decays linearly from ``learning_rate`` to it over the run)).
+            ``learning_rate_final`` (the rate decays linearly from ``learning_rate`` to it over the run),
+            ``shield_share`` (with ``env_kwargs`` ``shield_legs``: the share of the envs that fly with the shield,
+            the others without; :mod:`agents.training.mixed_vec`)).
         vec: ``"native"`` (the compiled vector env and a scenario pool) or ``"dummy"`` (DummyVecEnv, the old layout).
         device: torch device: ``"cpu"`` (the default for MLP policies), ``"cuda"`` or ``"auto"`` (CUDA if present).
         init_from: fine-tune: start from this model's policy weights (a shipped agent's name or a model directory
@@ -127,6 +138,7 @@ class TrainConfig:
         if self.algo in algorithms():
             check_hyperparams(self.algo, self.hyperparams)
             check_learning_rate_final(self.resolved())
+            check_shield_share(self.resolved(), self.env_kwargs, self.vec, self.env_id)
         check_env_kwargs(self.env_id, self.env_kwargs)
         random = self.env_kwargs.get("scenario", "random") == "random"
         if self.vec == "native" and random and self.env_kwargs.get("wind") is not None:
@@ -202,6 +214,35 @@ def check_learning_rate_final(hyper: dict[str, Any]) -> None:
         raise ValueError(
             f"hyperparameter learning_rate_final={final!r} (the linear decay's last rate) must be a number in "
             f"[0, learning_rate={lr!r}]"
+        )
+
+
+def shielded_envs(n_envs: int, share: float) -> int:
+    """How many of ``n_envs`` envs fly with the shield at ``shield_share`` ``share``: ``round(n_envs * share)``."""
+    return round(n_envs * share)
+
+
+def check_shield_share(hyper: dict[str, Any], env_kwargs: dict[str, Any], vec: str, env_id: str) -> None:
+    """Raise ValueError unless the run key ``shield_share`` is absent, or a number in (0, 1) that leaves at least
+    one env with the shield and one without, in the native layout of the continuous env with ``shield_legs`` set."""
+    share = hyper.get("shield_share")
+    if share is None:
+        return
+    if not (isinstance(share, int | float) and not isinstance(share, bool) and 0.0 < share < 1.0):
+        raise ValueError(f"hyperparameter shield_share={share!r} (the share of envs with the shield) must be in (0, 1)")
+    legs = env_kwargs.get("shield_legs", 0)
+    if env_id != "UAVTerrain-v0" or vec != "native" or not legs:
+        raise ValueError(
+            f"hyperparameter shield_share={share!r} needs the continuous env (UAVTerrain-v0, got {env_id!r}) in the "
+            f"native layout (got vec={vec!r}) with the env option shield_legs >= 1 (got {legs!r}): "
+            "--env-kwarg shield_legs=3"
+        )
+    n = hyper.get("n_envs", 1)
+    k = shielded_envs(n, share)
+    if not 1 <= k < n:
+        raise ValueError(
+            f"hyperparameter shield_share={share!r} of n_envs={n} gives {k} shielded envs; it must leave at least "
+            "one env with the shield and one without"
         )
 
 

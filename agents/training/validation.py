@@ -16,9 +16,9 @@ from stable_baselines3.common.callbacks import BaseCallback
 import agents.shaping  # noqa: F401  (registers the planner fields of field_sensor)
 from agents.benchmark.suites import SuiteEntry, suite
 from agents.training.config import TrainConfig
+from agents.training.mixed_vec import NATIVE_LAYOUTS
 from agents.training.outputs import save_checkpoint, write_curve
 from agents.training.run_state import capture
-from agents.training.sb3_vec import NativeVecEnv
 from uav_env.envs.env import EnvConfig
 from uav_env.envs.pool import WorldPool
 from uav_env.envs.vector import UAVTerrainDiscreteVectorEnv, UAVTerrainVectorEnv
@@ -89,14 +89,14 @@ class ValidationCallback(BaseCallback):
     def boundary_state(self) -> dict[str, Any] | None:
         """The run state of the end of training, as the next rollout boundary would checkpoint it (the pool
         refreshed first), so that a longer run resumed from it equals one that never stopped."""
-        if self.pool is not None and isinstance(self.model.get_env(), NativeVecEnv):
+        if self.pool is not None and isinstance(self.model.get_env(), NATIVE_LAYOUTS):
             self.pool.refresh()
         return self._run_state()
 
     def _run_state(self) -> dict[str, Any] | None:
         """What an exact resume needs beside the model (the native layout only)."""
         venv = self.model.get_env()
-        if not isinstance(venv, NativeVecEnv):
+        if not isinstance(venv, NATIVE_LAYOUTS):
             return None
 
         return capture(self.model, venv, self.pool, self)
