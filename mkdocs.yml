@@ -113,6 +113,13 @@ nav:
           - "ppo-wind-col-decay: a decaying learning rate (an experiment)": results/ppo-wind-col-decay.md
           - "ppo-wind-col-g995: the discount 0.995 (an experiment)": results/ppo-wind-col-g995.md
           - "ppo-wind-col-tune: col-strong fine-tuned (an experiment)": results/ppo-wind-col-tune.md
+          - "ppo-wind-col-mixed: the shield in half the envs (picked, not confirmed)": results/ppo-wind-col-mixed.md
+          - "ppo-wind-col-mixed-b: from col-shielded (an experiment)": results/ppo-wind-col-mixed-b.md
+          - "ppo-wind-col-mixed-c: the shield in a quarter (an experiment)": results/ppo-wind-col-mixed-c.md
+          - "ppo-wind-col-mixed-d: seed 4 (an experiment)": results/ppo-wind-col-mixed-d.md
+          - "ppo-wind-col-mixed-e: mixed fine-tuned on (an experiment)": results/ppo-wind-col-mixed-e.md
+          - "ppo-wind-col-mixed-f: the shield in three quarters (an experiment)": results/ppo-wind-col-mixed-f.md
+          - "ppo-wind-col-mixed-h: 10M steps (an experiment)": results/ppo-wind-col-mixed-h.md
           - "maskable-ppo-isaa-wind: the discrete agent trained in wind (an experiment)": results/mppo-isaa-wind.md
   - Guides:
       - Add an environmental effect: guide/add-an-effect.md
