@@ -132,7 +132,7 @@ def _train(
     if state is None:
         model = build_model(cfg, venv)
         if cfg.init_from is not None:  # fine-tuning: the source's weights, checked against the run's spaces first
-            started = initialise_from(model, cfg.algo, cfg.init_from, source)
+            started = initialise_from(model, cfg.algo, cfg.init_from, source, cfg.env_kwargs)
             with atomic_path(out / "init_from.json") as tmp:
                 tmp.write_text(json.dumps(started, indent=1))
         write_config(cfg, out, device)

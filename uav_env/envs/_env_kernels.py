@@ -76,6 +76,7 @@ C_WIND = _CFG["C_WIND"]  # the wind sensor
 C_WPC, C_WPATCH = _CFG["C_WPC"], _CFG["C_WPATCH"]  # the wind patch: its size c, its first slot
 C_WCOL = _CFG["C_WCOL"]  # the wind column
 C_CLIMB = _CFG["C_CLIMB"]  # the climb sensor
+C_SHIELDOBS = _CFG["C_SHIELDOBS"]  # the shield sensor (whether C_SHIELD is on)
 C_OPTIONS = _CFG["C_OPTIONS"]  # the number of optional slots (0: observe_options is not called)
 C_SHIELD = _CFG["C_SHIELD"]  # the continuous action's safety shield: legs of look-ahead (0: off; _shield_kernel)
 C_DEAD = _CFG["C_DEAD"]  # the discrete env's dead-end masks: also mask moves into dead ends of the potential (0/1)

@@ -30,6 +30,7 @@ from uav_env.envs._env_kernels import (
     C_SENSOR,
     C_SHAPE,
     C_SHIELD,
+    C_SHIELDOBS,
     C_TURB,
     C_WCOL,
     C_WIND,
@@ -382,6 +383,8 @@ def observe_options(fpar, ipar, heights, phi, cfg, wst, e, w, x, y, z, psi, a0, 
         _wind_column(fpar, ipar, heights, cfg, w, x, y, z, cf, sf, t, out)
     if cfg[C_CLIMB] != 0.0:  # the climb the terrain ahead demands, along five bearings
         _climb_sensor(fpar, ipar, heights, w, x, y, z, psi, out, int(cfg[C_CLIMB]))
+    if cfg[C_SHIELDOBS] != 0.0:  # whether the safety shield checks the actions
+        out[int(cfg[C_SHIELDOBS])] = 1.0 if cfg[C_SHIELD] > 0.0 else 0.0
     if cfg[C_WIND] != 0.0:  # the wind the UAV meets, in its frame, over the airspeed
         at = int(cfg[C_WIND])
         weather = cfg[C_TURB] != 0.0 or cfg[C_GUST] != 0.0

@@ -371,6 +371,26 @@ OPTIONS: tuple[Option, ...] = (
             ),
         ),
     ),
+    Option(
+        "shield_sensor",
+        "bool",
+        False,
+        _is_bool,
+        "True or False",
+        "append one slot saying whether the env's safety shield is on (`shield_legs` > 0)",
+        groups=(
+            SlotGroup(
+                "shield_sensor",
+                lambda o: 1 if o.shield_sensor else 0,
+                0,
+                1,
+                "1 where the env's safety shield checks the actions (`shield_legs` > 0), 0 where it does not (always "
+                "in the discrete env): a policy trained in both can fly each way",
+                "1",
+                at="C_SHIELDOBS",
+            ),
+        ),
+    ),
 )
 
 OPTION = {o.name: o for o in OPTIONS}
@@ -403,6 +423,7 @@ CFG_LAYOUT: tuple[str, ...] = (
     "C_GUST",  # where the discrete gusts' parameters start in cfg, after the named entries (0: none)
     "C_WCOL",  # first slot of the wind column (0: off)
     "C_CLIMB",  # first slot of the climb sensor (0: off)
+    "C_SHIELDOBS",  # the slot of the shield sensor (0: off)
 )
 CFG_INDEX: dict[str, int] = {name: i for i, name in enumerate(CFG_LAYOUT)}
 N_CFG = len(CFG_LAYOUT)

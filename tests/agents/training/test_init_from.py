@@ -111,3 +111,25 @@ def test_a_source_of_other_spaces_or_network_or_algorithm_is_refused_naming_it(s
     discrete = config("UAVTerrainDiscrete-v0", init_from=source)
     with pytest.raises(ValueError, match=r"its observation space|its action space"):
         initialise_from(build_model(discrete, build_vec_env(discrete)), "ppo", source)
+
+
+def test_a_source_without_the_shield_sensor_is_widened_and_flies_as_before(source):
+    sensed = {**ENV, "shield_sensor": True, "shield_legs": 3}
+    cfg = config(env_kwargs=sensed, init_from=source)
+    model = build_model(cfg, build_vec_env(cfg))
+    initialise_from(model, "ppo", source, env_kwargs=sensed)
+    src, _ = load_model(source)
+    rng = np.random.default_rng(3)
+    obs = rng.uniform(-1, 1, (16, src.observation_space.shape[0])).astype(np.float32)
+    for flag in (0.0, 1.0):  # a zero weight on the new slot: the same actions and values whatever it reads
+        wide = np.concatenate([obs, np.full((16, 1), flag, np.float32)], axis=1)
+        a_new, a_src = model.predict(wide, deterministic=True)[0], src.predict(obs, deterministic=True)[0]
+        np.testing.assert_allclose(a_new, a_src, rtol=1e-5, atol=1e-7)  # float sums of 252 and 251 terms
+        v_new = model.policy.predict_values(model.policy.obs_to_tensor(wide)[0]).detach().numpy()
+        v_src = src.policy.predict_values(src.policy.obs_to_tensor(obs)[0]).detach().numpy()
+        np.testing.assert_allclose(v_new, v_src, rtol=1e-5, atol=1e-7)
+    # the sensor together with another new option is not a widening: the observation spaces are compared
+    both = {**sensed, "last_action": True}
+    other = config(env_kwargs=both, init_from=source)
+    with pytest.raises(ValueError, match=r"its observation space is Box of shape \(251,\), the run's is Box of shape"):
+        initialise_from(build_model(other, build_vec_env(other)), "ppo", source, env_kwargs=both)

@@ -59,6 +59,7 @@ ENV_KWARGS = [  # the public env kwargs, in order (the error for an unknown one 
     "wind_patch",
     "wind_column",
     "climb_sensor",
+    "shield_sensor",
     "dead_end_masks",
     "shield_legs",
     "goal_bonus",
