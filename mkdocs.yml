@@ -120,6 +120,8 @@ nav:
           - "ppo-wind-col-mixed-e: mixed fine-tuned on (an experiment)": results/ppo-wind-col-mixed-e.md
           - "ppo-wind-col-mixed-f: the shield in three quarters (an experiment)": results/ppo-wind-col-mixed-f.md
           - "ppo-wind-col-mixed-h: 10M steps (an experiment)": results/ppo-wind-col-mixed-h.md
+          - "ppo-wind-col-mode: the mix with the shield sensor (an experiment)": results/ppo-wind-col-mode.md
+          - "ppo-wind-col-mode-b: the sensor, from col-shielded (an experiment)": results/ppo-wind-col-mode-b.md
           - "maskable-ppo-isaa-wind: the discrete agent trained in wind (an experiment)": results/mppo-isaa-wind.md
   - Guides:
       - Add an environmental effect: guide/add-an-effect.md
