@@ -34,14 +34,20 @@ def curve_markdown(run_dir: Path, title: str, command: str | None) -> str:
         f"layout `{conf.get('vec', 'dummy')}`; env options `{conf.get('env_kwargs')}`; hyperparameters "
         f"`{cfg.get('resolved_hyperparams')}`. Validation: {conf.get('eval_scenarios')} windows pooled over the "
         "training DEMs; wall time from the start of the run (pool, cloning and DAgger included).",
+    ]
+    mixed = bool(rows) and all(r.get("success_plain") not in (None, "") for r in rows)  # a shield mix's run
+    if mixed:
+        lines[-1] += " With the shield in part of the envs each window is flown plain and shielded."
+    lines += [
         "",
-        "| env steps | wall time (s) | validation success | mean return |",
-        "|---:|---:|---:|---:|",
+        "| env steps | wall time (s) | validation success | mean return |" + (" plain | shielded |" if mixed else ""),
+        "|---:|---:|---:|---:|" + ("---:|---:|" if mixed else ""),
     ]
     for r in rows:
         wall = r.get("wall_s") or "-"
         steps, success, ret = float(r["timesteps"]), float(r["success_rate"]), float(r["mean_return"])
-        lines.append(f"| {steps:,.0f} | {wall} | {success:.2f} | {ret:.1f} |")
+        both = f" {float(r['success_plain']):.2f} | {float(r['success_shielded']):.2f} |" if mixed else ""
+        lines.append(f"| {steps:,.0f} | {wall} | {success:.2f} | {ret:.1f} |{both}")
     return "\n".join(lines) + "\n"
 
 

@@ -21,12 +21,14 @@ from agents.training.run_state import SUFFIX, write
 from uav_env.io.atomic import atomic_path
 
 CURVE_FIELDS = ["timesteps", "wall_s", "mean_return", "success_rate"]
+MIX_CURVE_FIELDS = ["success_plain", "success_shielded"]  # a shield mix's validation: each way it flies
 
 
 def write_curve(out_dir: Path, curve: list[dict[str, float]]) -> None:
     """``learning_curve.csv``, rewritten atomically."""
     with atomic_path(out_dir / "learning_curve.csv") as tmp, open(tmp, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=CURVE_FIELDS, extrasaction="ignore")
+        fields = CURVE_FIELDS + [k for k in MIX_CURVE_FIELDS if any(k in row for row in curve)]
+        w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
         w.writeheader()
         w.writerows(curve)
 

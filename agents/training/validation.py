@@ -29,7 +29,8 @@ from uav_env.world.generator import GeneratorConfig
 
 class ValidationCallback(BaseCallback):
     """Evaluates the model on the first scenarios of the validation suite every ``eval_freq`` steps, appends
-    (timesteps, wall seconds, mean return, success rate) to the learning curve, writes checkpoints atomically and
+    (timesteps, wall seconds, mean return, success rate; with ``shield_share`` each window flown plain and
+    shielded, their pooled rate and each one's) to the learning curve, writes checkpoints atomically and
     refreshes the scenario pool. All of it at rollout boundaries, after the update (``_on_rollout_start`` comes
     after ``train()``), so a checkpoint holds the model of its step count and a curve point the model it names."""
 
@@ -111,12 +112,21 @@ class ValidationCallback(BaseCallback):
 
         if self._entries is None:
             self._entries = validation_entries(self.cfg)
-        returns, success = evaluate_batch(self.model, [e.scenario for e in self._entries], self.cfg)
+        scenarios = [e.scenario for e in self._entries]
+        mixed = bool(self.cfg.resolved().get("shield_share"))
+        # a shield mix validates both ways it flies (each window plain, then shielded): its score is both
+        returns, success = evaluate_batch(self.model, scenarios, self.cfg, shield_legs=0 if mixed else None)
+        extra: dict[str, float] = {}
+        if mixed:
+            returns_s, success_s = evaluate_batch(self.model, scenarios, self.cfg)
+            extra = {"success_plain": float(np.mean(success)), "success_shielded": float(np.mean(success_s))}
+            returns, success = np.concatenate([returns, returns_s]), np.concatenate([success, success_s])
         row = {
             "timesteps": float(self.model.num_timesteps),
             "wall_s": round(self.wall_s(), 3),
             "mean_return": float(np.mean(returns)),
             "success_rate": float(np.mean(success)),
+            **extra,
         }
         self.curve.append(row)
         write_curve(self.out_dir, self.curve)
@@ -189,13 +199,18 @@ def _eval_kwargs(cfg: TrainConfig) -> dict[str, Any]:
     return {k: v for k, v in cfg.env_kwargs.items() if k not in ("scenario", "dem", "generator")}
 
 
-def evaluate_batch(model: Any, scenarios: list[Any], cfg: TrainConfig) -> tuple[np.ndarray, np.ndarray]:
+def evaluate_batch(
+    model: Any, scenarios: list[Any], cfg: TrainConfig, shield_legs: int | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """(returns, success) of one deterministic episode per scenario, all stepped together in the native vector
-    env (env i pinned to scenario i, the run's observation options, no shaping: the env's own reward)."""
+    env (env i pinned to scenario i, the run's observation options, no shaping: the env's own reward).
+    ``shield_legs``: the safety shield flown (None: the run's ``env_kwargs``; 0: off)."""
     from gymnasium.vector import AutoresetMode
 
     discrete = cfg.env_id == "UAVTerrainDiscrete-v0"
     kwargs = _eval_kwargs(cfg)
+    if shield_legs is not None:
+        kwargs["shield_legs"] = shield_legs
     max_steps = int(kwargs.pop("max_steps", 1000))
     cls = UAVTerrainDiscreteVectorEnv if discrete else UAVTerrainVectorEnv
     sensing = EnvConfig.from_kwargs({**kwargs, "max_steps": max_steps})  # the run's observation (its sensor too)

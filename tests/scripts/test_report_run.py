@@ -34,3 +34,15 @@ def test_the_page_names_the_expert_and_quotes_the_curve(tmp_path) -> None:
     assert "| 409,600 | 50.0 | 0.81 | -90.0 |" in page and page.startswith("# A run\n")
     plain = mod.curve_markdown(_run(tmp_path), "A run", None)
     assert "bc `isaa` (60 episodes, 5 DAgger rounds), " in plain and "Trained by" not in plain
+
+
+def test_a_shield_mix_page_shows_both_ways_it_flies(tmp_path) -> None:
+    mod = _module()
+    run = _run(tmp_path)
+    (run / "learning_curve.csv").write_text(
+        "timesteps,wall_s,mean_return,success_rate,success_plain,success_shielded\n0.0,5.0,-50.0,0.75,0.6,0.9\n"
+    )
+    page = mod.curve_markdown(run, "A mix", None)
+    assert "| env steps | wall time (s) | validation success | mean return | plain | shielded |" in page
+    assert "| 0 | 5.0 | 0.75 | -50.0 | 0.60 | 0.90 |" in page and "flown plain and shielded" in page
+    assert "| plain |" not in mod.curve_markdown(_run(tmp_path), "One", None)

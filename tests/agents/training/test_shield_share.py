@@ -29,8 +29,8 @@ def config(env_kwargs: dict, **kw) -> TrainConfig:
         seed=kw.pop("seed", 5),
         env_kwargs=env_kwargs,
         shaping=kw.pop("shaping", None),
-        eval_freq=0,
-        eval_scenarios=1,
+        eval_freq=kw.pop("eval_freq", 0),
+        eval_scenarios=kw.pop("eval_scenarios", 1),
         checkpoint_freq=128,
         hyperparams={**HYPER, **kw.pop("hyperparams", {})},
         **kw,
@@ -134,3 +134,42 @@ def test_a_checkpoint_of_one_layout_is_not_restored_into_the_other() -> None:
     single.reset()
     with pytest.raises(ValueError, match=r"not a shield mix.s"):
         mix.set_state(single.get_state())
+
+
+def test_a_mixed_run_validates_both_ways_it_flies(tmp_path, monkeypatch) -> None:
+    import csv
+
+    from agents.training.validation import evaluate_batch, validation_entries
+
+    monkeypatch.setenv("UAV_POOL_CACHE", str(tmp_path / "cache"))
+    hyper = {"shield_share": 0.5, "pool_size": 3, "pool_refresh": 1}
+    # with the shield sensor the policy sees which way it flies, so the two modes fly apart even where the shield
+    # would not override an action
+    cfg = config(POOLED | {"shield_sensor": True}, timesteps=256, hyperparams=hyper, eval_freq=128, eval_scenarios=3)
+    train(cfg, tmp_path / "mix")
+    with open(tmp_path / "mix" / "learning_curve.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert rows and all(set(r) >= {"success_plain", "success_shielded"} for r in rows)
+    for r in rows:  # each of the 3 windows flown plain and shielded: the rate is the mean of the two
+        plain, shielded = float(r["success_plain"]), float(r["success_shielded"])
+        assert float(r["success_rate"]) == pytest.approx((plain + shielded) / 2)
+        assert {3 * plain, 3 * shielded} <= {0.0, 1.0, 2.0, 3.0}
+    # the two modes are the env's shield off and on (evaluate_batch's override), not two runs of one
+    model = _model(tmp_path / "mix")
+    scenarios = [e.scenario for e in validation_entries(cfg)]
+    off, on = evaluate_batch(model, scenarios, cfg, shield_legs=0), evaluate_batch(model, scenarios, cfg)
+    assert float(rows[-1]["success_plain"]) == pytest.approx(off[1].mean())
+    assert float(rows[-1]["success_shielded"]) == pytest.approx(on[1].mean())
+    assert not np.array_equal(off[0], on[0])  # two ways of flying, not one flown twice
+    assert float(rows[-1]["mean_return"]) == pytest.approx(np.concatenate([off[0], on[0]]).mean())
+    # a run without the mix keeps the four columns
+    one = config(POOLED, timesteps=256, hyperparams={"pool_size": 3, "pool_refresh": 1}, eval_freq=128)
+    train(one, tmp_path / "one")
+    with open(tmp_path / "one" / "learning_curve.csv") as f:
+        assert next(csv.reader(f)) == ["timesteps", "wall_s", "mean_return", "success_rate"]
+
+
+def _model(run):
+    from stable_baselines3 import PPO
+
+    return PPO.load(run / "model.zip", device="cpu")
