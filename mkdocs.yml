@@ -122,6 +122,12 @@ nav:
           - "ppo-wind-col-mixed-h: 10M steps (an experiment)": results/ppo-wind-col-mixed-h.md
           - "ppo-wind-col-mode: the mix with the shield sensor (an experiment)": results/ppo-wind-col-mode.md
           - "ppo-wind-col-mode-b: the sensor, from col-shielded (an experiment)": results/ppo-wind-col-mode-b.md
+          - "ppo-wind-col-mode-c: mode-b fine-tuned on (an experiment)": results/ppo-wind-col-mode-c.md
+          - "ppo-wind-col-mode-d: the sensor, 10M steps (an experiment)": results/ppo-wind-col-mode-d.md
+          - "ppo-wind-col-mode-e: the sensor, a quarter shielded (picked, not confirmed)": results/ppo-wind-col-mode-e.md
+          - "ppo-wind-col-mode-f: the sensor, learning rate 3e-4 (an experiment)": results/ppo-wind-col-mode-f.md
+          - "ppo-wind-col-mode-g: the sensor, 37.5 % shielded (an experiment)": results/ppo-wind-col-mode-g.md
+          - "ppo-wind-col-mode-h: mode-e with seed 5 (picked, not confirmed)": results/ppo-wind-col-mode-h.md
           - "maskable-ppo-isaa-wind: the discrete agent trained in wind (an experiment)": results/mppo-isaa-wind.md
   - Guides:
       - Add an environmental effect: guide/add-an-effect.md
