@@ -3,10 +3,10 @@ by side, the first ``n - k`` envs flying plain and the last ``k`` with the conti
 (``EnvConfig.shield_legs``), stepped as one (run key ``shield_share``: ``k = round(n_envs * shield_share)``).
 
 A policy trained only plain loops where the shield pushes it off its states; one trained only shielded leans on the
-shield and flies plain into terrain. Both halves here draw from the same scenario pool and see the same
-observation (the policy cannot tell which half it flies in), so one policy learns to fly plain and to recover where
-the shield overrides it. Env ``i`` of the whole is env ``i`` (plain) or ``i - (n - k)`` (shielded) of its half,
-seeded ``seed + i`` as in :class:`agents.training.sb3_vec.NativeVecEnv`.
+shield and flies plain into terrain. Both halves here draw from the same scenario pool, so one policy learns to fly
+plain and to recover where the shield overrides it; it tells the halves apart only with the observation option
+``shield_sensor`` (1 in the shielded half). Env ``i`` of the whole is env ``i`` (plain) or ``i - (n - k)`` (shielded)
+of its half, seeded ``seed + i`` as in :class:`agents.training.sb3_vec.NativeVecEnv`.
 """
 
 from __future__ import annotations
