@@ -114,7 +114,7 @@ class ValidationCallback(BaseCallback):
             self._entries = validation_entries(self.cfg)
         scenarios = [e.scenario for e in self._entries]
         mixed = bool(self.cfg.resolved().get("shield_share"))
-        # a shield mix validates both ways it flies (each window plain, then shielded): its score is both
+        # a shield mix validates both ways it flies (each window plain, then shielded), and is scored on both
         returns, success = evaluate_batch(self.model, scenarios, self.cfg, shield_legs=0 if mixed else None)
         extra: dict[str, float] = {}
         if mixed:
