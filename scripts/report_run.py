@@ -38,15 +38,25 @@ def curve_markdown(run_dir: Path, title: str, command: str | None) -> str:
     mixed = bool(rows) and all(r.get("success_plain") not in (None, "") for r in rows)  # a shield mix's run
     if mixed:
         lines[-1] += " With the shield in part of the envs each window is flown plain and shielded."
+    anchored = any(r.get("anchor_mse") not in (None, "") for r in rows)  # a run with shield_anchor
+    if anchored:
+        lines[-1] += (
+            " Anchor: the mean squared distance of the shielded actions from the start policy's when the update's "
+            "anchor step began."
+        )
     lines += [
         "",
-        "| env steps | wall time (s) | validation success | mean return |" + (" plain | shielded |" if mixed else ""),
-        "|---:|---:|---:|---:|" + ("---:|---:|" if mixed else ""),
+        "| env steps | wall time (s) | validation success | mean return |"
+        + (" plain | shielded |" if mixed else "")
+        + (" anchor |" if anchored else ""),
+        "|---:|---:|---:|---:|" + ("---:|---:|" if mixed else "") + ("---:|" if anchored else ""),
     ]
     for r in rows:
         wall = r.get("wall_s") or "-"
         steps, success, ret = float(r["timesteps"]), float(r["success_rate"]), float(r["mean_return"])
         both = f" {float(r['success_plain']):.2f} | {float(r['success_shielded']):.2f} |" if mixed else ""
+        if anchored:
+            both += f" {float(r['anchor_mse']):.2e} |" if r.get("anchor_mse") not in (None, "") else " - |"
         lines.append(f"| {steps:,.0f} | {wall} | {success:.2f} | {ret:.1f} |{both}")
     return "\n".join(lines) + "\n"
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import inspect
 import json
+import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -31,6 +32,7 @@ RUN_KEYS = (
     "torch_threads",
     "learning_rate_final",
     "shield_share",
+    "shield_anchor",
 )
 
 
@@ -74,7 +76,10 @@ class TrainConfig:
             ``pool_size``, ``pool_refresh`` (scenarios replaced between rollouts), ``torch_threads``,
             ``learning_rate_final`` (the rate decays linearly from ``learning_rate`` to it over the run),
             ``shield_share`` (with ``env_kwargs`` ``shield_legs``: the share of the envs that fly with the shield,
-            the others without; :mod:`agents.training.mixed_vec`)).
+            the others without; :mod:`agents.training.mixed_vec`), ``shield_anchor`` (with ``shield_share``,
+            ``init_from`` and the env option ``shield_sensor``: after each rollout, the policy's actions on the
+            shielded envs' observations are pulled toward those of the policy it started from, with this weight;
+            :mod:`agents.training.anchor`)).
         vec: ``"native"`` (the compiled vector env and a scenario pool) or ``"dummy"`` (DummyVecEnv, the old layout).
         device: torch device: ``"cpu"`` (the default for MLP policies), ``"cuda"`` or ``"auto"`` (CUDA if present).
         init_from: fine-tune: start from this model's policy weights (a shipped agent's name or a model directory
@@ -139,6 +144,7 @@ class TrainConfig:
             check_hyperparams(self.algo, self.hyperparams)
             check_learning_rate_final(self.resolved())
             check_shield_share(self.resolved(), self.env_kwargs, self.vec, self.env_id)
+            check_shield_anchor(self.resolved(), self.env_kwargs, self.init_from)
         check_env_kwargs(self.env_id, self.env_kwargs)
         random = self.env_kwargs.get("scenario", "random") == "random"
         if self.vec == "native" and random and self.env_kwargs.get("wind") is not None:
@@ -243,6 +249,31 @@ def check_shield_share(hyper: dict[str, Any], env_kwargs: dict[str, Any], vec: s
         raise ValueError(
             f"hyperparameter shield_share={share!r} of n_envs={n} gives {k} shielded envs; it must leave at least "
             "one env with the shield and one without"
+        )
+
+
+def check_shield_anchor(hyper: dict[str, Any], env_kwargs: dict[str, Any], init_from: str | None) -> None:
+    """Raise ValueError unless the run key ``shield_anchor`` is absent, or a positive number in a run with
+    ``shield_share`` (some envs shielded), ``init_from`` (the policy the shielded envs' actions are anchored to)
+    and the env option ``shield_sensor`` (how the anchor tells a shielded env's observation)."""
+    w = hyper.get("shield_anchor")
+    if w is None:
+        return
+    if not (isinstance(w, int | float) and not isinstance(w, bool) and math.isfinite(w) and w > 0):
+        raise ValueError(f"hyperparameter shield_anchor={w!r} (the anchor's weight) must be a finite number > 0")
+    missing = [
+        what
+        for what, ok in (
+            ("--hyper shield_share=F", hyper.get("shield_share") is not None),
+            ("--init-from SOURCE", init_from is not None),
+            ("--env-kwarg shield_sensor=True", bool(env_kwargs.get("shield_sensor"))),
+        )
+        if not ok
+    ]
+    if missing:
+        raise ValueError(
+            f"hyperparameter shield_anchor={w!r} anchors the shielded envs' actions to the policy the run started "
+            f"from; it needs {', '.join(missing)}"
         )
 
 

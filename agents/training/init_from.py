@@ -43,6 +43,29 @@ def initialise_from(
     :func:`read_source` gave for ``init_from`` (read here when None). ``env_kwargs``: the run's env options; where
     they are the source's observation options plus ``shield_sensor=True`` (its slot is the observation's last), the
     source's weights are copied with a zero weight on the new slot, so the run starts as the source flies."""
+    source = source if source is not None else read_source(init_from)
+    state, path = source_policy_state(model, algo, init_from, source, env_kwargs)
+    try:
+        model.policy.load_state_dict(state)
+    except RuntimeError as exc:  # other layer widths (policy_kwargs net_arch)
+        cfg = source[2]
+        raise ValueError(
+            f"init_from={init_from!r}: its policy network does not fit the run's (policy_kwargs must be the "
+            f"source's {cfg['resolved_hyperparams'].get('policy_kwargs')!r}): {exc}"
+        ) from None
+    return {"init_from": init_from, "model_sha256": file_digest(path / "model.zip")}
+
+
+def source_policy_state(
+    model: BaseAlgorithm,
+    algo: str,
+    init_from: str,
+    source: tuple[Any, Path, dict[str, Any]] | None = None,
+    env_kwargs: dict[str, Any] | None = None,
+) -> tuple[dict[str, Any], Path]:
+    """(policy state dict, source directory) of ``init_from`` fitted to ``model``'s policy: the checks and the
+    widening of :func:`initialise_from`, without loading it (the run's ``shield_anchor`` rebuilds its start policy
+    from it)."""
     src, path, cfg = source if source is not None else read_source(init_from)
     if cfg["algo"] != algo:
         raise ValueError(f"init_from={init_from!r}: {path} was trained with algo={cfg['algo']!r}, the run is {algo!r}")
@@ -60,14 +83,7 @@ def initialise_from(
     state = src.policy.state_dict()
     if widened:
         state = _widened(state, model.policy.state_dict(), int(src.observation_space.shape[0]))
-    try:
-        model.policy.load_state_dict(state)
-    except RuntimeError as exc:  # other layer widths (policy_kwargs net_arch)
-        raise ValueError(
-            f"init_from={init_from!r}: its policy network does not fit the run's (policy_kwargs must be the "
-            f"source's {cfg['resolved_hyperparams'].get('policy_kwargs')!r}): {exc}"
-        ) from None
-    return {"init_from": init_from, "model_sha256": file_digest(path / "model.zip")}
+    return state, path
 
 
 def adds_shield_sensor(source: dict[str, Any], run: dict[str, Any] | None) -> bool:

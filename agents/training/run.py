@@ -30,6 +30,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 import uav_env  # noqa: F401  (registers the env ids)
 from agents.loader import load_sb3
 from agents.run_lock import run_lock
+from agents.training.anchor import ShieldAnchorCallback, start_policy
 from agents.training.bc import pretrain_from_planner
 from agents.training.build import build_model, build_pool, build_vec_env, env_factory, resolve_device
 from agents.training.config import TrainConfig, config_differences
@@ -155,9 +156,12 @@ def _train(
         if cfg.eval_freq:  # the curve starts before any RL step (what cloning alone achieves)
             callback.init_callback(model)
             callback.evaluate()
+    anchor = _anchor(cfg, model, out)
+    callback.anchor = anchor
     remaining = cfg.timesteps - model.num_timesteps
     if remaining > 0:
-        callbacks: list[BaseCallback] = [callback] + ([TqdmCallback(cfg.timesteps)] if progress_bar else [])
+        callbacks: list[BaseCallback] = [callback] + ([anchor] if anchor is not None else [])
+        callbacks += [TqdmCallback(cfg.timesteps)] if progress_bar else []
         model.learn(remaining, callback=callbacks, reset_num_timesteps=False)
     callback.init_callback(model)
     if not curve or curve[-1]["timesteps"] < model.num_timesteps:
@@ -170,3 +174,14 @@ def _train(
         model.save(f)
     venv.close()
     return final
+
+
+def _anchor(cfg: TrainConfig, model: Any, out: Path) -> ShieldAnchorCallback | None:
+    """The run's shield anchor (run key ``shield_anchor``), or None."""
+    hp = cfg.resolved()
+    weight = hp.get("shield_anchor")
+    if weight is None:
+        return None
+    assert cfg.init_from is not None  # checked with the config
+    teacher = start_policy(model, cfg.algo, cfg.init_from, cfg.env_kwargs, out)
+    return ShieldAnchorCallback(teacher, float(weight), int(hp.get("n_epochs", 10)), int(hp.get("batch_size", 64)))

@@ -11,6 +11,8 @@ crafted one runs no code.
 from __future__ import annotations
 
 import random
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -36,6 +38,21 @@ def capture(model: Any, venv: Any, pool: Any, callback: Any) -> dict[str, Any]:
             "python": random.getstate(),
         },
     }
+
+
+@contextmanager
+def global_rng_kept() -> Iterator[None]:
+    """Put NumPy's, torch's and Python's global random states back as they were on leaving (loading an SB3 model
+    re-seeds them with its seed; a run that reads one after restoring its state must not lose it)."""
+    import torch
+
+    kept = np.random.get_state(), torch.get_rng_state(), random.getstate()  # noqa: NPY002 - SB3 draws from it
+    try:
+        yield
+    finally:
+        np.random.set_state(kept[0])  # noqa: NPY002 - SB3 draws from it
+        torch.set_rng_state(kept[1])
+        random.setstate(kept[2])
 
 
 def restore(state: dict[str, Any], model: Any, venv: Any, pool: Any, callback: Any) -> None:

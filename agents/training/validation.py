@@ -47,6 +47,7 @@ class ValidationCallback(BaseCallback):
         self._rollouts = 0
         self._threads = int(cfg.resolved().get("torch_threads", 1))
         self._ambient_threads = torch.get_num_threads()
+        self.anchor: Any = None  # the run's ShieldAnchorCallback (its last step goes into the curve), or None
 
     def wall_s(self) -> float:
         return time.perf_counter() - self._t0
@@ -121,6 +122,8 @@ class ValidationCallback(BaseCallback):
             returns_s, success_s = evaluate_batch(self.model, scenarios, self.cfg)
             extra = {"success_plain": float(np.mean(success)), "success_shielded": float(np.mean(success_s))}
             returns, success = np.concatenate([returns, returns_s]), np.concatenate([success, success_s])
+        if self.anchor is not None and not math.isnan(self.anchor.last[0]):
+            extra["anchor_mse"] = self.anchor.last[0]
         row = {
             "timesteps": float(self.model.num_timesteps),
             "wall_s": round(self.wall_s(), 3),

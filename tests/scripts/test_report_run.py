@@ -46,3 +46,16 @@ def test_a_shield_mix_page_shows_both_ways_it_flies(tmp_path) -> None:
     assert "| env steps | wall time (s) | validation success | mean return | plain | shielded |" in page
     assert "| 0 | 5.0 | 0.75 | -50.0 | 0.60 | 0.90 |" in page and "flown plain and shielded" in page
     assert "| plain |" not in mod.curve_markdown(_run(tmp_path), "One", None)
+
+
+def test_an_anchored_run_page_shows_the_anchor_distance(tmp_path) -> None:
+    mod = _module()
+    run = _run(tmp_path)
+    (run / "learning_curve.csv").write_text(
+        "timesteps,wall_s,mean_return,success_rate,success_plain,success_shielded,anchor_mse\n"
+        "0.0,5.0,-50.0,0.75,0.6,0.9,\n409600.0,40.0,-45.0,0.8,0.7,0.9,0.00125\n"
+    )
+    page = mod.curve_markdown(run, "Anchored", None)
+    assert "| mean return | plain | shielded | anchor |" in page and "|---:|---:|---:|---:|---:|---:|---:|" in page
+    assert "| 0 | 5.0 | 0.75 | -50.0 | 0.60 | 0.90 | - |" in page
+    assert "| 409,600 | 40.0 | 0.80 | -45.0 | 0.70 | 0.90 | 1.25e-03 |" in page
