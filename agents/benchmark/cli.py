@@ -48,6 +48,14 @@ def main(argv: list[str] | None = None) -> int:
         help="the first n scenarios of the suite; beyond its standard count (30 for wind) a generated suite adds "
         "fresh windows, the first ones unchanged (up to 1000)",
     )
+    p.add_argument(
+        "--first",
+        type=int,
+        default=0,
+        metavar="K",
+        help="fly windows K..n-1 of the first n only (a fresh set beyond windows already flown, e.g. --first 200 "
+        "--n 280); default 0",
+    )
     dem_help = f"DEM of the suite's windows (a sample name or a file; default {DEFAULT_DEM}); not with presets"
     p.add_argument("--dem", help=dem_help)
     p.add_argument(
@@ -120,6 +128,12 @@ def main(argv: list[str] | None = None) -> int:
             print(f"note: {note}")
         window = window_m if (window is not None or note) else None
     entries = suite(name, dem=None if fixed else dem, n=args.n, window_m=window)
+    if not 0 <= args.first < len(entries):
+        raise ValueError(
+            f"--first {args.first} must be in [0, {len(entries)}): the suite has {len(entries)} windows here "
+            "(--n sets how many; --first skips that many of them)"
+        )
+    entries = entries[args.first :]
     windy = any(e.scenario.wind_fields for e in entries)
     specs = policy_specs(args, name in SUITES and SUITES[name].drift_speed_mps[1] > 0, windy)
     bar: tqdm | None = None

@@ -56,3 +56,17 @@ def test_uav_compare_window_km(tmp_path, capsys) -> None:
     assert main([*argv, "--window-km", "4"]) == 0
     assert main([*argv, "--window-km", "0"]) == 2
     assert "--window-km '0' must be W or W,H" in capsys.readouterr().err
+
+
+def test_uav_compare_first_flies_only_the_later_windows(tmp_path, capsys) -> None:
+    from agents.benchmark.cli import main
+    from agents.benchmark.records import read_records
+
+    out = tmp_path / "o"
+    argv = ["--quick", "--n", "3", "--no-agents", "--policies", "random", "--workers", "1", "--out", str(out)]
+    assert main([*argv, "--first", "2"]) == 0
+    ids = [r.scenario for r in read_records(out / "records.jsonl")]
+    assert ids == [suite("quick", n=3)[2].id]
+    assert main([*argv, "--first", "3"]) == 2
+    assert "--first 3 must be in [0, 3): the suite has 3 windows here" in capsys.readouterr().err
+    assert main([*argv, "--first", "-1"]) == 2
