@@ -54,10 +54,24 @@ def activations() -> dict[str, Any]:
     return {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU, "elu": torch.nn.ELU, "leaky_relu": torch.nn.LeakyReLU}
 
 
+def features_extractors() -> dict[str, Any]:
+    """The features extractors a YAML ``policy_kwargs`` may name (``features_extractor_class``)."""
+    from agents.mode_features import ShieldModeFeatures
+
+    return {"shield_mode": ShieldModeFeatures}
+
+
 def policy_kwargs(kw: dict[str, Any]) -> dict[str, Any]:
     """SB3 ``policy_kwargs`` from a YAML mapping: ``activation_fn`` given by name (:func:`activations`, as
-    rl-baselines3-zoo writes ``nn.ReLU``); a name it does not know is a ValueError listing them."""
+    rl-baselines3-zoo writes ``nn.ReLU``) and ``features_extractor_class`` by name (:func:`features_extractors`);
+    a name it does not know is a ValueError listing them."""
     out = dict(kw)
+    extractor = out.get("features_extractor_class")
+    if extractor is not None:
+        known = features_extractors()
+        if extractor not in known:
+            raise ValueError(f"policy_kwargs features_extractor_class={extractor!r} is not one of {sorted(known)}")
+        out["features_extractor_class"] = known[extractor]
     table = activations()
     act = out.get("activation_fn")
     if isinstance(act, str):

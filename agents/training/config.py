@@ -145,6 +145,12 @@ class TrainConfig:
             check_learning_rate_final(self.resolved())
             check_shield_share(self.resolved(), self.env_kwargs, self.vec, self.env_id)
             check_shield_anchor(self.resolved(), self.env_kwargs, self.init_from)
+            extractor = (self.resolved().get("policy_kwargs") or {}).get("features_extractor_class")
+            if extractor == "shield_mode" and not self.env_kwargs.get("shield_sensor"):
+                raise ValueError(
+                    "hyperparameter policy_kwargs features_extractor_class='shield_mode' splits the first layer by "
+                    "the shield sensor, the observation's last slot: it needs --env-kwarg shield_sensor=True"
+                )
         check_env_kwargs(self.env_id, self.env_kwargs)
         random = self.env_kwargs.get("scenario", "random") == "random"
         if self.vec == "native" and random and self.env_kwargs.get("wind") is not None:
@@ -303,6 +309,15 @@ def check_policy_hyperparams(algo: str, hyper: dict[str, Any]) -> None:
     def widths(x: Any) -> bool:
         return isinstance(x, list | tuple) and all(isinstance(w, int) and not isinstance(w, bool) and w >= 1 for w in x)
 
+    extractor = pk.get("features_extractor_class")
+    if extractor is not None:
+        from agents.algorithms import features_extractors
+
+        if extractor not in features_extractors():
+            raise ValueError(
+                f"hyperparameter policy_kwargs features_extractor_class={extractor!r} is not one of "
+                f"{sorted(features_extractors())}"
+            )
     arch = pk.get("net_arch", [])
     if not (widths(arch) or (isinstance(arch, dict) and arch and all(widths(v) for v in arch.values()))):
         raise ValueError(

@@ -100,13 +100,20 @@ def adds_shield_sensor(source: dict[str, Any], run: dict[str, Any] | None) -> bo
 
 
 def _widened(state: dict[str, Any], target: dict[str, Any], n_obs: int) -> dict[str, Any]:
-    """``state`` with every input layer (a weight of ``n_obs`` columns where ``target``'s has one more) given a zero
-    column for the new last slot."""
+    """``state`` fitted to the shield sensor's new last slot: every input layer (a weight of ``n_obs`` columns)
+    gets a zero column for the slot where ``target``'s has ``n_obs + 1`` (the plain MLP), and its columns twice
+    then a zero one where ``target``'s has ``2 n_obs + 1`` (the ``shield_mode`` features, one block per mode:
+    :mod:`agents.mode_features`)."""
     import torch
 
     out = dict(state)
     for key, w in state.items():
         t = target.get(key)
-        if t is not None and w.ndim == 2 and w.shape[1] == n_obs and tuple(t.shape) == (w.shape[0], n_obs + 1):
-            out[key] = torch.cat([w, torch.zeros(w.shape[0], 1, dtype=w.dtype)], dim=1)
+        if t is None or w.ndim != 2 or w.shape[1] != n_obs or t.shape[0] != w.shape[0]:
+            continue
+        zero = torch.zeros(w.shape[0], 1, dtype=w.dtype)
+        if t.shape[1] == n_obs + 1:
+            out[key] = torch.cat([w, zero], dim=1)
+        elif t.shape[1] == 2 * n_obs + 1:
+            out[key] = torch.cat([w, w, zero], dim=1)
     return out
