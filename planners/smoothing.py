@@ -260,6 +260,12 @@ def _first_good_chord(
     return None
 
 
+def _without_repeats(points: np.ndarray) -> np.ndarray:
+    """(N, 3) points without those that repeat the point before them (within 1e-9 m)."""
+    keep = np.concatenate([[True], np.linalg.norm(np.diff(points, axis=0), axis=1) > 1e-9])
+    return points[keep]
+
+
 def _fit(controls: np.ndarray, method: str, tension: float) -> CubicHermiteSpline | CubicSpline:
     if len(controls) == 2 or method == "natural":
         return natural_spline(controls)  # two points: a straight line either way
@@ -284,14 +290,15 @@ def smooth(
     check_tension(tension)
     if not (isinstance(max_refinements, int) and max_refinements >= 0):
         raise ValueError(f"max_refinements={max_refinements!r} must be a non-negative integer")
-    w = as_points(waypoints)
-    distinct = np.concatenate([[True], np.linalg.norm(np.diff(w, axis=0), axis=1) > 1e-9])
-    w = w[distinct]
+    w = _without_repeats(as_points(waypoints))
     if len(w) < 2:
         return Smoothed(w, False, "fewer than two distinct waypoints", method, 0, len(w))
     # The control polyline (the waypoints a straight chord cannot skip) is clear and within the limits; a failing
-    # span gets its chord midpoint as a new control, which pulls the spline towards that polyline.
-    pts = w[shortcut(scenario, w, t) if simplify else np.arange(len(w))]
+    # span gets its chord midpoint as a new control, which pulls the spline towards that polyline. A path that
+    # returns to a waypoint it passed is shortcut by a zero-length chord, which keeps that point twice: once here.
+    pts = _without_repeats(w[shortcut(scenario, w, t)]) if simplify else w
+    if len(pts) < 2:
+        return Smoothed(w, False, "the shortcut left fewer than two distinct waypoints", method, 0, len(pts))
     reason = ""
     rounds = 0
     for rounds in range(max_refinements + 1):

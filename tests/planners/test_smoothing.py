@@ -216,3 +216,20 @@ def test_limit_slopes_clamps_only_the_overshoot():
     assert np.abs(out[:, 2] - p[:, 2]).max() <= 0.05 + 1e-9
     np.testing.assert_array_equal(out[[0, -1]], p[[0, -1]])
     np.testing.assert_array_equal(limit_slopes(out, 20.0, 20.0), out)  # already legal: unchanged
+
+
+def test_a_path_that_loops_back_to_a_waypoint_is_smoothed_without_repeated_controls():
+    # ISAA replanning met this on a held-out tile: the path returns to a waypoint it passed, the shortcut skips the
+    # loop by a zero-length chord (every longer chord from there climbs too steeply), and the control polyline held
+    # that point twice, which the spline's chord parameter refused
+    sc = scen()
+    a, b, c, d = [300.0, 300.0, 200.0], [400.0, 400.0, 200.0], [400.0, 300.0, 600.0], [500.0, 300.0, 650.0]
+    wp = np.array([a, b, a, c, d])
+    keep = shortcut(sc, wp)
+    np.testing.assert_array_equal(keep, [0, 2, 3, 4])  # the zero chord 0 -> 2 is taken
+    for method in ("cardinal", "natural"):
+        r = smooth(sc, wp, method, max_refinements=0)  # no error; the 76 deg climb a -> c fails the check
+        assert r.n_controls == 3 and not r.ok  # a, c, d: the repeated point once
+        assert r.reason.startswith("fell back to the waypoints") and "climb/dive limits" in r.reason
+        np.testing.assert_array_equal(r.path[0], a)
+        np.testing.assert_array_equal(r.path[-1], d)
