@@ -128,6 +128,12 @@ nav:
           - "ppo-wind-col-mode-f: the sensor, learning rate 3e-4 (an experiment)": results/ppo-wind-col-mode-f.md
           - "ppo-wind-col-mode-g: the sensor, 37.5 % shielded (an experiment)": results/ppo-wind-col-mode-g.md
           - "ppo-wind-col-mode-h: mode-e with seed 5 (picked, not confirmed)": results/ppo-wind-col-mode-h.md
+          - "ppo-wind-col-mode-i: the shield anchor, weight 1 (an experiment)": results/ppo-wind-col-mode-i.md
+          - "ppo-wind-col-mode-j: the shield anchor, weight 0.1 (an experiment)": results/ppo-wind-col-mode-j.md
+          - "ppo-wind-col-mode-k: the shield anchor, weight 0.03 (an experiment)": results/ppo-wind-col-mode-k.md
+          - "ppo-wind-col-mode-l: one first layer per shield mode (an experiment)": results/ppo-wind-col-mode-l.md
+          - "ppo-wind-col-mode-m: per-mode first layer, anchor 1 (an experiment)": results/ppo-wind-col-mode-m.md
+          - "ppo-wind-col-mode-n: per-mode first layer, anchor 0.1 (an experiment)": results/ppo-wind-col-mode-n.md
           - "maskable-ppo-isaa-wind: the discrete agent trained in wind (an experiment)": results/mppo-isaa-wind.md
   - Guides:
       - Add an environmental effect: guide/add-an-effect.md
