@@ -31,12 +31,21 @@ from agents.training.init_from import read_source, source_policy_state
 from agents.training.run_state import global_rng_kept
 
 
-def start_policy(model: BaseAlgorithm, algo: str, init_from: str, env_kwargs: dict[str, Any], run_dir: Path) -> Any:
+def start_policy(
+    model: BaseAlgorithm,
+    algo: str,
+    init_from: str,
+    env_kwargs: dict[str, Any],
+    run_dir: Path,
+    source: tuple[Any, Path, dict[str, Any]] | None = None,
+) -> Any:
     """A frozen copy of ``model``'s policy holding the weights the run started from (``init_from`` fitted to the
-    run). Raises ValueError when the source's ``model.zip`` differs from the digest in the run's
-    ``init_from.json`` (the run would be anchored to another policy than it started from)."""
-    with global_rng_kept():  # loading the source re-seeds the global generators; a resume has restored them
-        source = read_source(init_from)
+    run; ``source``: what :func:`agents.training.init_from.read_source` gave for it, read here when None). Raises
+    ValueError when the source's ``model.zip`` differs from the digest in the run's ``init_from.json`` (the run
+    would be anchored to another policy than it started from)."""
+    if source is None:
+        with global_rng_kept():  # loading the source re-seeds the global generators; a resume has restored them
+            source = read_source(init_from)
     state, path = source_policy_state(model, algo, init_from, source, env_kwargs)
     record = run_dir / "init_from.json"
     if record.is_file():

@@ -309,15 +309,9 @@ def check_policy_hyperparams(algo: str, hyper: dict[str, Any]) -> None:
     def widths(x: Any) -> bool:
         return isinstance(x, list | tuple) and all(isinstance(w, int) and not isinstance(w, bool) and w >= 1 for w in x)
 
-    extractor = pk.get("features_extractor_class")
-    if extractor is not None:
-        from agents.algorithms import features_extractors
+    from agents.algorithms import policy_kwargs
 
-        if extractor not in features_extractors():
-            raise ValueError(
-                f"hyperparameter policy_kwargs features_extractor_class={extractor!r} is not one of "
-                f"{sorted(features_extractors())}"
-            )
+    policy_kwargs(pk)  # the names it maps (activation_fn, features_extractor_class): an unknown one raises
     arch = pk.get("net_arch", [])
     if not (widths(arch) or (isinstance(arch, dict) and arch and all(widths(v) for v in arch.values()))):
         raise ValueError(

@@ -156,7 +156,7 @@ def _train(
         if cfg.eval_freq:  # the curve starts before any RL step (what cloning alone achieves)
             callback.init_callback(model)
             callback.evaluate()
-    anchor = _anchor(cfg, model, out)
+    anchor = _anchor(cfg, model, out, source)
     callback.anchor = anchor
     remaining = cfg.timesteps - model.num_timesteps
     if remaining > 0:
@@ -176,12 +176,13 @@ def _train(
     return final
 
 
-def _anchor(cfg: TrainConfig, model: Any, out: Path) -> ShieldAnchorCallback | None:
-    """The run's shield anchor (run key ``shield_anchor``), or None."""
+def _anchor(cfg: TrainConfig, model: Any, out: Path, source: Any = None) -> ShieldAnchorCallback | None:
+    """The run's shield anchor (run key ``shield_anchor``), or None; ``source``: the ``init_from`` source already
+    read (a fresh run), or None (a resume reads it)."""
     hp = cfg.resolved()
     weight = hp.get("shield_anchor")
     if weight is None:
         return None
     assert cfg.init_from is not None  # checked with the config
-    teacher = start_policy(model, cfg.algo, cfg.init_from, cfg.env_kwargs, out)
+    teacher = start_policy(model, cfg.algo, cfg.init_from, cfg.env_kwargs, out, source)
     return ShieldAnchorCallback(teacher, float(weight), int(hp.get("n_epochs", 10)), int(hp.get("batch_size", 64)))
