@@ -114,14 +114,14 @@ def test_an_anchored_run_is_deterministic_and_resumes_exactly(source, tmp_path, 
     def cfg(steps: int):
         return config(POOLED_SENSED, timesteps=steps, shaping="bestcost-field", hyperparams=hyper, init_from=source)
 
-    whole = train(cfg(512), tmp_path / "whole")
-    np.testing.assert_array_equal(_weights(whole), _weights(train(cfg(512), tmp_path / "again")))
-    train(cfg(256), tmp_path / "ext")
-    ext = train(cfg(512), tmp_path / "ext", resume=True)
+    whole = train(cfg(256), tmp_path / "whole")  # two rollouts of 4 x 32 steps
+    np.testing.assert_array_equal(_weights(whole), _weights(train(cfg(256), tmp_path / "again")))
+    train(cfg(128), tmp_path / "ext")
+    ext = train(cfg(256), tmp_path / "ext", resume=True)
     np.testing.assert_array_equal(_weights(ext), _weights(whole))
     unanchored = config(
         POOLED_SENSED,
-        timesteps=512,
+        timesteps=256,
         shaping="bestcost-field",
         hyperparams=hyper | {"shield_anchor": None},
         init_from=source,
