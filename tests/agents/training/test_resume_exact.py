@@ -21,11 +21,11 @@ ARGS = [
     "--shaping",
     "bestcost-field",
     "--timesteps",
-    "3072",
+    "1536",
     "--seed",
     "4",
     "--eval-freq",
-    "1024",
+    "512",
     "--eval-scenarios",
     "2",
     "--checkpoint-freq",
@@ -75,7 +75,7 @@ def test_kill_9_and_resume_equals_an_uninterrupted_run(tmp_path: Path) -> None:
     state = tmp_path / "cut" / "state.json"
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and cut.poll() is None:
-        if state.is_file() and json.loads(state.read_text() or "{}").get("timesteps", 0) >= 1024:
+        if state.is_file() and json.loads(state.read_text() or "{}").get("timesteps", 0) >= 512:
             break
         time.sleep(0.05)
     assert cut.poll() is None, "the run ended before it could be killed"

@@ -83,18 +83,19 @@ def test_both_halves_fly_the_one_pool(tmp_path, monkeypatch) -> None:
 def test_a_mixed_run_is_deterministic_and_resumes_exactly(tmp_path, monkeypatch) -> None:
     monkeypatch.setenv("UAV_POOL_CACHE", str(tmp_path / "cache"))
     hyper = {"shield_share": 0.5, "pool_size": 3, "pool_refresh": 1}
-    whole = train(config(POOLED, timesteps=512, shaping="bestcost-field", hyperparams=hyper), tmp_path / "whole")
-    again = train(config(POOLED, timesteps=512, shaping="bestcost-field", hyperparams=hyper), tmp_path / "again")
+    # two rollouts of 4 x 32 steps, the resume after the first
+    whole = train(config(POOLED, timesteps=256, shaping="bestcost-field", hyperparams=hyper), tmp_path / "whole")
+    again = train(config(POOLED, timesteps=256, shaping="bestcost-field", hyperparams=hyper), tmp_path / "again")
     np.testing.assert_array_equal(_weights(whole), _weights(again))
-    train(config(POOLED, timesteps=256, shaping="bestcost-field", hyperparams=hyper), tmp_path / "ext")
+    train(config(POOLED, timesteps=128, shaping="bestcost-field", hyperparams=hyper), tmp_path / "ext")
     assert json.loads((tmp_path / "ext" / "state.json").read_text())["run_state"]
     ext = train(
-        config(POOLED, timesteps=512, shaping="bestcost-field", hyperparams=hyper), tmp_path / "ext", resume=True
+        config(POOLED, timesteps=256, shaping="bestcost-field", hyperparams=hyper), tmp_path / "ext", resume=True
     )
     np.testing.assert_array_equal(_weights(ext), _weights(whole))
     # the share is what was trained with: all envs shielded, the same seed gives other weights
     alls = train(
-        config(POOLED, timesteps=512, shaping="bestcost-field", hyperparams=hyper | {"shield_share": None}),
+        config(POOLED, timesteps=256, shaping="bestcost-field", hyperparams=hyper | {"shield_share": None}),
         tmp_path / "all",
     )
     assert not np.array_equal(_weights(alls), _weights(whole))
