@@ -112,8 +112,13 @@ class _Tracker:
         planned = fly_legs(self.planned_on, p[ok], q[ok], self.clock[0]).duration_s
         dv = length[ok] / flown[ok] - length[ok] / planned
         u = (q - p)[ok, :2] / np.linalg.norm((q - p)[ok, :2], axis=1, keepdims=True)
-        a = u.T @ u + 1e-3 * len(u) * np.eye(2)  # a little ridge: a straight flight shows only the along-track part
-        return np.linalg.solve(a, u.T @ dv)
+        # a ridge that grows with the noise the legs show (turbulence, gusts: the residual variance of the plain
+        # least squares, (m/s)^2): nearly straight tracks cannot tell a cross-track error from that noise, and
+        # solving for it anyway divides the noise by their tiny spread (estimates of 10-30 m/s in still forecasts)
+        fit, rss, *_ = np.linalg.lstsq(u, dv)
+        noise = float(rss[0]) if len(rss) else float(np.sum((dv - u @ fit) ** 2))
+        ridge = 1e-3 * len(u) + noise / (len(u) - 2) / WIND_PRIOR_MPS**2
+        return np.linalg.solve(u.T @ u + ridge * np.eye(2), u.T @ dv)
 
     def target(self, p: np.ndarray, ahead_m: float) -> np.ndarray:
         """The path point ``ahead_m`` metres past the path point nearest to p."""
@@ -163,6 +168,9 @@ class _Tracker:
 
 WIND_LEGS = 6
 """Legs flown since a plan before its wind error is estimated (``PlannerPolicy.replan_wind_mps``)."""
+WIND_PRIOR_MPS = 2.0
+"""The forecast error (m/s) the wind estimate expects before the legs show one: its ridge is the legs' noise variance
+over its square (``_Tracker.wind_error_estimate``)."""
 
 
 def _uniform(error: np.ndarray) -> UniformWind:
