@@ -195,9 +195,11 @@ class PlannerPolicy:
         replan_wind_mps: when set, plan again from where the UAV is once the wind it meets departs from the one
             it planned on by more than this (m/s): the legs flown since the last plan (at least
             :data:`WIND_LEGS`) give their ground speeds, whose departures from the flight model's on the same
-            legs estimate a steady wind error b (least squares of ``dV_g = b . u`` over the legs' tracks u); the
-            new plan flies the forecast plus b (a ``UniformWind``), so a forecast that is off is corrected while
-            zero-mean gusts and turbulence, which average out, rarely trigger it.
+            legs estimate a steady wind error b (least squares of ``dV_g = b . u`` over the legs' tracks u, with a
+            ridge of the legs' noise variance over :data:`WIND_PRIOR_MPS` squared: nearly straight legs cannot
+            tell a cross-track error from turbulence); the new plan flies the forecast plus b (a ``UniformWind``),
+            so a forecast that is off is corrected while zero-mean gusts and turbulence rarely trigger it (tested
+            in ``tests/agents/test_replan_in_drift.py``).
         seed: the planner's seed.
         params: the planner's parameters.
     """
