@@ -135,6 +135,8 @@ nav:
           - "ppo-wind-col-mode-m: per-mode first layer, anchor 1 (an experiment)": results/ppo-wind-col-mode-m.md
           - "ppo-wind-col-mode-n: per-mode first layer, anchor 0.1 (an experiment)": results/ppo-wind-col-mode-n.md
           - "ppo-wind-col-mode-o: per-mode first layer, an eighth shielded (an experiment)": results/ppo-wind-col-mode-o.md
+          - "ppo-wind-col-mode-p: mode-o's recipe, 8M steps (an experiment)": results/ppo-wind-col-mode-p.md
+          - "ppo-wind-col-mode-q: mode-e with the rugged tiles drawn more (an experiment)": results/ppo-wind-col-mode-q.md
           - "maskable-ppo-isaa-wind: the discrete agent trained in wind (an experiment)": results/mppo-isaa-wind.md
   - Guides:
       - Add an environmental effect: guide/add-an-effect.md
