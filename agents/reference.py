@@ -199,7 +199,7 @@ class PlannerPolicy:
             ridge of the legs' noise variance over :data:`WIND_PRIOR_MPS` squared: nearly straight legs cannot
             tell a cross-track error from turbulence); the new plan flies the forecast plus b (a ``UniformWind``),
             so a forecast that is off is corrected while zero-mean gusts and turbulence rarely trigger it (tested
-            in ``tests/agents/test_replan_in_drift.py``).
+            in ``tests/agents/test_replan_in_wind.py``).
         seed: the planner's seed.
         params: the planner's parameters.
     """
