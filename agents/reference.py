@@ -115,9 +115,9 @@ class _Tracker:
         # a ridge that grows with the noise the legs show (turbulence, gusts: the residual variance of the plain
         # least squares, (m/s)^2): nearly straight tracks cannot tell a cross-track error from that noise, and
         # solving for it anyway divides the noise by their tiny spread (estimates of 10-30 m/s in still forecasts)
-        fit, rss, *_ = np.linalg.lstsq(u, dv)
-        noise = float(rss[0]) if len(rss) else float(np.sum((dv - u @ fit) ** 2))
-        ridge = 1e-3 * len(u) + noise / max(len(u) - 2, 1) / WIND_PRIOR_MPS**2
+        fit = np.linalg.lstsq(u, dv)[0]
+        noise = float(np.sum((dv - u @ fit) ** 2)) / (len(u) - 2)  # len(u) >= WIND_LEGS > 2
+        ridge = 1e-3 * len(u) + noise / WIND_PRIOR_MPS**2
         return np.linalg.solve(u.T @ u + ridge * np.eye(2), u.T @ dv)
 
     def target(self, p: np.ndarray, ahead_m: float) -> np.ndarray:
