@@ -19,6 +19,7 @@ from agents.training.config import RUN_KEYS, TrainConfig, shielded_envs
 from agents.training.mixed_vec import ShieldMixVecEnv
 from agents.training.pool import PoolConfig, ScenarioPool, usable_cache_dir
 from agents.training.sb3_vec import NativeVecEnv
+from agents.training.shield_penalty import ShieldPenalty
 from uav_env.envs.vector import UAVTerrainDiscreteVectorEnv, UAVTerrainVectorEnv
 
 
@@ -41,7 +42,8 @@ def build_vec_env(cfg: TrainConfig, pool: Any = None) -> VecEnv:
     """``n_envs`` envs, env k seeded with ``seed + k``: the native vector env over ``pool`` (or over the fixed
     scenario of ``env_kwargs``) for ``vec="native"`` (with the run key ``shield_share``, the last
     ``round(n_envs * shield_share)`` of them with the shield and the others without:
-    :class:`agents.training.mixed_vec.ShieldMixVecEnv`), else a DummyVecEnv of single envs."""
+    :class:`agents.training.mixed_vec.ShieldMixVecEnv`; with ``shield_penalty`` on the plain ones,
+    :mod:`agents.training.shield_penalty`), else a DummyVecEnv of single envs."""
     hp = cfg.resolved()
     n = int(hp.get("n_envs", 1))
     if cfg.vec == "dummy":
@@ -53,14 +55,19 @@ def build_vec_env(cfg: TrainConfig, pool: Any = None) -> VecEnv:
         venv: VecEnv = _native(cfg, pool, n, dict(cfg.env_kwargs))
     else:
         k = shielded_envs(n, share)
-        plain = _native(cfg, pool, n - k, {**cfg.env_kwargs, "shield_legs": 0})
+        penalty = hp.get("shield_penalty")
+        judge = None if penalty is None else ShieldPenalty(float(penalty), int(cfg.env_kwargs["shield_legs"]))
+        plain = _native(cfg, pool, n - k, {**cfg.env_kwargs, "shield_legs": 0}, judge)
         venv = ShieldMixVecEnv(plain, _native(cfg, pool, k, dict(cfg.env_kwargs)))
     venv.seed(cfg.seed)
     return venv
 
 
-def _native(cfg: TrainConfig, pool: Any, n: int, kwargs: dict[str, Any]) -> NativeVecEnv:
-    """The native vector env of ``n`` envs with the env options ``kwargs`` (over ``pool`` where there is one)."""
+def _native(
+    cfg: TrainConfig, pool: Any, n: int, kwargs: dict[str, Any], penalty: ShieldPenalty | None = None
+) -> NativeVecEnv:
+    """The native vector env of ``n`` envs with the env options ``kwargs`` (over ``pool`` where there is one), with
+    the shield ``penalty`` on its legs where given."""
     from gymnasium.vector import AutoresetMode
 
     hp = cfg.resolved()
@@ -84,7 +91,7 @@ def _native(cfg: TrainConfig, pool: Any, n: int, kwargs: dict[str, Any]) -> Nati
         **extra,
         **kwargs,
     )
-    return NativeVecEnv(v)
+    return NativeVecEnv(v, penalty)
 
 
 def build_pool(cfg: TrainConfig, progress: bool = False) -> Any:

@@ -33,6 +33,7 @@ RUN_KEYS = (
     "learning_rate_final",
     "shield_share",
     "shield_anchor",
+    "shield_penalty",
 )
 
 
@@ -145,6 +146,7 @@ class TrainConfig:
             check_learning_rate_final(self.resolved())
             check_shield_share(self.resolved(), self.env_kwargs, self.vec, self.env_id)
             check_shield_anchor(self.resolved(), self.env_kwargs, self.init_from)
+            check_shield_penalty(self.resolved())
             extractor = (self.resolved().get("policy_kwargs") or {}).get("features_extractor_class")
             if extractor == "shield_mode" and not self.env_kwargs.get("shield_sensor"):
                 raise ValueError(
@@ -280,6 +282,24 @@ def check_shield_anchor(hyper: dict[str, Any], env_kwargs: dict[str, Any], init_
         raise ValueError(
             f"hyperparameter shield_anchor={w!r} anchors the shielded envs' actions to the policy the run started "
             f"from; it needs {', '.join(missing)}"
+        )
+
+
+def check_shield_penalty(hyper: dict[str, Any]) -> None:
+    """Raise ValueError unless the run key ``shield_penalty`` is absent, or a finite number > 0 in a run with
+    ``shield_share`` (the plain envs it penalises, and the shielded half's ``shield_legs`` as the look-ahead)."""
+    p = hyper.get("shield_penalty")
+    if p is None:
+        return
+    if not (isinstance(p, int | float) and not isinstance(p, bool) and math.isfinite(p) and p > 0):
+        raise ValueError(
+            f"hyperparameter shield_penalty={p!r} (the reward a plain leg the shield would replace loses) must be "
+            "a finite number > 0"
+        )
+    if hyper.get("shield_share") is None:
+        raise ValueError(
+            f"hyperparameter shield_penalty={p!r} penalises the plain envs of a shield mix; it needs "
+            "--hyper shield_share=F (and --env-kwarg shield_legs=K, the shield's look-ahead)"
         )
 
 

@@ -23,12 +23,14 @@ from uav_env.io.atomic import atomic_path
 CURVE_FIELDS = ["timesteps", "wall_s", "mean_return", "success_rate"]
 MIX_CURVE_FIELDS = ["success_plain", "success_shielded"]  # a shield mix's validation: each way it flies
 ANCHOR_CURVE_FIELDS = ["anchor_mse"]  # shield_anchor: the shielded actions' distance from the start policy's
+PENALTY_CURVE_FIELDS = ["shield_flags_plain"]  # shield_penalty: the share of plain legs the shield would replace
 
 
 def write_curve(out_dir: Path, curve: list[dict[str, float]]) -> None:
     """``learning_curve.csv``, rewritten atomically."""
     with atomic_path(out_dir / "learning_curve.csv") as tmp, open(tmp, "w", newline="") as f:
-        fields = CURVE_FIELDS + [k for k in MIX_CURVE_FIELDS + ANCHOR_CURVE_FIELDS if any(k in row for row in curve)]
+        optional = MIX_CURVE_FIELDS + ANCHOR_CURVE_FIELDS + PENALTY_CURVE_FIELDS
+        fields = CURVE_FIELDS + [k for k in optional if any(k in row for row in curve)]
         w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
         w.writeheader()
         w.writerows(curve)

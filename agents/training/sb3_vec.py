@@ -19,15 +19,19 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvObs, VecEnvStepReturn
 
+from agents.training.shield_penalty import ShieldPenalty
 from uav_env.envs.vector import UAVTerrainVectorEnv
 
 
 class NativeVecEnv(VecEnv):
     """SB3's ``VecEnv`` over a :class:`uav_env.envs.vector.UAVTerrainVectorEnv` (either id) made with
     ``autoreset_mode=AutoresetMode.SAME_STEP``. ``seed(s)`` then ``reset()`` seeds env i with ``s + i``, as
-    ``DummyVecEnv`` does with its single envs."""
+    ``DummyVecEnv`` does with its single envs. With ``penalty`` (:class:`agents.training.shield_penalty.ShieldPenalty`)
+    each leg whose action the shield would replace loses ``penalty.penalty`` reward; ``flagged`` and ``checked``
+    count those legs and all legs since
+    the counters were last read (:func:`agents.training.shield_penalty.shield_flag_rate`)."""
 
-    def __init__(self, venv: UAVTerrainVectorEnv) -> None:
+    def __init__(self, venv: UAVTerrainVectorEnv, penalty: ShieldPenalty | None = None) -> None:
         if not isinstance(venv, UAVTerrainVectorEnv):
             raise ValueError(
                 f"NativeVecEnv needs a uav_env UAVTerrainVectorEnv (or its discrete twin), got {type(venv).__name__}; "
@@ -37,7 +41,12 @@ class NativeVecEnv(VecEnv):
             raise ValueError(
                 f"NativeVecEnv needs the vector env made with autoreset_mode=SAME_STEP, got {venv.autoreset_mode}"
             )
+        if penalty is not None and venv.config.shield_legs:
+            raise ValueError("the shield penalty is for envs that fly without the shield (shield_legs=0)")
         self.venv = venv
+        self.penalty = penalty
+        self.flagged = 0
+        self.checked = 0
         super().__init__(venv.num_envs, venv.single_observation_space, venv.single_action_space)
         self._actions: np.ndarray | None = None
         self._ep_return = np.zeros(self.num_envs)
@@ -61,8 +70,13 @@ class NativeVecEnv(VecEnv):
 
     def step_wait(self) -> VecEnvStepReturn:
         assert self._actions is not None
+        flagged = None if self.penalty is None else self.penalty.flags(self.venv, self._actions)
         obs, rewards, terminated, truncated, info = self.venv.step(self._actions)
         self._actions = None
+        if flagged is not None:
+            rewards = rewards - self.penalty.penalty * flagged
+            self.flagged += int(flagged.sum())
+            self.checked += self.num_envs
         dones = terminated | truncated
         self._ep_return += rewards
         self._ep_length += 1
@@ -94,6 +108,7 @@ class NativeVecEnv(VecEnv):
             "ep_return": self._ep_return.copy(),
             "ep_length": self._ep_length.copy(),
             "episodes": self.episodes,
+            "flags": np.array([self.flagged, self.checked], dtype=np.int64),
         }
 
     def set_state(self, state: dict[str, Any]) -> None:
@@ -101,6 +116,7 @@ class NativeVecEnv(VecEnv):
         self._ep_return[:] = state["ep_return"]
         self._ep_length[:] = state["ep_length"]
         self.episodes = int(state["episodes"])
+        self.flagged, self.checked = (int(v) for v in state.get("flags", (0, 0)))
         self._reset_seeds()
 
     # ------------------------------------------------------------------ the rest of SB3's VecEnv API

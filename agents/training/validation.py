@@ -19,6 +19,7 @@ from agents.training.config import TrainConfig
 from agents.training.mixed_vec import NATIVE_LAYOUTS
 from agents.training.outputs import save_checkpoint, write_curve
 from agents.training.run_state import capture
+from agents.training.shield_penalty import shield_flag_rate
 from uav_env.envs.env import EnvConfig
 from uav_env.envs.pool import WorldPool
 from uav_env.envs.vector import UAVTerrainDiscreteVectorEnv, UAVTerrainVectorEnv
@@ -124,6 +125,9 @@ class ValidationCallback(BaseCallback):
             returns, success = np.concatenate([returns, returns_s]), np.concatenate([success, success_s])
         if self.anchor is not None and not math.isnan(self.anchor.last[0]):
             extra["anchor_mse"] = self.anchor.last[0]
+        rate = shield_flag_rate(self.model.get_env())
+        if rate is not None and not math.isnan(rate):  # nan: no leg flown since the last row (the first row)
+            extra["shield_flags_plain"] = rate
         row = {
             "timesteps": float(self.model.num_timesteps),
             "wall_s": round(self.wall_s(), 3),
