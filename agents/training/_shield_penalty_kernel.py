@@ -1,20 +1,21 @@
-"""Compiled (numba) check of the shield penalty (:mod:`agents.training.shield_penalty`): whether the env's safety
-shield (``uav_env.envs._shield_kernel.shield_action``) would replace each env's action, from the state the env is in
-now and the gust it meets now, exactly as the shielded env's step decides it (``_step_env``'s shield branch)."""
+"""Compiled (numba) check of the shield penalty (:mod:`agents.training.shield_penalty`): whether each env's action
+fails the safety shield's test (``uav_env.envs._shield_kernel._safe``: the leg is feasible and an escape of ``legs``
+legs follows it), from the state the env is in now and the gust it meets now, as the shielded env's step tests it
+(``_step_env``'s shield branch)."""
 
 from __future__ import annotations
 
 import numba as nb
 
 from uav_env.envs._env_kernels import C_GUST, C_TURB, FS_T, IS_WORLD
-from uav_env.envs._shield_kernel import shield_action
+from uav_env.envs._shield_kernel import _safe
 from uav_env.envs._step_kernels import _episode_gust
 
 
 @nb.njit(cache=True, error_model="numpy")
-def would_replace(tab, cfg, st, actions, legs, out):  # pragma: no cover - compiled
-    """Into ``out`` (n,) bool: whether the shield of ``legs`` legs would replace env e's action ``actions[e]``
-    ((n, 2), clipped to [-1, 1] as the shield clips it) from env e's state in ``st`` (a :class:`State` of the
+def unsafe_actions(tab, cfg, st, actions, legs, out):  # pragma: no cover - compiled
+    """Into ``out`` (n,) bool: whether env e's action ``actions[e]`` ((n, 2), clipped to [-1, 1] as the shield clips
+    it) fails the shield's test with ``legs`` legs of escape, from env e's state in ``st`` (a :class:`State` of the
     world table ``tab``, cfg the env's kernel cfg)."""
     fpar, ipar, heights, objs = tab.fpar, tab.ipar, tab.heights, tab.objs
     fst, ist, wst = st.fst, st.ist, st.wst
@@ -27,5 +28,4 @@ def would_replace(tab, cfg, st, actions, legs, out):  # pragma: no cover - compi
             gx, gy, gz = _episode_gust(fpar, ipar, heights, cfg, wst, e, w, px, py, pz, psi, t)
         a0 = min(max(actions[e, 0], -1.0), 1.0)
         a1 = min(max(actions[e, 1], -1.0), 1.0)
-        b0, b1 = shield_action(fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs, gx, gy, gz)
-        out[e] = b0 != a0 or b1 != a1
+        out[e] = not _safe(fpar, ipar, heights, objs, w, px, py, pz, psi, t, a0, a1, legs, gx, gy, gz)

@@ -56,7 +56,8 @@ def build_vec_env(cfg: TrainConfig, pool: Any = None) -> VecEnv:
     else:
         k = shielded_envs(n, share)
         penalty = hp.get("shield_penalty")
-        judge = None if penalty is None else ShieldPenalty(float(penalty), int(cfg.env_kwargs["shield_legs"]))
+        legs = hp.get("shield_penalty_legs") or cfg.env_kwargs["shield_legs"]
+        judge = None if penalty is None else ShieldPenalty(float(penalty), int(legs))
         plain = _native(cfg, pool, n - k, {**cfg.env_kwargs, "shield_legs": 0}, judge)
         venv = ShieldMixVecEnv(plain, _native(cfg, pool, k, dict(cfg.env_kwargs)))
     venv.seed(cfg.seed)

@@ -15,6 +15,7 @@ import yaml
 
 from agents.algorithms import algorithms
 from planners.base import planner_spec
+from uav_env.envs.env import MAX_SHIELD_LEGS
 
 CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs"
 ENV_IDS = ("UAVTerrain-v0", "UAVTerrainDiscrete-v0")
@@ -34,6 +35,7 @@ RUN_KEYS = (
     "shield_share",
     "shield_anchor",
     "shield_penalty",
+    "shield_penalty_legs",
 )
 
 
@@ -287,9 +289,15 @@ def check_shield_anchor(hyper: dict[str, Any], env_kwargs: dict[str, Any], init_
 
 def check_shield_penalty(hyper: dict[str, Any]) -> None:
     """Raise ValueError unless the run key ``shield_penalty`` is absent, or a finite number > 0 in a run with
-    ``shield_share`` (the plain envs it penalises, and the shielded half's ``shield_legs`` as the look-ahead)."""
+    ``shield_share`` (the plain envs it penalises, and the shielded half's ``shield_legs`` as the default
+    look-ahead), with ``shield_penalty_legs`` absent or an integer in [1, MAX_SHIELD_LEGS]."""
     p = hyper.get("shield_penalty")
     if p is None:
+        if hyper.get("shield_penalty_legs") is not None:
+            raise ValueError(
+                f"hyperparameter shield_penalty_legs={hyper['shield_penalty_legs']!r} is the shield penalty's "
+                "look-ahead; it needs --hyper shield_penalty=P"
+            )
         return
     if not (isinstance(p, int | float) and not isinstance(p, bool) and math.isfinite(p) and p > 0):
         raise ValueError(
@@ -300,6 +308,12 @@ def check_shield_penalty(hyper: dict[str, Any]) -> None:
         raise ValueError(
             f"hyperparameter shield_penalty={p!r} penalises the plain envs of a shield mix; it needs "
             "--hyper shield_share=F (and --env-kwarg shield_legs=K, the shield's look-ahead)"
+        )
+    legs = hyper.get("shield_penalty_legs")
+    if legs is not None and not (isinstance(legs, int) and not isinstance(legs, bool) and 1 <= legs <= MAX_SHIELD_LEGS):
+        raise ValueError(
+            f"hyperparameter shield_penalty_legs={legs!r} (the penalty's escape look-ahead) must be an integer in "
+            f"[1, {MAX_SHIELD_LEGS}]"
         )
 
 

@@ -18,6 +18,7 @@ from agents.training.shield_penalty import ShieldPenalty, shield_flag_rate
 from tests.agents.training.test_run_guards import _weights
 from tests.agents.training.test_shield_share import FIXED, POOLED, config
 from uav_env.envs import _env_kernels as K
+from uav_env.envs._shield_kernel import GRID
 from uav_env.envs.vector import UAVTerrainVectorEnv
 
 WEATHER = {"turbulence": "moderate", "gusts": {"rate_per_min": 6, "amplitude_mps": (4.0, 10.0)}}
@@ -42,21 +43,42 @@ def _actions(rng: np.random.Generator, n: int) -> np.ndarray:
 
 
 def test_the_judge_is_the_shield_of_the_env_that_flies_it() -> None:
+    """The shielded env replaces exactly the flagged actions, but where no action of its grid passes either."""
     venv = _venv(3)
     venv.reset(seed=11)
     judge = ShieldPenalty(1.0, 3)
+    grid = [np.array([b0, b1]) for b0 in GRID for b1 in GRID]
     rng = np.random.default_rng(0)
-    seen = []
+    seen, kept = [], 0
     for _ in range(150):
         a = _actions(rng, venv.num_envs)
         flags = judge.flags(venv, a)
+        hopeless = np.all([judge.flags(venv, np.tile(g, (venv.num_envs, 1))) for g in grid], axis=0)
         _, _, term, trunc, _ = venv.step(a)
         flown = venv._state.fst[:, [K.FS_A0, K.FS_A1]]
         live = ~(term | trunc)  # an ended env is reset within the step; its state is the next episode's
         replaced = (flown != a).any(axis=1)
-        np.testing.assert_array_equal(flags[live], replaced[live])
+        np.testing.assert_array_equal(replaced[live], (flags & ~hopeless)[live])
+        kept += int((flags & hopeless & live).sum())
         seen.extend(flags[live])
     assert 0 < np.mean(seen) < 1  # both kinds of legs were judged
+    assert kept < sum(seen)  # most flagged actions had a safe neighbour the shield took
+
+
+def test_a_longer_look_ahead_never_flags_less() -> None:
+    """An escape of 8 legs begins with one of 3: what fails 3 legs of look-ahead fails 8 (over Jacksboro's gentle
+    ground a climb that clears 3 legs mostly clears 8, so the two may flag alike)."""
+    venv = _venv(0)
+    venv.reset(seed=2)
+    rng = np.random.default_rng(3)
+    short, long_ = [], []
+    for _ in range(100):
+        a = _actions(rng, venv.num_envs)
+        short.append(ShieldPenalty(1.0, 3).flags(venv, a))
+        long_.append(ShieldPenalty(1.0, 8).flags(venv, a))
+        venv.step(a)
+    short, long_ = np.array(short), np.array(long_)
+    assert not (short & ~long_).any() and long_.sum() >= short.sum() > 0
 
 
 def test_a_penalised_plain_env_steps_as_without_it_less_the_penalty() -> None:
@@ -88,6 +110,10 @@ def test_the_mix_judges_its_plain_half_with_the_shielded_half_s_look_ahead() -> 
     mix = build_vec_env(config(FIXED, hyperparams={"shield_share": 0.25, "shield_penalty": 3.0}))
     plain, shielded = mix.parts
     assert plain.penalty == ShieldPenalty(3.0, 3) and shielded.penalty is None
+    longer = build_vec_env(
+        config(FIXED, hyperparams={"shield_share": 0.25, "shield_penalty": 3.0, "shield_penalty_legs": 8})
+    )
+    assert longer.parts[0].penalty == ShieldPenalty(3.0, 8)
     with pytest.raises(ValueError, match=r"for envs that fly without the shield \(shield_legs=0\)"):
         NativeVecEnv(_venv(3, n=1), ShieldPenalty(1.0, 3))
 
@@ -115,6 +141,10 @@ def test_a_penalised_run_is_deterministic_and_logs_the_flagged_share(tmp_path, m
         ({"shield_share": 0.5, "shield_penalty": 0.0}, r"shield_penalty=0.0 \(the reward a plain leg .*\) must be"),
         ({"shield_share": 0.5, "shield_penalty": True}, r"shield_penalty=True .* must be a finite number > 0"),
         ({"shield_share": 0.5, "shield_penalty": float("inf")}, r"shield_penalty=inf .* finite number > 0"),
+        ({"shield_share": 0.5, "shield_penalty": 1.0, "shield_penalty_legs": 0}, r"shield_penalty_legs=0 \(the"),
+        ({"shield_share": 0.5, "shield_penalty": 1.0, "shield_penalty_legs": 21}, r"integer in \[1, 20\]"),
+        ({"shield_share": 0.5, "shield_penalty": 1.0, "shield_penalty_legs": 2.5}, r"shield_penalty_legs=2.5 "),
+        ({"shield_share": 0.5, "shield_penalty_legs": 8}, r"shield_penalty_legs=8 is the .* needs --hyper shield_pen"),
     ],
 )
 def test_bad_settings_are_refused_naming_them(hyper, message) -> None:
