@@ -137,6 +137,10 @@ nav:
           - "ppo-wind-col-mode-o: per-mode first layer, an eighth shielded (an experiment)": results/ppo-wind-col-mode-o.md
           - "ppo-wind-col-mode-p: mode-o's recipe, 8M steps (an experiment)": results/ppo-wind-col-mode-p.md
           - "ppo-wind-col-mode-q: mode-e with the rugged tiles drawn more (an experiment)": results/ppo-wind-col-mode-q.md
+          - "ppo-wind-col-mode-s: mode-e with the shield penalty 10 (round 13)": results/ppo-wind-col-mode-s.md
+          - "ppo-wind-col-mode-t: mode-e with the shield penalty 30 (round 13)": results/ppo-wind-col-mode-t.md
+          - "ppo-wind-col-mode-u: mode-e with the crash penalty 300 (round 14)": results/ppo-wind-col-mode-u.md
+          - "ppo-wind-col-mode-v: mode-e with the crash penalty 1000 (round 14)": results/ppo-wind-col-mode-v.md
           - "maskable-ppo-isaa-wind: the discrete agent trained in wind (an experiment)": results/mppo-isaa-wind.md
   - Guides:
       - Add an environmental effect: guide/add-an-effect.md
