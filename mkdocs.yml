@@ -141,6 +141,7 @@ nav:
           - "ppo-wind-col-mode-t: mode-e with the shield penalty 30 (round 13)": results/ppo-wind-col-mode-t.md
           - "ppo-wind-col-mode-u: mode-e with the crash penalty 300 (round 14)": results/ppo-wind-col-mode-u.md
           - "ppo-wind-col-mode-v: mode-e with the crash penalty 1000 (round 14)": results/ppo-wind-col-mode-v.md
+          - "ppo-wind-col-mode-w: mode-v trained 10M steps longer (round 15)": results/ppo-wind-col-mode-w.md
           - "maskable-ppo-isaa-wind: the discrete agent trained in wind (an experiment)": results/mppo-isaa-wind.md
   - Guides:
       - Add an environmental effect: guide/add-an-effect.md
