@@ -301,7 +301,7 @@ def check_shield_penalty(hyper: dict[str, Any]) -> None:
         return
     if not (isinstance(p, int | float) and not isinstance(p, bool) and math.isfinite(p) and p > 0):
         raise ValueError(
-            f"hyperparameter shield_penalty={p!r} (the reward a plain leg the shield would replace loses) must be "
+            f"hyperparameter shield_penalty={p!r} (the reward a plain leg the shield's test flags loses) must be "
             "a finite number > 0"
         )
     if hyper.get("shield_share") is None:

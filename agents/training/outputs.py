@@ -23,7 +23,7 @@ from uav_env.io.atomic import atomic_path
 CURVE_FIELDS = ["timesteps", "wall_s", "mean_return", "success_rate"]
 MIX_CURVE_FIELDS = ["success_plain", "success_shielded"]  # a shield mix's validation: each way it flies
 ANCHOR_CURVE_FIELDS = ["anchor_mse"]  # shield_anchor: the shielded actions' distance from the start policy's
-PENALTY_CURVE_FIELDS = ["shield_flags_plain"]  # shield_penalty: the share of plain legs the shield would replace
+PENALTY_CURVE_FIELDS = ["shield_flags_plain"]  # shield_penalty: the share of plain legs its test flagged
 
 
 def write_curve(out_dir: Path, curve: list[dict[str, float]]) -> None:

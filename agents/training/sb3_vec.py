@@ -27,9 +27,9 @@ class NativeVecEnv(VecEnv):
     """SB3's ``VecEnv`` over a :class:`uav_env.envs.vector.UAVTerrainVectorEnv` (either id) made with
     ``autoreset_mode=AutoresetMode.SAME_STEP``. ``seed(s)`` then ``reset()`` seeds env i with ``s + i``, as
     ``DummyVecEnv`` does with its single envs. With ``penalty`` (:class:`agents.training.shield_penalty.ShieldPenalty`)
-    each leg whose action the shield would replace loses ``penalty.penalty`` reward; ``flagged`` and ``checked``
-    count those legs and all legs since
-    the counters were last read (:func:`agents.training.shield_penalty.shield_flag_rate`)."""
+    each leg whose action fails the safety shield's test loses ``penalty.penalty`` reward; ``flagged`` and
+    ``checked`` count those legs and all legs since the counters were last read
+    (:func:`agents.training.shield_penalty.shield_flag_rate`)."""
 
     def __init__(self, venv: UAVTerrainVectorEnv, penalty: ShieldPenalty | None = None) -> None:
         if not isinstance(venv, UAVTerrainVectorEnv):

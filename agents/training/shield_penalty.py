@@ -1,9 +1,10 @@
 """The shield penalty (run key ``shield_penalty``): in a shield mix (``shield_share``), a plain env's leg whose action
 fails the safety shield's test (the leg is feasible and an escape follows it) costs ``shield_penalty`` reward, so the
 plain envs learn where the shield steps in, legs before the terrain, instead of from the crash alone. The escape's
-look-ahead is the run key ``shield_penalty_legs`` (default: the shielded half's ``shield_legs``); a longer one
-warns earlier. Nothing is replaced: the plain env flies the action it was given. (A shielded env replaces exactly
-these actions, with its own ``shield_legs``, but where no action of its grid passes either.)
+look-ahead is the run key ``shield_penalty_legs`` (default: the shielded half's ``shield_legs``); a longer one flags
+little more (a climb at the limit that clears 3 legs mostly clears 8). Nothing is replaced: the plain env flies the
+action it was given. (A shielded env replaces exactly these actions, with its own ``shield_legs``, but where no
+action of its grid passes either.)
 
 Alshiekh et al. ("Safe reinforcement learning via shielding", AAAI 2018) punish the actions their shield corrects;
 here the shield only judges, in the envs that fly without it. The test is the shield's own
@@ -45,7 +46,7 @@ class ShieldPenalty:
 
 
 def shield_flag_rate(venv: Any) -> float | None:
-    """The share of the penalised envs' legs the shield would have replaced since the last call (over the plain
+    """The share of the penalised envs' legs the shield's test flagged since the last call (over the plain
     half of a shield mix; nan when no leg was checked), or None for a run without the shield penalty. Resets the
     counters."""
     parts = getattr(venv, "parts", (venv,))

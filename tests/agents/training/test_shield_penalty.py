@@ -1,5 +1,6 @@
-"""The shield penalty (run key ``shield_penalty``): a plain env's leg loses the penalty exactly where the env's own
-shield would replace its action (through turbulence and gusts), nothing else of the step changes, only the mix's
+"""The shield penalty (run key ``shield_penalty``): a plain env's leg loses the penalty exactly where its action fails
+the env's own shield's test (through turbulence and gusts: the shielded env replaces those actions, but where no
+action of its grid passes), a longer look-ahead never flags less, nothing else of the step changes, only the mix's
 plain half is judged, a run with it is deterministic and logs the flagged share, and bad settings are refused
 naming them."""
 
