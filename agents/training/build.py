@@ -55,9 +55,10 @@ def build_vec_env(cfg: TrainConfig, pool: Any = None) -> VecEnv:
         venv: VecEnv = _native(cfg, pool, n, dict(cfg.env_kwargs))
     else:
         k = shielded_envs(n, share)
-        penalty = hp.get("shield_penalty")
-        legs = hp.get("shield_penalty_legs") or cfg.env_kwargs["shield_legs"]
-        judge = None if penalty is None else ShieldPenalty(float(penalty), int(legs))
+        judge = None
+        if hp.get("shield_penalty") is not None:  # its look-ahead: its own, or the shielded half's
+            legs = hp.get("shield_penalty_legs") or cfg.env_kwargs["shield_legs"]
+            judge = ShieldPenalty(float(hp["shield_penalty"]), int(legs))
         plain = _native(cfg, pool, n - k, {**cfg.env_kwargs, "shield_legs": 0}, judge)
         venv = ShieldMixVecEnv(plain, _native(cfg, pool, k, dict(cfg.env_kwargs)))
     venv.seed(cfg.seed)

@@ -262,6 +262,11 @@ def check_shield_share(hyper: dict[str, Any], env_kwargs: dict[str, Any], vec: s
         )
 
 
+def _positive_number(v: object) -> bool:
+    """Whether ``v`` is a finite number > 0 (not a bool: True is not a weight)."""
+    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) and v > 0
+
+
 def check_shield_anchor(hyper: dict[str, Any], env_kwargs: dict[str, Any], init_from: str | None) -> None:
     """Raise ValueError unless the run key ``shield_anchor`` is absent, or a positive number in a run with
     ``shield_share`` (some envs shielded), ``init_from`` (the policy the shielded envs' actions are anchored to)
@@ -269,7 +274,7 @@ def check_shield_anchor(hyper: dict[str, Any], env_kwargs: dict[str, Any], init_
     w = hyper.get("shield_anchor")
     if w is None:
         return
-    if not (isinstance(w, int | float) and not isinstance(w, bool) and math.isfinite(w) and w > 0):
+    if not _positive_number(w):
         raise ValueError(f"hyperparameter shield_anchor={w!r} (the anchor's weight) must be a finite number > 0")
     missing = [
         what
@@ -299,7 +304,7 @@ def check_shield_penalty(hyper: dict[str, Any]) -> None:
                 "look-ahead; it needs --hyper shield_penalty=P"
             )
         return
-    if not (isinstance(p, int | float) and not isinstance(p, bool) and math.isfinite(p) and p > 0):
+    if not _positive_number(p):
         raise ValueError(
             f"hyperparameter shield_penalty={p!r} (the reward a plain leg the shield's test flags loses) must be "
             "a finite number > 0"
